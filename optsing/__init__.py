@@ -1,0 +1,67 @@
+"""optsing: motion planning of parallel manipulators through Type-2 singularities.
+
+Declare a mechanism once (:class:`Mechanism`); optsing derives its kinematics and
+dynamics with CasADi, and plans and certifies motions that cross the Type-2 locus
+with bounded efforts (Briot & Arakelian's condition ``t_sᵀ W_p = 0``).
+"""
+
+from __future__ import annotations
+
+import logging
+from importlib.metadata import PackageNotFoundError, version
+
+from .errors import (
+    ConfigError,
+    InputError,
+    MechanismDeclarationError,
+    OptsingError,
+    Type1SingularityError,
+    UnreachablePoseError,
+)
+from .mechanism import (
+    Mechanism,
+    MechanismFunctions,
+    MotionSamples,
+    PlanarRigidBody,
+    PointMass,
+    RigidBody,
+    WorkingMode,
+)
+from .trajectory import (
+    GeometricPath,
+    LinePath,
+    PathTrajectory,
+    PolynomialLaw,
+    Trajectory,
+    rest_to_rest_quintic,
+)
+
+try:
+    __version__ = version("optsing")
+except PackageNotFoundError:  # pragma: no cover - running from a bare checkout
+    __version__ = "0.0.0+unknown"
+
+logging.getLogger(__name__).addHandler(logging.NullHandler())
+
+__all__ = [
+    "ConfigError",
+    "InputError",
+    "MechanismDeclarationError",
+    "OptsingError",
+    "Type1SingularityError",
+    "UnreachablePoseError",
+    "Mechanism",
+    "MechanismFunctions",
+    "MotionSamples",
+    "PlanarRigidBody",
+    "PointMass",
+    "RigidBody",
+    "WorkingMode",
+    "GeometricPath",
+    "LinePath",
+    "PathTrajectory",
+    "PolynomialLaw",
+    "Trajectory",
+    "rest_to_rest_quintic",
+    "__version__",
+]

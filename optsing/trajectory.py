@@ -1,0 +1,247 @@
+"""Trajectories: one interface for every motion optsing produces or consumes.
+
+A :class:`Trajectory` maps time to platform coordinates and their derivatives,
+``traj(t, order)``; a :class:`GeometricPath` maps a path parameter ``s`` to
+platform coordinates, ``path(s, order)``. A time law ``s(t)`` is a trajectory
+with one degree of freedom, and :class:`PathTrajectory` composes a path with a
+time law by the chain rule. Producers (reference laws, optimal control,
+re-timing) return trajectories; consumers (inverse dynamics, certification,
+plots) accept any of them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.polynomial import Polynomial
+
+from .errors import InputError
+
+__all__ = [
+    "Trajectory",
+    "GeometricPath",
+    "PolynomialLaw",
+    "LinePath",
+    "PathTrajectory",
+    "rest_to_rest_quintic",
+]
+
+#: Highest derivative order that every trajectory provides (jerk).
+MAX_ORDER = 3
+
+
+@runtime_checkable
+class Trajectory(Protocol):
+    """A motion ``t -> x(t)`` on ``[0, duration]``.
+
+    ``traj(t, order)`` returns the ``order``-th time derivative (0 to 3). For a
+    scalar ``t`` the result has shape ``(dof,)``; for an array of shape ``(N,)``
+    it has shape ``(N, dof)``.
+    """
+
+    @property
+    def duration(self) -> float: ...
+
+    @property
+    def dof(self) -> int: ...
+
+    def __call__(self, t, order: int = 0) -> np.ndarray: ...
+
+
+@runtime_checkable
+class GeometricPath(Protocol):
+    """A path ``s -> x(s)`` on ``s ∈ [0, 1]``; ``path(s, order)`` as for trajectories."""
+
+    @property
+    def dof(self) -> int: ...
+
+    def __call__(self, s, order: int = 0) -> np.ndarray: ...
+
+
+def _check_order(order: int) -> None:
+    if order not in range(MAX_ORDER + 1):
+        raise InputError(f"derivative order must be 0..{MAX_ORDER}, got {order!r}")
+
+
+def _shape_like(t, values: np.ndarray) -> np.ndarray:
+    """Return ``values`` (shape (N, dof)) as (dof,) when ``t`` was a scalar."""
+    return values[0] if np.ndim(t) == 0 else values
+
+
+@dataclass(frozen=True)
+class PolynomialLaw:
+    """A scalar time law ``s(t) = Σ c_k t^k`` on ``[0, duration]``.
+
+    Parameters
+    ----------
+    coefficients : sequence of float
+        Ascending powers of ``t`` (``t`` in seconds). Shape (K+1,).
+    duration : float
+        Length of the time interval, s.
+    name : str, optional
+        A label for reports.
+
+    Examples
+    --------
+    >>> law = PolynomialLaw([0.0, 0.0, 1.0], duration=1.0)
+    >>> float(law(0.5)[0]), float(law(0.5, order=1)[0])
+    (0.25, 1.0)
+    """
+
+    coefficients: tuple[float, ...]
+    duration: float
+    name: str = "polynomial"
+    _polys: tuple[Polynomial, ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        coefficients = tuple(float(c) for c in np.atleast_1d(self.coefficients))
+        if not coefficients or not all(np.isfinite(coefficients)):
+            raise InputError("polynomial coefficients must be a non-empty list of finite numbers")
+        if not (np.isfinite(self.duration) and self.duration > 0):
+            raise InputError(f"duration must be a positive number, got {self.duration!r}")
+        object.__setattr__(self, "coefficients", coefficients)
+        object.__setattr__(self, "duration", float(self.duration))
+        p = Polynomial(coefficients)
+        object.__setattr__(self, "_polys", tuple(p.deriv(k) for k in range(MAX_ORDER + 1)))
+
+    @property
+    def dof(self) -> int:
+        return 1
+
+    def __call__(self, t, order: int = 0) -> np.ndarray:
+        _check_order(order)
+        tt = np.atleast_1d(np.asarray(t, dtype=float))
+        return _shape_like(t, self._polys[order](tt)[:, None])
+
+
+def rest_to_rest_quintic(duration: float, name: str = "quintic") -> PolynomialLaw:
+    """The rest-to-rest quintic ``s = 10τ³ − 15τ⁴ + 6τ⁵``, ``τ = t / duration``.
+
+    Zero velocity and acceleration at both ends, ``s(0) = 0``, ``s(T) = 1``.
+    With ``duration = 2`` it is the paper's eq. (39).
+
+    Parameters
+    ----------
+    duration : float
+        Duration T of the motion, s.
+    name : str, optional
+        A label for reports.
+
+    Returns
+    -------
+    PolynomialLaw
+
+    Examples
+    --------
+    >>> law = rest_to_rest_quintic(2.0)
+    >>> [round(c, 4) for c in law.coefficients[3:]]
+    [1.25, -0.9375, 0.1875]
+    """
+    if not (np.isfinite(duration) and duration > 0):
+        raise InputError(f"duration must be a positive number, got {duration!r}")
+    T = float(duration)
+    return PolynomialLaw((0.0, 0.0, 0.0, 10.0 / T**3, -15.0 / T**4, 6.0 / T**5), T, name)
+
+
+@dataclass(frozen=True)
+class LinePath:
+    """The straight line ``x(s) = start + s (goal − start)``, ``s ∈ [0, 1]``.
+
+    Parameters
+    ----------
+    start, goal : sequence of float
+        Platform coordinates at ``s = 0`` and ``s = 1``. Shape (m,).
+    """
+
+    start: tuple[float, ...]
+    goal: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        start = np.asarray(self.start, dtype=float).ravel()
+        goal = np.asarray(self.goal, dtype=float).ravel()
+        if start.shape != goal.shape or start.size == 0:
+            raise InputError(
+                f"path start and goal must have the same length, got {start.size} and {goal.size}"
+            )
+        if not (np.all(np.isfinite(start)) and np.all(np.isfinite(goal))):
+            raise InputError("path start and goal must be finite numbers")
+        object.__setattr__(self, "start", tuple(start))
+        object.__setattr__(self, "goal", tuple(goal))
+
+    @property
+    def dof(self) -> int:
+        return len(self.start)
+
+    def __call__(self, s, order: int = 0) -> np.ndarray:
+        _check_order(order)
+        ss = np.atleast_1d(np.asarray(s, dtype=float))
+        start, delta = np.asarray(self.start), np.subtract(self.goal, self.start)
+        if order == 0:
+            values = start + ss[:, None] * delta
+        elif order == 1:
+            values = np.broadcast_to(delta, (ss.size, delta.size)).copy()
+        else:
+            values = np.zeros((ss.size, delta.size))
+        return _shape_like(s, values)
+
+
+@dataclass(frozen=True)
+class PathTrajectory:
+    """A path followed with a time law: ``x(t) = path(law(t))``.
+
+    Derivatives follow from the chain rule (Faà di Bruno up to the jerk):
+
+    .. math::
+
+        \\dot x = x' \\dot s, \\quad
+        \\ddot x = x'' \\dot s^2 + x' \\ddot s, \\quad
+        \\dddot x = x''' \\dot s^3 + 3 x'' \\dot s \\ddot s + x' \\dddot s.
+
+    Parameters
+    ----------
+    path : GeometricPath
+        The geometric path ``x(s)``.
+    law : Trajectory
+        A one-degree-of-freedom time law ``s(t)``.
+    name : str, optional
+        A label for reports; defaults to the law's name.
+    """
+
+    path: GeometricPath
+    law: Trajectory
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        if self.law.dof != 1:
+            raise InputError(f"a time law has one degree of freedom, got {self.law.dof}")
+        if not self.name:
+            object.__setattr__(self, "name", getattr(self.law, "name", "trajectory"))
+
+    @property
+    def duration(self) -> float:
+        return self.law.duration
+
+    @property
+    def dof(self) -> int:
+        return self.path.dof
+
+    def path_parameter(self, t, order: int = 0) -> np.ndarray:
+        """The time law's ``order``-th derivative, shape (N,) (or a float for scalar t)."""
+        return self.law(t, order)[..., 0]
+
+    def __call__(self, t, order: int = 0) -> np.ndarray:
+        _check_order(order)
+        tt = np.atleast_1d(np.asarray(t, dtype=float))
+        s = [self.law(tt, k)[:, 0:1] for k in range(order + 1)]
+        d = [self.path(s[0][:, 0], k) for k in range(order + 1)]
+        if order == 0:
+            values = d[0]
+        elif order == 1:
+            values = d[1] * s[1]
+        elif order == 2:
+            values = d[2] * s[1] ** 2 + d[1] * s[2]
+        else:
+            values = d[3] * s[1] ** 3 + 3.0 * d[2] * s[1] * s[2] + d[1] * s[3]
+        return _shape_like(t, values)

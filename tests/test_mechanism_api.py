@@ -1,0 +1,125 @@
+"""The generic mechanism API on mechanisms with closed-form dynamics (analytic oracles)."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from optsing import (
+    Mechanism,
+    MechanismDeclarationError,
+    PointMass,
+    RigidBody,
+    UnreachablePoseError,
+)
+
+G = 9.81
+
+
+def rz(angle):
+    c, s = ca.cos(angle), ca.sin(angle)
+    return ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
+
+
+@pytest.fixture(scope="module")
+def cartesian_3dof():
+    """A point mass driven by three orthogonal linear drives: x = q, τ = m (ẍ − g)."""
+    return Mechanism(
+        "cartesian",
+        ["x", "y", "z"],
+        ["q1", "q2", "q3"],
+        closure=lambda x, q: x - q,
+        bodies=lambda x, q: [PointMass(1.7, x)],
+        gravity=(0.0, 0.0, -G),
+        inverse_kinematics=lambda x: x,
+    )
+
+
+@pytest.fixture(scope="module")
+def pendulum():
+    """A spatial rigid body turning about z under gravity along −y.
+
+    τ = (I_zz + m r²) θ̈ + m g r cos θ, with the angle both platform coordinate and joint.
+    """
+    mass, radius, inertia = 0.8, 0.3, np.diag([0.01, 0.02, 0.05])
+    return Mechanism(
+        "pendulum",
+        ["theta"],
+        ["q"],
+        closure=lambda x, q: x - q,
+        bodies=lambda x, q: [
+            RigidBody(mass, inertia, radius * ca.vertcat(ca.cos(x), ca.sin(x), 0), rz(x))
+        ],
+        gravity=(0.0, -G, 0.0),
+        joint_seed=[0.0],
+    ), (mass, radius, inertia)
+
+
+def test_cartesian_torque_is_mass_times_acceleration_minus_gravity(cartesian_3dof):
+    x, xd, xdd = np.array([0.1, 0.2, 0.3]), np.array([0.5, -0.2, 0.1]), np.array([1.0, 2.0, -3.0])
+    tau = cartesian_3dof.torque(x, xd, xdd, x)
+    np.testing.assert_allclose(tau, 1.7 * (xdd - np.array([0.0, 0.0, -G])), rtol=1e-14)
+
+
+def test_batch_evaluation_matches_pointwise(cartesian_3dof):
+    rng = np.random.default_rng(3)
+    x, xd, xdd = rng.normal(size=(3, 5, 3))
+    batch = cartesian_3dof.torque(x, xd, xdd, x)
+    assert batch.shape == (5, 3)
+    for k in range(5):
+        np.testing.assert_allclose(batch[k], cartesian_3dof.torque(x[k], xd[k], xdd[k], x[k]))
+    assert cartesian_3dof.A(x, x).shape == (5, 3, 3)
+    assert cartesian_3dof.det_A(x, x).shape == (5,)
+
+
+def test_rigid_body_pendulum_matches_closed_form(pendulum):
+    mech, (mass, radius, inertia) = pendulum
+    theta, omega, alpha = 0.7, -1.2, 2.5
+    q = mech.inverse_kinematics([theta])  # Newton's method (no closed form declared)
+    np.testing.assert_allclose(q, [theta], atol=1e-12)
+    tau = mech.torque([theta], [omega], [alpha], q)[0]
+    expected = (inertia[2, 2] + mass * radius**2) * alpha + mass * G * radius * np.cos(theta)
+    assert tau == pytest.approx(expected, rel=1e-13)
+    energy = mech.energy([theta], [omega], q, [omega])
+    kinetic = 0.5 * (inertia[2, 2] + mass * radius**2) * omega**2
+    assert energy == pytest.approx(kinetic + mass * G * radius * np.sin(theta), rel=1e-13)
+
+
+def test_descriptor_form_reproduces_the_wrench(pendulum):
+    mech, _ = pendulum
+    x, xd, xdd = np.array([0.3]), np.array([0.4]), np.array([-0.9])
+    M, h = mech.mass_matrix(x, x), mech.dynamic_bias(x, xd, x, xd)
+    W = M @ np.concatenate([xdd, xdd]) + h
+    np.testing.assert_allclose(W[:1], mech.platform_wrench(x, xd, xdd, x, xd, xdd), rtol=1e-13)
+    np.testing.assert_allclose(W[1:], mech.joint_wrench(x, xd, xdd, x, xd, xdd), rtol=1e-13)
+    np.testing.assert_allclose(mech.constraint_jacobian(x, x), [[1.0, -1.0]])
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"bodies": None, "lagrangian": None}, "exactly one of 'bodies' and 'lagrangian'"),
+        ({"inverse_kinematics": None}, "closed-form 'inverse_kinematics' or a 'joint_seed'"),
+        ({"closure": lambda x, q: ca.vertcat(x - q, x)}, "closure must return 1 equations"),
+        ({"joint_coordinates": ["q1", "q2"]}, "as many actuated joints as platform coordinates"),
+        ({"gravity": (0.0, -G)}, "gravity has 2 components"),
+    ],
+)
+def test_declaration_errors(kwargs, match):
+    declaration = {
+        "name": "bad",
+        "platform_coordinates": ["x"],
+        "joint_coordinates": ["q"],
+        "closure": lambda x, q: x - q,
+        "bodies": lambda x, q: [PointMass(1.0, x)],
+        "inverse_kinematics": lambda x: x,
+    }
+    declaration.update(kwargs)
+    with pytest.raises(MechanismDeclarationError, match=match):
+        Mechanism(**declaration)
+
+
+def test_pose_of_wrong_size_is_an_input_error(cartesian_3dof):
+    with pytest.raises(UnreachablePoseError, match="3 coordinates"):
+        cartesian_3dof.inverse_kinematics([0.0, 1.0])

@@ -644,12 +644,12 @@ class Mechanism:
             working modes meet.
         """
         x = _pose(x, self.m)
-        q = self._solve_ik(x, seed)
-        if q is None:
+        qs, ok = self._solve_ik(x[None, :], seed)
+        if not ok[0]:
             raise UnreachablePoseError(
                 f"pose {_fmt(x)} of {self.name!r} is out of reach{self._in_mode()}"
             )
-        return q
+        return qs[0]
 
     def joint_path(self, xs) -> np.ndarray:
         """Inverse kinematics along an ordered sequence of poses (a sampled path).
@@ -673,22 +673,18 @@ class Mechanism:
         xs = np.atleast_2d(np.asarray(xs, dtype=float))
         if xs.shape[1] != self.m:
             raise UnreachablePoseError(f"poses must have {self.m} coordinates, got {xs.shape[1]}")
-        qs = np.empty((xs.shape[0], self.n))
-        seed = None
-        for k, x in enumerate(xs):
-            q = self._solve_ik(x, seed)
-            if q is None:
-                if k == 0:
-                    raise UnreachablePoseError(
-                        f"pose {_fmt(x)} of {self.name!r} is out of reach{self._in_mode()}"
-                    )
-                raise Type1SingularityError(
-                    f"the path of {self.name!r} leaves the reachable set{self._in_mode()} "
-                    f"between {_fmt(xs[k - 1])} and {_fmt(x)}: it reaches a Type-1 "
-                    "singularity (det B = 0) there"
-                )
-            qs[k] = q
-            seed = q
+        qs, ok = self._solve_ik(xs, None)
+        if not ok[0]:
+            raise UnreachablePoseError(
+                f"pose {_fmt(xs[0])} of {self.name!r} is out of reach{self._in_mode()}"
+            )
+        if not ok.all():
+            k = int(np.argmin(ok))
+            raise Type1SingularityError(
+                f"the path of {self.name!r} leaves the reachable set{self._in_mode()} "
+                f"between {_fmt(xs[k - 1])} and {_fmt(xs[k])}: it reaches a Type-1 "
+                "singularity (det B = 0) there"
+            )
         det_B = np.atleast_1d(self.det_B(xs, qs))
         flips = np.nonzero(np.sign(det_B[1:]) != np.sign(det_B[:-1]))[0]
         if flips.size:
@@ -714,35 +710,48 @@ class Mechanism:
         measure = np.linalg.svd(np.nan_to_num(B), compute_uv=False)[:, -1]
         return measure if batch else float(measure[0])
 
-    def in_working_mode(self, x, q) -> bool:
-        """Whether ``(x, q)`` has the working mode's signs (True when no mode is declared)."""
-        if self.functions.mode_values is None:
-            return True
-        values = np.atleast_1d(_evaluate(self.functions.mode_values, x, q))
-        return bool(np.all(np.sign(values) == np.asarray(self.working_mode.signs)))
+    def in_working_mode(self, x, q):
+        """Whether ``(x, q)`` has the working mode's signs (True when no mode is declared).
 
-    def _solve_ik(self, x: np.ndarray, seed) -> np.ndarray | None:
-        if self.functions.closed_form_ik is not None:
-            q = np.asarray(self.functions.closed_form_ik(x), dtype=float).ravel()
+        A bool for one pose, shape (N,) for a batch.
+        """
+        batch = np.ndim(x) == 2
+        if self.functions.mode_values is None:
+            inside = np.ones(np.atleast_2d(x).shape[0], dtype=bool)
         else:
+            values = np.atleast_2d(_evaluate(self.functions.mode_values, x, q))
+            inside = np.all(np.sign(values) == np.asarray(self.working_mode.signs), axis=1)
+        return inside if batch else bool(inside[0])
+
+    def _solve_ik(self, xs: np.ndarray, seed) -> tuple[np.ndarray, np.ndarray]:
+        """Candidate joints for poses ``xs`` (N, m) and which of them are valid (N,).
+
+        A candidate is valid when it is finite, closes the loop and lies in the working
+        mode. A valid-looking candidate on the Type-1 locus raises.
+        """
+        if self.functions.closed_form_ik is not None:
+            qs = np.atleast_2d(_evaluate(self.functions.closed_form_ik, xs))
+        else:
+            qs = np.full((xs.shape[0], self.n), np.nan)
             start = self.joint_seed if seed is None else np.asarray(seed, float).ravel()
-            q = np.asarray(self._newton(start, x), dtype=float).ravel()
-            if not self._newton.stats()["success"]:
-                return None
-        if not np.all(np.isfinite(q)):
-            return None
-        residual = np.max(np.abs(self.closure(x, q)))
-        if not residual <= 1e-9 * max(1.0, np.max(np.abs(x))):
-            return None
-        measure = self.type1_measure(x, q)
-        if measure < self.type1_tolerance:
+            for k, x in enumerate(xs):
+                q = np.asarray(self._newton(start, x), dtype=float).ravel()
+                if self._newton.stats()["success"]:
+                    qs[k] = start = q
+        ok = np.all(np.isfinite(qs), axis=1)
+        safe = np.where(ok[:, None], qs, 0.0)
+        residual = np.max(np.abs(np.atleast_2d(self.closure(xs, safe))), axis=1)
+        ok &= residual <= 1e-9 * np.maximum(1.0, np.max(np.abs(xs), axis=1))
+        measure = self.type1_measure(xs, safe)
+        singular = ok & (measure < self.type1_tolerance)
+        if singular.any():
+            k = int(np.argmax(singular))
             raise Type1SingularityError(
-                f"pose {_fmt(x)} of {self.name!r} is at a Type-1 singularity "
-                f"(Type-1 measure {measure:.1e} below {self.type1_tolerance:.0e})"
+                f"pose {_fmt(xs[k])} of {self.name!r} is at a Type-1 singularity "
+                f"(Type-1 measure {measure[k]:.1e} below {self.type1_tolerance:.0e})"
             )
-        if not self.in_working_mode(x, q):
-            return None
-        return q
+        ok &= self.in_working_mode(xs, safe)
+        return qs, ok
 
     def _in_mode(self) -> str:
         return "" if self.working_mode is None else f" in working mode {self.working_mode.name!r}"

@@ -1,0 +1,87 @@
+"""The ``optsing`` command line: argument parsing only, each subcommand one API call.
+
+Exit codes (DESIGN.md §6): 0 on success; 2 on bad input (config, arguments, a pose
+out of reach, a Type-1 singularity on the path), with one line on stderr and
+nothing written; 1 when a job fails for another reason that optsing names.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from typing import Sequence
+
+from . import api
+from .config import InverseDynamicsConfig, load_config, registered_mechanisms
+from .errors import InputError, OptsingError
+
+__all__ = ["main"]
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class _BadArguments(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, not usage + traceback
+        raise _BadArguments(message)
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="optsing", description=__doc__.splitlines()[0])
+    parser.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    inv = sub.add_parser(
+        "inverse-dynamics",
+        help="joint motion and torques of time laws on a path, sampled (no certificate)",
+    )
+    inv.add_argument("config", help="YAML config (see configs/five_bar_inverse_dynamics.yaml)")
+    inv.add_argument("--out", required=True, help="output folder")
+    inv.set_defaults(run=_inverse_dynamics)
+
+    mech = sub.add_parser("mechanisms", help="list the registered mechanisms")
+    mech.set_defaults(run=_mechanisms)
+    return parser
+
+
+def _inverse_dynamics(args: argparse.Namespace) -> int:
+    config = load_config(args.config, InverseDynamicsConfig)
+    report = api.inverse_dynamics(**config.build(), out_dir=args.out)
+    for entry in report.summary["trajectories"]:
+        peaks = ", ".join(f"{p:.4g}" for p in entry["grid_peak_torque"])
+        print(f"{entry['name']:>24}: {entry['duration']:.3g} s, grid peak |tau| = [{peaks}]")
+    print(f"wrote {args.out}")
+    return EXIT_OK
+
+
+def _mechanisms(args: argparse.Namespace) -> int:
+    for name, entry in sorted(registered_mechanisms().items()):
+        print(f"{name}: {entry.value}")
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    try:
+        args = _parser().parse_args(argv)
+    except _BadArguments as exc:
+        print(f"optsing: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.verbose:
+        logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
+    try:
+        return args.run(args)
+    except InputError as exc:
+        print(f"optsing: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OptsingError as exc:
+        print(f"optsing: failed: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

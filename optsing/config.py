@@ -1,0 +1,258 @@
+"""YAML problem configs: validated pydantic models that build API objects.
+
+A config is a YAML mapping validated by a frozen pydantic model with unknown keys
+forbidden, so that every mistake is reported with the path of the field
+(``laws.1.duration: ...``). Mechanisms are named by the name they are registered
+under in the entry-point group ``optsing.mechanisms`` (the ``optsing_problems``
+package registers its own; a user's package can register more), or by a Python
+file of the user's and the factory function in it.
+
+Example (``configs/five_bar_inverse_dynamics.yaml``)::
+
+    schema_version: 1
+    mechanism: {name: five_bar, options: {model: rigid_bodies}}
+    path: {kind: line, start: [0.1, 0.345], goal: [-0.1, 0.145]}
+    laws:
+      - {name: quintic, kind: quintic, duration: 2.0}
+    samples: 401
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import inspect
+from importlib.metadata import entry_points
+from pathlib import Path
+from typing import Annotated, Any, Literal, Mapping, TypeVar, Union
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, ValidationError, model_validator
+
+from .errors import ConfigError, InputError
+from .mechanism import Mechanism
+from .trajectory import LinePath, PathTrajectory, PolynomialLaw, rest_to_rest_quintic
+
+__all__ = [
+    "MECHANISM_ENTRY_POINT_GROUP",
+    "SCHEMA_VERSION",
+    "MechanismSpec",
+    "LinePathSpec",
+    "QuinticLawSpec",
+    "PolynomialLawSpec",
+    "InverseDynamicsConfig",
+    "registered_mechanisms",
+    "load_config",
+]
+
+#: Entry-point group under which packages register mechanism factories.
+MECHANISM_ENTRY_POINT_GROUP = "optsing.mechanisms"
+#: The config schema version this optsing reads.
+SCHEMA_VERSION = 1
+
+
+class _Spec(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+def registered_mechanisms() -> dict[str, object]:
+    """The registered mechanism factories, by name (entry points, not yet loaded)."""
+    return {ep.name: ep for ep in entry_points(group=MECHANISM_ENTRY_POINT_GROUP)}
+
+
+class MechanismSpec(_Spec):
+    """Which mechanism, and the keyword arguments of its factory.
+
+    Give ``name`` (a registered mechanism) or ``file`` and ``factory`` (a function in
+    a Python file of yours, resolved relative to the config file).
+    """
+
+    name: str | None = None
+    file: str | None = None
+    factory: str | None = None
+    options: dict[str, Any] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _one_source(self) -> "MechanismSpec":
+        if (self.name is None) == (self.file is None):
+            raise ValueError("give either 'name' (a registered mechanism) or 'file'")
+        if self.file is not None and self.factory is None:
+            raise ValueError("'file' needs 'factory', the function that returns the mechanism")
+        if self.name is not None and self.factory is not None:
+            raise ValueError("'factory' goes with 'file', not with 'name'")
+        return self
+
+    def build(self, base_dir: Path) -> Mechanism:
+        """Call the factory with the options; errors name the field at fault."""
+        if self.name is not None:
+            factories = registered_mechanisms()
+            if self.name not in factories:
+                known = ", ".join(sorted(factories)) or "none"
+                raise ConfigError(
+                    f"mechanism.name: unknown mechanism {self.name!r} (registered: {known})"
+                )
+            factory = factories[self.name].load()
+        else:
+            factory = _load_factory(base_dir / self.file, self.factory)
+        try:
+            inspect.signature(factory).bind(**self.options)
+        except TypeError as exc:
+            raise ConfigError(f"mechanism.options: {exc}") from None
+        try:
+            mechanism = factory(**self.options)
+        except InputError as exc:
+            raise ConfigError(f"mechanism.options: {exc}") from None
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(f"mechanism.options: {exc}") from None
+        if not isinstance(mechanism, Mechanism):
+            raise ConfigError(f"mechanism: the factory returned {type(mechanism).__name__}, not a Mechanism")
+        return mechanism
+
+
+def _load_factory(path: Path, name: str):
+    if not path.is_file():
+        raise ConfigError(f"mechanism.file: no such file {str(path)!r}")
+    spec = importlib.util.spec_from_file_location(f"optsing_user_mechanism_{path.stem}", path)
+    module = importlib.util.module_from_spec(spec)
+    try:
+        spec.loader.exec_module(module)
+    except Exception as exc:  # a user's file: report what broke, in one line
+        raise ConfigError(f"mechanism.file: {path} failed to import: {exc!r}") from None
+    factory = getattr(module, name, None)
+    if not callable(factory):
+        raise ConfigError(f"mechanism.factory: {path} has no function {name!r}")
+    return factory
+
+
+class LinePathSpec(_Spec):
+    """A straight line from ``start`` to ``goal`` (platform coordinates)."""
+
+    kind: Literal["line"] = "line"
+    start: list[float] = Field(min_length=1)
+    goal: list[float] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _same_length(self) -> "LinePathSpec":
+        if len(self.start) != len(self.goal):
+            raise ValueError(
+                f"start has {len(self.start)} coordinates but goal has {len(self.goal)}"
+            )
+        return self
+
+    def build(self) -> LinePath:
+        return LinePath(tuple(self.start), tuple(self.goal))
+
+
+class QuinticLawSpec(_Spec):
+    """The rest-to-rest quintic ``s = 10τ³ − 15τ⁴ + 6τ⁵`` over ``duration`` s."""
+
+    kind: Literal["quintic"]
+    name: str = Field(min_length=1)
+    duration: PositiveFloat
+    source: str | None = None
+
+    def build(self) -> PolynomialLaw:
+        return rest_to_rest_quintic(self.duration, self.name)
+
+
+class PolynomialLawSpec(_Spec):
+    """A polynomial ``s(t)``, coefficients in ascending powers of ``t`` (s)."""
+
+    kind: Literal["polynomial"]
+    name: str = Field(min_length=1)
+    duration: PositiveFloat
+    coefficients: list[float] = Field(min_length=1)
+    source: str | None = None
+
+    def build(self) -> PolynomialLaw:
+        return PolynomialLaw(tuple(self.coefficients), self.duration, self.name)
+
+
+LawSpec = Annotated[Union[QuinticLawSpec, PolynomialLawSpec], Field(discriminator="kind")]
+
+
+class InverseDynamicsConfig(_Spec):
+    """Config of ``optsing inverse-dynamics``: a mechanism, a path, time laws on it."""
+
+    schema_version: Literal[1]
+    mechanism: MechanismSpec
+    path: LinePathSpec
+    laws: list[LawSpec] = Field(min_length=1)
+    samples: int = Field(401, ge=2, le=1_000_000)
+    #: The folder of the config file, for relative paths (set by :func:`load_config`).
+    base_dir: Path = Field(default=Path("."), exclude=True)
+    #: The mapping as read from the file, recorded with the results.
+    source: dict[str, Any] = Field(default_factory=dict, exclude=True)
+
+    @model_validator(mode="after")
+    def _unique_names(self) -> "InverseDynamicsConfig":
+        names = [law.name for law in self.laws]
+        duplicates = sorted({n for n in names if names.count(n) > 1})
+        if duplicates:
+            raise ValueError(f"law names must be unique, repeated: {duplicates}")
+        return self
+
+    def build(self) -> dict[str, Any]:
+        """The keyword arguments of :func:`optsing.api.inverse_dynamics`."""
+        mechanism = self.mechanism.build(self.base_dir)
+        path = self.path.build()
+        if path.dof != mechanism.m:
+            raise ConfigError(
+                f"path.start: {path.dof} coordinates, but {mechanism.name!r} has {mechanism.m} "
+                f"({', '.join(mechanism.platform_coordinates)})"
+            )
+        return {
+            "mechanism": mechanism,
+            "trajectories": [PathTrajectory(path, law.build(), law.name) for law in self.laws],
+            "samples": self.samples,
+            "config": self.source,
+        }
+
+
+ConfigModel = TypeVar("ConfigModel", bound=BaseModel)
+
+
+def load_config(path: str | Path, model: type[ConfigModel]) -> ConfigModel:
+    """Read a YAML config file and validate it against ``model``.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the cause: a missing file, invalid YAML, not a mapping, or
+        the first invalid field (with its dotted path).
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such config file") from None
+    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot read the config: {exc.__class__.__name__}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or "parse error"
+        raise ConfigError(f"{path}: not valid YAML{where}: {problem}") from None
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{path}: a config must be a YAML mapping, got {type(data).__name__}")
+    for internal in ("base_dir", "source"):
+        if internal in data:
+            raise ConfigError(f"{path}: {internal}: extra inputs are not permitted")
+    try:
+        return model.model_validate({**data, "base_dir": path.parent, "source": dict(data)})
+    except ValidationError as exc:
+        raise ConfigError(f"{path}: {_first_error(exc)}") from None
+
+
+def _first_error(exc: ValidationError) -> str:
+    errors = exc.errors(include_url=False)
+    first = errors[0]
+    location = ".".join(str(part) for part in first["loc"]) or "(top level)"
+    message = first["msg"]
+    if first["type"] == "missing":
+        message = "missing field"
+    elif first["type"] == "extra_forbidden":
+        message = "unknown key"
+    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+    return f"{location}: {message}{more}"

@@ -27,6 +27,18 @@ from .mechanism import (
     RigidBody,
     WorkingMode,
 )
+from .laws import DerivativeCondition, PaperMethodLaw, paper_method_law, polynomial_through
+from .singularity import (
+    DetectedCrossing,
+    PathCondition,
+    WorkspaceMap,
+    condition_residual,
+    find_crossings,
+    null_direction,
+    path_condition,
+    workspace_map,
+)
+from .verify import CertificationSettings, Certificate, CrossingReport, Verdict, certify
 from .trajectory import (
     GeometricPath,
     LinePath,
@@ -63,5 +75,22 @@ __all__ = [
     "PolynomialLaw",
     "Trajectory",
     "rest_to_rest_quintic",
+    "DerivativeCondition",
+    "PaperMethodLaw",
+    "paper_method_law",
+    "polynomial_through",
+    "DetectedCrossing",
+    "PathCondition",
+    "WorkspaceMap",
+    "condition_residual",
+    "find_crossings",
+    "null_direction",
+    "path_condition",
+    "workspace_map",
+    "CertificationSettings",
+    "Certificate",
+    "CrossingReport",
+    "Verdict",
+    "certify",
     "__version__",
 ]

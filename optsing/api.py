@@ -24,10 +24,21 @@ from typing import Any, Iterator, Mapping, Sequence
 import casadi as ca
 import numpy as np
 
+from . import plots
 from .mechanism import Mechanism, MotionSamples
+from .singularity import WorkspaceMap, workspace_map
 from .trajectory import Trajectory
+from .verify import CertificationSettings, Certificate, certify
 
-__all__ = ["InverseDynamicsReport", "inverse_dynamics", "versions", "motion_table"]
+__all__ = [
+    "InverseDynamicsReport",
+    "inverse_dynamics",
+    "AnalysisReport",
+    "WorkspaceSpec",
+    "analyze",
+    "versions",
+    "motion_table",
+]
 
 logger = logging.getLogger(__name__)
 
@@ -159,6 +170,132 @@ def inverse_dynamics(
                 write_csv(stage / f"{name}.csv", *motion_table(mechanism, motion))
             write_json(stage / "summary.json", summary)
     return report
+
+
+@dataclass(frozen=True)
+class WorkspaceSpec:
+    """Where to map the loci: ranges of two platform coordinates (see :func:`workspace_map`)."""
+
+    bounds: tuple[tuple[float, float], tuple[float, float]]
+    resolution: int = 250
+    axes: tuple[int, int] = (0, 1)
+    fixed: tuple[float, ...] | None = None
+
+
+@dataclass(frozen=True)
+class AnalysisReport:
+    """Certificates of trajectories on one mechanism, and its workspace map.
+
+    Attributes
+    ----------
+    mechanism : Mechanism
+    certificates : list of Certificate
+    workspace : WorkspaceMap or None
+    summary : dict
+        What ``summary.json`` holds (JSON-ready).
+    """
+
+    mechanism: Mechanism
+    certificates: list[Certificate]
+    workspace: WorkspaceMap | None
+    summary: dict[str, Any]
+
+
+def analyze(
+    mechanism: Mechanism,
+    trajectories: Sequence[Trajectory],
+    torque_limit: Sequence[float] | float | None = None,
+    settings: CertificationSettings | None = None,
+    workspace: WorkspaceSpec | None = None,
+    annotations: Mapping[str, Mapping[str, Any]] | None = None,
+    out_dir: str | os.PathLike | None = None,
+    config: Mapping[str, Any] | None = None,
+) -> AnalysisReport:
+    """Certify each trajectory; map the loci; write the summary, CSVs and plots.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    trajectories : sequence of Trajectory
+        Each with a ``name``.
+    torque_limit : float or sequence of float, optional
+        ``τ_max,i`` for the verdicts.
+    settings : CertificationSettings, optional
+    workspace : WorkspaceSpec, optional
+        If given, the loci are mapped and drawn with the paths.
+    annotations : mapping, optional
+        Extra JSON entries per trajectory name (e.g. how a law was built).
+    out_dir : path, optional
+        If given, write ``summary.json``, ``<name>.csv`` per trajectory (the
+        certification grid: t, platform coordinates, joints, torques, det A),
+        ``torques.png`` and, with a workspace, ``workspace.png``.
+    config : mapping, optional
+        Recorded in ``summary.json``.
+
+    Returns
+    -------
+    AnalysisReport
+    """
+    annotations = annotations or {}
+    certificates = [certify(mechanism, traj, torque_limit, settings) for traj in trajectories]
+    entries = []
+    for traj, cert in zip(trajectories, certificates):
+        entry = cert.to_dict()
+        law = getattr(traj, "law", None)
+        if law is not None and hasattr(law, "coefficients"):
+            entry["coefficients"] = list(law.coefficients)
+        entry.update(annotations.get(cert.name, {}))
+        entry["csv"] = f"{cert.name}.csv"
+        entries.append(entry)
+    ws = None
+    if workspace is not None:
+        ws = workspace_map(mechanism, workspace.bounds, workspace.resolution, workspace.axes,
+                           workspace.fixed)
+    summary = {
+        "command": "analyze",
+        "mechanism": {"name": mechanism.name, "parameters": mechanism.parameters},
+        "trajectories": entries,
+        "versions": versions(),
+        "config": dict(config or {}),
+    }
+    report = AnalysisReport(mechanism, certificates, ws, summary)
+    if out_dir is not None:
+        figures = {"torques.png": plots.torque_figure(mechanism, certificates)}
+        if ws is not None:
+            figures["workspace.png"] = plots.workspace_figure(
+                mechanism, ws, _sampled_paths(trajectories), _key_poses(certificates[0])
+            )
+        with staged_output(out_dir) as stage:
+            for cert in certificates:
+                write_csv(stage / f"{cert.name}.csv", *motion_table(mechanism, cert.motion))
+            for filename, figure in figures.items():
+                plots.save(figure, stage / filename)
+            write_json(stage / "summary.json", summary)
+    return report
+
+
+def _sampled_paths(trajectories: Sequence[Trajectory]) -> list[tuple[str, np.ndarray]]:
+    """One drawn path per distinct geometric path (laws on the same path share it)."""
+    drawn, seen = [], []
+    for traj in trajectories:
+        path = getattr(traj, "path", None)
+        if path is not None:
+            if any(path == other for other in seen):
+                continue
+            seen.append(path)
+            drawn.append(("path", np.atleast_2d(path(np.linspace(0.0, 1.0, 200)))))
+        else:
+            t = np.linspace(0.0, traj.duration, 400)
+            drawn.append((getattr(traj, "name", "trajectory"), np.atleast_2d(traj(t))))
+    return drawn
+
+
+def _key_poses(certificate: Certificate) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    motion = certificate.motion
+    poses = [("start", motion.x[0], motion.q[0])]
+    poses += [(f"crossing t={c.t:.3g} s", c.x, c.q) for c in certificate.crossings]
+    poses.append(("end", motion.x[-1], motion.q[-1]))
+    return poses
 
 
 # --------------------------------------------------------------------------------------

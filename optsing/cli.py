@@ -13,7 +13,7 @@ import sys
 from typing import Sequence
 
 from . import api
-from .config import InverseDynamicsConfig, load_config, registered_mechanisms
+from .config import AnalyzeConfig, InverseDynamicsConfig, load_config, registered_mechanisms
 from .errors import InputError, OptsingError
 
 __all__ = ["main"]
@@ -35,6 +35,13 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
+    ana = sub.add_parser(
+        "analyze", help="certify time laws on a path: crossings, bounded torques, verdicts"
+    )
+    ana.add_argument("config", help="YAML config (see configs/five_bar_paper.yaml)")
+    ana.add_argument("--out", required=True, help="output folder")
+    ana.set_defaults(run=_analyze)
+
     inv = sub.add_parser(
         "inverse-dynamics",
         help="joint motion and torques of time laws on a path, sampled (no certificate)",
@@ -54,6 +61,22 @@ def _inverse_dynamics(args: argparse.Namespace) -> int:
     for entry in report.summary["trajectories"]:
         peaks = ", ".join(f"{p:.4g}" for p in entry["grid_peak_torque"])
         print(f"{entry['name']:>24}: {entry['duration']:.3g} s, grid peak |tau| = [{peaks}]")
+    print(f"wrote {args.out}")
+    return EXIT_OK
+
+
+def _analyze(args: argparse.Namespace) -> int:
+    config = load_config(args.config, AnalyzeConfig)
+    report = api.analyze(**config.build(), out_dir=args.out)
+    print(f"{'law':>16}  {'duration':>8}  {'verdict':<15}  {'peak |tau|':<22}  {'k (max)':>9}  residual")
+    for entry in report.summary["trajectories"]:
+        peaks = ", ".join(f"{p:.4g}" for p in entry["peak_torque"])
+        ks = [max(c["singular_coefficient"]) for c in entry["crossings"]]
+        residuals = [c["residual"] for c in entry["crossings"]]
+        k = f"{max(ks):.2e}" if ks else "-"
+        r = ", ".join(f"{v:.2e}" for v in residuals) or "-"
+        print(f"{entry['name']:>16}  {entry['duration']:8.3g}  {entry['verdict']:<15}  "
+              f"[{peaks}]{'':<{max(0, 20 - len(peaks))}}  {k:>9}  {r}")
     print(f"wrote {args.out}")
     return EXIT_OK
 

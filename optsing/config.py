@@ -25,12 +25,24 @@ from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Annotated, Any, Literal, Mapping, TypeVar, Union
 
+import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PositiveFloat,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
+from .api import WorkspaceSpec
 from .errors import ConfigError, InputError
+from .laws import paper_method_law
 from .mechanism import Mechanism
-from .trajectory import LinePath, PathTrajectory, PolynomialLaw, rest_to_rest_quintic
+from .trajectory import GeometricPath, LinePath, PathTrajectory, PolynomialLaw, rest_to_rest_quintic
+from .verify import CertificationSettings
 
 __all__ = [
     "MECHANISM_ENTRY_POINT_GROUP",
@@ -39,7 +51,11 @@ __all__ = [
     "LinePathSpec",
     "QuinticLawSpec",
     "PolynomialLawSpec",
+    "PaperMethodLawSpec",
+    "CertificationSpec",
+    "WorkspaceMapSpec",
     "InverseDynamicsConfig",
+    "AnalyzeConfig",
     "registered_mechanisms",
     "load_config",
 ]
@@ -150,8 +166,8 @@ class QuinticLawSpec(_Spec):
     duration: PositiveFloat
     source: str | None = None
 
-    def build(self) -> PolynomialLaw:
-        return rest_to_rest_quintic(self.duration, self.name)
+    def build(self, mechanism: Mechanism, path: GeometricPath) -> tuple[PolynomialLaw, dict]:
+        return rest_to_rest_quintic(self.duration, self.name), {}
 
 
 class PolynomialLawSpec(_Spec):
@@ -163,36 +179,61 @@ class PolynomialLawSpec(_Spec):
     coefficients: list[float] = Field(min_length=1)
     source: str | None = None
 
-    def build(self) -> PolynomialLaw:
-        return PolynomialLaw(tuple(self.coefficients), self.duration, self.name)
+    def build(self, mechanism: Mechanism, path: GeometricPath) -> tuple[PolynomialLaw, dict]:
+        return PolynomialLaw(tuple(self.coefficients), self.duration, self.name), {}
 
 
-LawSpec = Annotated[Union[QuinticLawSpec, PolynomialLawSpec], Field(discriminator="kind")]
+class PaperMethodLawSpec(_Spec):
+    """The paper's method (eqs. 29–37) with the condition optsing derives on the path."""
+
+    kind: Literal["paper_method"]
+    name: str = Field(min_length=1)
+    duration: PositiveFloat
+    crossing_time: PositiveFloat
+    crossing_rate: float
+    source: str | None = None
+
+    def build(self, mechanism: Mechanism, path: GeometricPath) -> tuple[PolynomialLaw, dict]:
+        built = paper_method_law(
+            mechanism, path, self.duration, self.crossing_time, self.crossing_rate, self.name
+        )
+        return built.law, {
+            "method": {
+                "crossing_time": built.crossing_time,
+                "crossing_rate": built.crossing_rate,
+                "crossing_acceleration": built.crossing_acceleration,
+                "crossing_s": built.condition.s,
+                "condition": built.condition.as_dict(),
+            }
+        }
 
 
-class InverseDynamicsConfig(_Spec):
-    """Config of ``optsing inverse-dynamics``: a mechanism, a path, time laws on it."""
+LawSpec = Annotated[
+    Union[QuinticLawSpec, PolynomialLawSpec, PaperMethodLawSpec], Field(discriminator="kind")
+]
+
+
+class _PathProblemConfig(_Spec):
+    """A mechanism, a path, and time laws on it (shared by several commands)."""
 
     schema_version: Literal[1]
     mechanism: MechanismSpec
     path: LinePathSpec
     laws: list[LawSpec] = Field(min_length=1)
-    samples: int = Field(401, ge=2, le=1_000_000)
     #: The folder of the config file, for relative paths (set by :func:`load_config`).
     base_dir: Path = Field(default=Path("."), exclude=True)
     #: The mapping as read from the file, recorded with the results.
     source: dict[str, Any] = Field(default_factory=dict, exclude=True)
 
     @model_validator(mode="after")
-    def _unique_names(self) -> "InverseDynamicsConfig":
+    def _unique_names(self) -> "_PathProblemConfig":
         names = [law.name for law in self.laws]
         duplicates = sorted({n for n in names if names.count(n) > 1})
         if duplicates:
             raise ValueError(f"law names must be unique, repeated: {duplicates}")
         return self
 
-    def build(self) -> dict[str, Any]:
-        """The keyword arguments of :func:`optsing.api.inverse_dynamics`."""
+    def _build_problem(self) -> tuple[Mechanism, list[PathTrajectory], dict[str, dict]]:
         mechanism = self.mechanism.build(self.base_dir)
         path = self.path.build()
         if path.dof != mechanism.m:
@@ -200,10 +241,106 @@ class InverseDynamicsConfig(_Spec):
                 f"path.start: {path.dof} coordinates, but {mechanism.name!r} has {mechanism.m} "
                 f"({', '.join(mechanism.platform_coordinates)})"
             )
+        mechanism.joint_path(path(np.linspace(0.0, 1.0, 401)))  # reach and Type-1, up front
+        trajectories, annotations = [], {}
+        for k, spec in enumerate(self.laws):
+            try:
+                law, notes = spec.build(mechanism, path)
+            except ConfigError:
+                raise
+            except InputError as exc:
+                raise ConfigError(f"laws.{k} ({spec.name}): {exc}") from None
+            trajectories.append(PathTrajectory(path, law, spec.name))
+            annotations[spec.name] = {"source": spec.source, **notes} if spec.source else notes
+        return mechanism, trajectories, annotations
+
+
+class InverseDynamicsConfig(_PathProblemConfig):
+    """Config of ``optsing inverse-dynamics``: a mechanism, a path, time laws on it."""
+
+    samples: int = Field(401, ge=2, le=1_000_000)
+
+    def build(self) -> dict[str, Any]:
+        """The keyword arguments of :func:`optsing.api.inverse_dynamics`."""
+        mechanism, trajectories, _ = self._build_problem()
         return {
             "mechanism": mechanism,
-            "trajectories": [PathTrajectory(path, law.build(), law.name) for law in self.laws],
+            "trajectories": trajectories,
             "samples": self.samples,
+            "config": self.source,
+        }
+
+
+class CertificationSpec(_Spec):
+    """Tolerances of the certificate (defaults: DESIGN.md §4)."""
+
+    samples: int = Field(4001, ge=3, le=1_000_000)
+    bounded_tolerance: PositiveFloat = 1e-6
+    limit_tolerance: float = Field(1e-3, ge=0.0)
+    window: float = Field(0.01, gt=0.0, lt=0.5)
+
+    def build(self) -> CertificationSettings:
+        return CertificationSettings(
+            samples=self.samples,
+            bounded_tolerance=self.bounded_tolerance,
+            limit_tolerance=self.limit_tolerance,
+            window=self.window,
+        )
+
+
+class WorkspaceMapSpec(_Spec):
+    """Where to map the Type-1 and Type-2 loci: two platform coordinates' ranges."""
+
+    bounds: tuple[tuple[float, float], tuple[float, float]]
+    resolution: int = Field(250, ge=10, le=2000)
+    axes: tuple[int, int] = (0, 1)
+    fixed: list[float] | None = None
+
+    @field_validator("bounds")
+    @classmethod
+    def _increasing(cls, bounds):
+        for lo, hi in bounds:
+            if not lo < hi:
+                raise ValueError(f"bounds must be increasing ranges, got [{lo}, {hi}]")
+        return bounds
+
+    @field_validator("axes")
+    @classmethod
+    def _distinct(cls, axes):
+        if axes[0] == axes[1]:
+            raise ValueError("axes must be two different platform coordinates")
+        return axes
+
+    def build(self, mechanism: Mechanism) -> WorkspaceSpec:
+        if max(self.axes) >= mechanism.m or min(self.axes) < 0:
+            raise ConfigError(f"workspace.axes: {mechanism.name!r} has {mechanism.m} coordinates")
+        if self.fixed is not None and len(self.fixed) != mechanism.m:
+            raise ConfigError(f"workspace.fixed: needs {mechanism.m} coordinates")
+        fixed = None if self.fixed is None else tuple(self.fixed)
+        return WorkspaceSpec(self.bounds, self.resolution, self.axes, fixed)
+
+
+class AnalyzeConfig(_PathProblemConfig):
+    """Config of ``optsing analyze``: certify time laws on a path; map the loci."""
+
+    torque_limit: PositiveFloat | list[PositiveFloat] | None = None
+    certification: CertificationSpec = Field(default_factory=CertificationSpec)
+    workspace: WorkspaceMapSpec | None = None
+
+    def build(self) -> dict[str, Any]:
+        """The keyword arguments of :func:`optsing.api.analyze`."""
+        mechanism, trajectories, annotations = self._build_problem()
+        if isinstance(self.torque_limit, list) and len(self.torque_limit) != mechanism.n:
+            raise ConfigError(
+                f"torque_limit: {len(self.torque_limit)} values for {mechanism.n} drives"
+            )
+        return {
+            "mechanism": mechanism,
+            "trajectories": trajectories,
+            "torque_limit": self.torque_limit,
+            "settings": self.certification.build(),
+            "workspace": None if self.workspace is None else self.workspace.build(mechanism),
+            "annotations": annotations,
             "config": self.source,
         }
 

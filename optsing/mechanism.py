@@ -217,28 +217,74 @@ class MechanismFunctions:
 
     Inputs are named ``x, xd, xdd`` (platform coordinates and their first two time
     derivatives, shape (m,)) and ``q, qd, qdd`` (actuated joints, shape (n,)).
+
+    Attributes
+    ----------
+    closure : ca.Function
+        (x, q) -> f, shape (m,)
+    A : ca.Function
+        (x, q) -> ∂f/∂x, shape (m, m)
+    B : ca.Function
+        (x, q) -> −∂f/∂q, shape (m, n)
+    det_A : ca.Function
+        (x, q) -> det A
+    det_B : ca.Function
+        (x, q) -> det B
+    closure_bias : ca.Function
+        (x, xd, q, qd) -> c with A ẍ + c = B q̈
+    joint_velocity : ca.Function
+        (x, xd, q) -> q̇ = B⁻¹ A ẋ
+    joint_acceleration : ca.Function
+        (x, xd, xdd, q) -> q̈
+    platform_wrench : ca.Function
+        (x, xd, xdd, q, qd, qdd) -> W_p
+    joint_wrench : ca.Function
+        (x, xd, xdd, q, qd, qdd) -> W_b
+    inverse_dynamics : ca.Function
+        (x, xd, xdd, q) -> qd, qdd, W_p, W_b, lambda, tau
+    mass_matrix : ca.Function
+        (x, q) -> M, shape (m+n, m+n)
+    dynamic_bias : ca.Function
+        (x, xd, q, qd) -> h with W_z = M z̈ + h
+    constraint_jacobian : ca.Function
+        (x, q) -> G = [A, −B], shape (m, m+n)
+    lagrangian : ca.Function
+        (x, xd, q, qd) -> L
+    energy : ca.Function
+        (x, xd, q, qd) -> E = żᵀ ∂L/∂ż − L
+    rate_to_twist : ca.Function
+        (x) -> E(x), parameter rates to twist, shape (m, m)
+    twist_jacobian : ca.Function
+        (x, q) -> A_t = A E⁻¹, shape (m, m)
+    mode_values : ca.Function | None
+        (x, q) -> working-mode functions
+    closed_form_ik : ca.Function | None
+        (x) -> q, the declared closed form
+    skeleton : ca.Function | None
+        (x, q) -> polylines (P, 2 or 3) that draw the mechanism
     """
 
-    closure: ca.Function  #: (x, q) -> f, shape (m,)
-    A: ca.Function  #: (x, q) -> ∂f/∂x, shape (m, m)
-    B: ca.Function  #: (x, q) -> −∂f/∂q, shape (m, n)
-    det_A: ca.Function  #: (x, q) -> det A
-    det_B: ca.Function  #: (x, q) -> det B
-    closure_bias: ca.Function  #: (x, xd, q, qd) -> c with A ẍ + c = B q̈
-    joint_velocity: ca.Function  #: (x, xd, q) -> q̇ = B⁻¹ A ẋ
-    joint_acceleration: ca.Function  #: (x, xd, xdd, q) -> q̈
-    platform_wrench: ca.Function  #: (x, xd, xdd, q, qd, qdd) -> W_p
-    joint_wrench: ca.Function  #: (x, xd, xdd, q, qd, qdd) -> W_b
-    inverse_dynamics: ca.Function  #: (x, xd, xdd, q) -> qd, qdd, W_p, W_b, lambda, tau
-    mass_matrix: ca.Function  #: (x, q) -> M, shape (m+n, m+n)
-    dynamic_bias: ca.Function  #: (x, xd, q, qd) -> h with W_z = M z̈ + h
-    constraint_jacobian: ca.Function  #: (x, q) -> G = [A, −B], shape (m, m+n)
-    lagrangian: ca.Function  #: (x, xd, q, qd) -> L
-    energy: ca.Function  #: (x, xd, q, qd) -> E = żᵀ ∂L/∂ż − L
-    rate_to_twist: ca.Function  #: (x) -> E(x), parameter rates to twist, shape (m, m)
-    twist_jacobian: ca.Function  #: (x, q) -> A_t = A E⁻¹, shape (m, m)
-    mode_values: ca.Function | None  #: (x, q) -> working-mode functions
-    closed_form_ik: ca.Function | None  #: (x) -> q, the declared closed form
+    closure: ca.Function
+    A: ca.Function
+    B: ca.Function
+    det_A: ca.Function
+    det_B: ca.Function
+    closure_bias: ca.Function
+    joint_velocity: ca.Function
+    joint_acceleration: ca.Function
+    platform_wrench: ca.Function
+    joint_wrench: ca.Function
+    inverse_dynamics: ca.Function
+    mass_matrix: ca.Function
+    dynamic_bias: ca.Function
+    constraint_jacobian: ca.Function
+    lagrangian: ca.Function
+    energy: ca.Function
+    rate_to_twist: ca.Function
+    twist_jacobian: ca.Function
+    mode_values: ca.Function | None
+    closed_form_ik: ca.Function | None
+    skeleton: ca.Function | None
 
     def __iter__(self):
         return (getattr(self, name) for name in self.__dataclass_fields__)
@@ -329,6 +375,9 @@ class Mechanism:
     type1_tolerance : float, optional
         A pose is taken as Type-1 singular when :meth:`type1_measure` is below this
         value.
+    skeleton : callable, optional
+        ``skeleton(x, q)`` returns polylines, each a sequence of points (CasADi
+        expressions of ``x`` and ``q``), that draw the mechanism (plots, animations).
 
     Examples
     --------
@@ -364,6 +413,7 @@ class Mechanism:
         characteristic_length: float = 1.0,
         parameters: Mapping[str, object] | None = None,
         type1_tolerance: float = 1e-9,
+        skeleton: Callable[[ca.SX, ca.SX], Sequence[Sequence[Expression]]] | None = None,
     ) -> None:
         self.name = str(name)
         self.platform_coordinates = tuple(str(c) for c in platform_coordinates)
@@ -399,7 +449,8 @@ class Mechanism:
                 "'joint_seed' for Newton's method"
             )
         self.functions = self._derive(
-            closure, bodies, lagrangian, gravity, potential, inverse_kinematics, rate_to_twist
+            closure, bodies, lagrangian, gravity, potential, inverse_kinematics, rate_to_twist,
+            skeleton,
         )
         self._newton = None if inverse_kinematics is not None else self._build_newton()
 
@@ -411,7 +462,9 @@ class Mechanism:
 
     # ---------------------------------------------------------------- derivation
 
-    def _derive(self, closure, bodies, lagrangian, gravity, potential, ik, rate_to_twist):
+    def _derive(
+        self, closure, bodies, lagrangian, gravity, potential, ik, rate_to_twist, skeleton
+    ):
         m, n = self.m, self.n
         x, xd, xdd = (ca.SX.sym(s, m) for s in ("x", "xd", "xdd"))
         q, qd, qdd = (ca.SX.sym(s, n) for s in ("q", "qd", "qdd"))
@@ -500,6 +553,10 @@ class Mechanism:
             if q_of_x.shape != (n, 1):
                 raise MechanismDeclarationError(f"inverse_kinematics must return {n} joints")
             closed_form = fn("inverse_kinematics", [x], [q_of_x], ["x"], ["q"])
+        drawing = None
+        if skeleton is not None:
+            lines = [ca.horzcat(*[_column(point) for point in line]).T for line in skeleton(x, q)]
+            drawing = fn("skeleton", xq, lines, xq_names, [f"line{k}" for k in range(len(lines))])
 
         return MechanismFunctions(
             closure=fn("closure", xq, [f], xq_names, ["f"]),
@@ -530,6 +587,7 @@ class Mechanism:
             twist_jacobian=fn("twist_jacobian", [X, Q], [A_t], ["x", "q"], ["A_t"]),
             mode_values=mode_values,
             closed_form_ik=closed_form,
+            skeleton=drawing,
         )
 
     def _build_newton(self) -> ca.Function:
@@ -752,6 +810,56 @@ class Mechanism:
             )
         ok &= self.in_working_mode(xs, safe)
         return qs, ok
+
+    def reachable(self, xs) -> tuple[np.ndarray, np.ndarray]:
+        """Inverse kinematics of independent poses, without raising (for workspace maps).
+
+        Parameters
+        ----------
+        xs : array_like
+            Shape (N, m).
+
+        Returns
+        -------
+        q : ndarray
+            Shape (N, n); NaN rows where the pose is out of reach in the working mode
+            or on the Type-1 locus.
+        ok : ndarray of bool
+            Shape (N,).
+        """
+        xs = np.atleast_2d(np.asarray(xs, dtype=float))
+        if self.functions.closed_form_ik is None:
+            rows = [self._solve_ik_or_none(x) for x in xs]
+            ok = np.array([r is not None for r in rows])
+            qs = np.array([r if r is not None else np.full(self.n, np.nan) for r in rows])
+            return qs, ok
+        try:
+            qs, ok = self._solve_ik(xs, None)
+        except Type1SingularityError:
+            ok_rows = [self._solve_ik_or_none(x) is not None for x in xs]
+            qs, ok = np.atleast_2d(_evaluate(self.functions.closed_form_ik, xs)), np.array(ok_rows)
+        qs = np.where(ok[:, None], qs, np.nan)
+        return qs, ok
+
+    def _solve_ik_or_none(self, x: np.ndarray) -> np.ndarray | None:
+        try:
+            qs, ok = self._solve_ik(x[None, :], None)
+        except Type1SingularityError:
+            return None
+        return qs[0] if ok[0] else None
+
+    def skeleton(self, x, q) -> list[np.ndarray]:
+        """The declared drawing of the mechanism at one pose: polylines of points.
+
+        Returns
+        -------
+        list of ndarray
+            Each of shape (P, 2) or (P, 3), m; empty if no skeleton was declared.
+        """
+        if self.functions.skeleton is None:
+            return []
+        outputs = self.functions.skeleton.call([np.asarray(x, float), np.asarray(q, float)])
+        return [np.asarray(o, dtype=float) for o in outputs]
 
     def _in_mode(self) -> str:
         return "" if self.working_mode is None else f" in working mode {self.working_mode.name!r}"

@@ -209,6 +209,7 @@ def five_bar(
         inverse_kinematics=None if newton_ik else inverse_kinematics,
         # Newton's start: the elbows of the crossing mode, both links pointing up.
         joint_seed=(np.radians(100.0), np.radians(80.0)),
+        skeleton=lambda x, q: [[base_A, *joints(x, q), base_E]],
         parameters={"model": model.value, **asdict(p)},
     )
 

@@ -16,10 +16,12 @@ from optsing.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "five_bar_inverse_dynamics.yaml"
+ANALYZE_CONFIG = ROOT / "configs" / "five_bar_paper.yaml"
+COMMAND_CONFIGS = {"inverse-dynamics": CONFIG, "analyze": ANALYZE_CONFIG}
 
 
-def _config(**changes):
-    data = yaml.safe_load(CONFIG.read_text())
+def _config(base=CONFIG, **changes):
+    data = yaml.safe_load(base.read_text())
     for dotted, value in changes.items():
         node, *path = dotted.split(".")
         target = data
@@ -63,32 +65,40 @@ def _write(tmp_path, text_or_data) -> Path:
     return path
 
 
-@pytest.mark.parametrize(
-    "content, message",
-    [
-        (_config(samplez=3), r"samplez: unknown key"),
-        (_config(samples="many"), r"samples: Input should be a valid integer"),
-        (_config(**{"laws.0.duration": -1.0}), r"laws\.0\.polynomial\.duration: Input should be greater than 0"),
-        (_config(path=_DELETE), r"path: missing field"),
-        (_config(schema_version=2), r"schema_version: Input should be 1"),
-        (_config(**{"mechanism.name": "six_bar"}), r"mechanism\.name: unknown mechanism 'six_bar'"),
-        (_config(**{"mechanism.options": {"model": "springs"}}), r"mechanism\.options: 'springs' is not a valid FiveBarModel"),
-        (_config(**{"mechanism.options": {"L9": 1.0}}), r"mechanism\.options: .*L9"),
-        (_config(**{"path.goal": [0.0, 0.1, 0.2]}), r"path: Value error, start has 2 coordinates but goal has 3"),
-        (_config(**{"path.start": [0.0, 0.6]}), r"pose \(0, 0\.6\) .* out of reach"),
-        (_config(**{"path.start": [0.0, 0.3], "path.goal": [0.0, 0.55]}), r"Type-1 singularity"),
-        ("laws: [unclosed", r"not valid YAML at line 1"),
-        ("- just\n- a list\n", r"must be a YAML mapping, got list"),
-    ],
-    ids=[
-        "unknown-key", "wrong-type", "bad-value", "missing-field", "schema-version",
-        "unknown-mechanism", "bad-option-value", "unknown-option", "inconsistent-path",
-        "pose-out-of-reach", "path-through-type1", "not-yaml", "not-a-mapping",
-    ],
-)
-def test_bad_config_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys, content, message):
+BAD_CONFIGS = {
+    "unknown-key": ({"samplez": 3}, r"samplez: unknown key"),
+    "bad-value": ({"laws.0.duration": -1.0}, r"laws\.0\.polynomial\.duration: Input should be greater than 0"),
+    "missing-field": ({"path": _DELETE}, r"path: missing field"),
+    "wrong-type": ({"path.start": "here"}, r"path\.start: Input should be a valid list"),
+    "schema-version": ({"schema_version": 2}, r"schema_version: Input should be 1"),
+    "unknown-mechanism": ({"mechanism.name": "six_bar"}, r"mechanism\.name: unknown mechanism 'six_bar'"),
+    "bad-option-value": ({"mechanism.options": {"model": "springs"}}, r"mechanism\.options: 'springs' is not a valid FiveBarModel"),
+    "unknown-option": ({"mechanism.options": {"L9": 1.0}}, r"mechanism\.options: .*L9"),
+    "inconsistent-path": ({"path.goal": [0.0, 0.1, 0.2]}, r"path: Value error, start has 2 coordinates but goal has 3"),
+    "wrong-dimension": ({"path.start": [0.0, 0.3, 0.0], "path.goal": [0.0, 0.2, 0.0]}, r"path\.start: 3 coordinates, but .* has 2"),
+    "pose-out-of-reach": ({"path.start": [0.0, 0.6]}, r"pose \(0, 0\.6\) .* out of reach"),
+    "path-through-type1": ({"path.start": [0.0, 0.3], "path.goal": [0.0, 0.55]}, r"Type-1 singularity"),
+}
+TEXT_CONFIGS = {
+    "not-yaml": ("laws: [unclosed", r"not valid YAML at line 1"),
+    "not-a-mapping": ("- just\n- a list\n", r"must be a YAML mapping, got list"),
+}
+ANALYZE_ONLY = {
+    "torque-limit-length": ({"torque_limit": [1.0, 2.0, 3.0]}, r"torque_limit: 3 values for 2 drives"),
+    "certification-key": ({"certification.sample": 10}, r"certification\.sample: unknown key"),
+    "workspace-bounds": ({"workspace.bounds": [[0.5, -0.5], [0, 1]]}, r"workspace\.bounds: Value error, bounds must be increasing"),
+    "paper-method-no-crossing": ({"path.goal": [0.05, 0.40]}, r"laws\.2 \(paper_method\): .*has 0"),
+}
+CASES = [
+    pytest.param(command, changes, message, id=f"{command}-{name}")
+    for command in COMMAND_CONFIGS
+    for name, (changes, message) in {**BAD_CONFIGS, **(ANALYZE_ONLY if command == "analyze" else {})}.items()
+]
+
+
+def _run_bad(tmp_path, capsys, command, content, message):
     out = tmp_path / "out"
-    code = main(["inverse-dynamics", str(_write(tmp_path, content)), "--out", str(out)])
+    code = main([command, str(_write(tmp_path, content)), "--out", str(out)])
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1 and err.startswith("optsing: error: ")
@@ -97,8 +107,21 @@ def test_bad_config_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys, cont
     assert sorted(p.name for p in tmp_path.iterdir()) == ["config.yaml"]
 
 
-def test_missing_config_file(tmp_path, capsys):
-    code = main(["inverse-dynamics", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "o")])
+@pytest.mark.parametrize("command, changes, message", CASES)
+def test_bad_config_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys, command, changes, message):
+    content = _config(COMMAND_CONFIGS[command], **changes)
+    _run_bad(tmp_path, capsys, command, content, message)
+
+
+@pytest.mark.parametrize("command", COMMAND_CONFIGS)
+@pytest.mark.parametrize("text, message", TEXT_CONFIGS.values(), ids=TEXT_CONFIGS)
+def test_unreadable_config_is_one_line_exit_2(tmp_path, capsys, command, text, message):
+    _run_bad(tmp_path, capsys, command, text, message)
+
+
+@pytest.mark.parametrize("command", COMMAND_CONFIGS)
+def test_missing_config_file(tmp_path, capsys, command):
+    code = main([command, str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "o")])
     assert code == 2
     assert "no such config file" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
@@ -141,3 +164,44 @@ def test_python_dash_m_runs_without_traceback(tmp_path):
     )
     assert run.returncode == 2
     assert "Traceback" not in run.stderr and "samplez: unknown key" in run.stderr
+
+
+@pytest.fixture(scope="module")
+def analysis(tmp_path_factory):
+    out = tmp_path_factory.mktemp("analyze") / "out"
+    assert main(["analyze", str(ANALYZE_CONFIG), "--out", str(out)]) == 0
+    return out, json.loads((out / "summary.json").read_text())
+
+
+def test_analyze_writes_summary_csvs_and_plots(analysis):
+    out, summary = analysis
+    assert sorted(p.name for p in out.iterdir()) == [
+        "paper_eq38.csv", "paper_eq39.csv", "paper_method.csv", "summary.json",
+        "torques.png", "workspace.png",
+    ]
+    verdicts = {e["name"]: e["verdict"] for e in summary["trajectories"]}
+    assert verdicts == {"paper_eq38": "not_passable", "paper_eq39": "not_passable",
+                        "paper_method": "passable"}
+    for entry in summary["trajectories"]:
+        assert {"name", "duration", "verdict", "peak_torque", "crossing_window", "crossings",
+                "coefficients"} <= set(entry)
+        (crossing,) = entry["crossings"]
+        assert {"t", "x", "t_s", "residual", "condition", "singular_coefficient",
+                "torque_before", "torque_after"} <= set(crossing)
+        assert set(crossing["condition"]) == {"alpha", "beta", "gamma"}
+    method = summary["trajectories"][2]
+    assert method["crossing_window"] is None and method["crossings"][0]["torque_before"] is not None
+    assert len(method["coefficients"]) == 9
+    assert summary["trajectories"][1]["crossings"][0]["torque_before"] is None
+    assert set(summary["versions"]) >= {"optsing", "casadi", "ipopt", "toppra"}
+    header = (out / "paper_method.csv").read_text().splitlines()[0]
+    assert header == "t,x,y,q1,q2,tau_q1,tau_q2,det_A"
+
+
+def test_analyze_prints_a_table(tmp_path, capsys):
+    config = _config(ANALYZE_CONFIG, workspace=_DELETE, **{"certification.samples": 801})
+    assert main(["analyze", str(_write(tmp_path, config)), "--out", str(tmp_path / "o")]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].split()[:3] == ["law", "duration", "verdict"]
+    assert "paper_method" in lines[3] and "passable" in lines[3]
+    assert not (tmp_path / "o" / "workspace.png").exists()

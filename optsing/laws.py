@@ -1,0 +1,182 @@
+"""Reference time laws: polynomials from boundary conditions, and the paper's method.
+
+The paper builds its laws by hand (eqs. 29–37): a polynomial ``s(t)`` whose value,
+rate and acceleration are prescribed at the start, at the end and at the crossing,
+where the acceleration is the one the condition demands. Here the same construction
+is generic — :func:`polynomial_through` solves any set of derivative conditions —
+and :func:`paper_method_law` applies it with the crossing that optsing finds on the
+path and the condition that optsing derives (DESIGN.md §3), not printed constants.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from .errors import InputError
+from .mechanism import Mechanism
+from .singularity import PathCondition, find_crossings, path_condition
+from .trajectory import GeometricPath, PolynomialLaw
+
+__all__ = ["DerivativeCondition", "polynomial_through", "PaperMethodLaw", "paper_method_law"]
+
+
+@dataclass(frozen=True)
+class DerivativeCondition:
+    """``s^(order)(time) = value``.
+
+    Attributes
+    ----------
+    time : float
+        s.
+    order : int
+        Derivative order (0: position, 1: rate, 2: acceleration, ...).
+    value : float
+        Prescribed value, in 1/s^order.
+    """
+
+    time: float
+    order: int
+    value: float
+
+
+def polynomial_through(
+    conditions: Sequence[DerivativeCondition], duration: float, name: str = "polynomial"
+) -> PolynomialLaw:
+    """The polynomial of lowest degree that meets the given derivative conditions.
+
+    With K conditions the degree is K − 1 and the linear system for the coefficients
+    is square; it is solved with time scaled to ``[0, 1]`` for conditioning.
+
+    Parameters
+    ----------
+    conditions : sequence of DerivativeCondition
+    duration : float
+        Length of the law's interval, s.
+    name : str, optional
+
+    Returns
+    -------
+    PolynomialLaw
+
+    Raises
+    ------
+    InputError
+        The conditions are inconsistent or do not determine the polynomial (e.g. two
+        conditions on the same derivative at the same time).
+
+    Examples
+    --------
+    The rest-to-rest quintic over 2 s (the paper's eq. 39):
+
+    >>> rest = [DerivativeCondition(t, k, v) for t, v in ((0, 0), (2, 1)) for k, v in
+    ...         ((0, v), (1, 0), (2, 0))]
+    >>> [round(c, 4) for c in polynomial_through(rest, 2.0).coefficients[3:]]
+    [1.25, -0.9375, 0.1875]
+    """
+    K = len(conditions)
+    if K == 0:
+        raise InputError("a polynomial law needs at least one condition")
+    T = float(duration)
+    system = np.zeros((K, K))
+    rhs = np.zeros(K)
+    for row, cond in enumerate(conditions):
+        tau = cond.time / T
+        for power in range(cond.order, K):
+            falling = math.perm(power, cond.order)
+            system[row, power] = falling * tau ** (power - cond.order)
+        rhs[row] = cond.value * T**cond.order  # d^k/dτ^k = T^k d^k/dt^k
+    if np.linalg.matrix_rank(system) < K:
+        raise InputError("the boundary conditions do not determine a unique polynomial")
+    scaled = np.linalg.solve(system, rhs)
+    return PolynomialLaw(tuple(scaled / T ** np.arange(K)), T, name)
+
+
+@dataclass(frozen=True)
+class PaperMethodLaw:
+    """The paper's method: a time law built from its boundary conditions.
+
+    Attributes
+    ----------
+    law : PolynomialLaw
+    condition : PathCondition
+        The condition at the crossing, as optsing derives it.
+    crossing_time : float
+        Time of the crossing, s.
+    crossing_rate : float
+        ``ṡ`` at the crossing, 1/s.
+    crossing_acceleration : float
+        ``s̈`` at the crossing that the condition demands, 1/s².
+    """
+
+    law: PolynomialLaw
+    condition: PathCondition
+    crossing_time: float
+    crossing_rate: float
+    crossing_acceleration: float
+
+
+def paper_method_law(
+    mechanism: Mechanism,
+    path: GeometricPath,
+    duration: float,
+    crossing_time: float,
+    crossing_rate: float,
+    name: str = "paper_method",
+    grid: int = 401,
+) -> PaperMethodLaw:
+    """The paper's eqs. (29)–(37) for a path with one Type-2 crossing.
+
+    Rest-to-rest (``s, ṡ, s̈ = 0, 0, 0`` at 0 and ``1, 0, 0`` at ``duration``), and at
+    ``crossing_time``: ``s = s*`` (the crossing that :func:`find_crossings` finds on
+    the path), ``ṡ = crossing_rate``, and ``s̈`` from the derived condition
+    ``α s̈ + β ṡ² + γ = 0``. Nine conditions, so a degree-8 polynomial.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    path : GeometricPath
+    duration : float
+        Total time, s (the paper: 2 s).
+    crossing_time : float
+        Time of the crossing, s (the paper: 1 s).
+    crossing_rate : float
+        ``ṡ`` at the crossing, 1/s (the paper: 1).
+    name : str, optional
+    grid : int, optional
+        Samples of ``s`` for the crossing search.
+
+    Raises
+    ------
+    InputError
+        The path does not cross the Type-2 locus exactly once, the crossing time is not
+        inside the motion, or the condition does not involve ``s̈`` (``α = 0``).
+    """
+    if not 0.0 < crossing_time < duration:
+        raise InputError(f"crossing_time must lie in (0, {duration}), got {crossing_time}")
+    crossings = find_crossings(mechanism, path, np.linspace(0.0, 1.0, grid))
+    if len(crossings) != 1:
+        raise InputError(
+            f"the paper's method needs a path with one Type-2 crossing, this one has "
+            f"{len(crossings)}"
+        )
+    condition = path_condition(mechanism, path, crossings[0].u)
+    if abs(condition.alpha) <= 1e-12 * max(abs(condition.beta), abs(condition.gamma), 1e-300):
+        raise InputError("the condition does not involve s̈ at the crossing (alpha = 0)")
+    sdd = condition.acceleration_for(crossing_rate)
+    conditions = [
+        DerivativeCondition(0.0, 0, 0.0),
+        DerivativeCondition(duration, 0, 1.0),
+        DerivativeCondition(crossing_time, 0, condition.s),
+        DerivativeCondition(0.0, 1, 0.0),
+        DerivativeCondition(duration, 1, 0.0),
+        DerivativeCondition(crossing_time, 1, crossing_rate),
+        DerivativeCondition(0.0, 2, 0.0),
+        DerivativeCondition(duration, 2, 0.0),
+        DerivativeCondition(crossing_time, 2, sdd),
+    ]
+    law = polynomial_through(conditions, duration, name)
+    return PaperMethodLaw(law, condition, float(crossing_time), float(crossing_rate), float(sdd))

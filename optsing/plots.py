@@ -1,0 +1,119 @@
+"""Figures of results: the only module that imports matplotlib.
+
+Figures are built on :class:`matplotlib.figure.Figure` directly (no ``pyplot``), so
+that plotting touches no global state and needs no display. Each function takes
+result objects and returns the figure; :func:`save` writes it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .mechanism import Mechanism
+from .singularity import WorkspaceMap
+from .verify import Certificate
+
+__all__ = ["torque_figure", "workspace_figure", "save"]
+
+_VERDICT_STYLE = {"passable": "-", "no_crossing": "-", "limits_exceeded": "--", "not_passable": ":"}
+
+
+def save(figure: Figure, path: str | Path, dpi: int = 130) -> None:
+    """Write a figure (format from the file suffix)."""
+    FigureCanvasAgg(figure)
+    figure.savefig(path, dpi=dpi)
+
+
+def torque_figure(mechanism: Mechanism, certificates: Sequence[Certificate]) -> Figure:
+    """Input efforts against time, one panel per drive, one line per trajectory.
+
+    The vertical range is set by the certified peaks (which leave out the window of
+    an unbounded crossing), so that a law whose torque grows without bound near the
+    crossing shows as a spike leaving the panel (the paper's Fig. 5) while the
+    bounded laws stay readable (Fig. 4). Crossings are marked; limits drawn.
+    """
+    n = mechanism.n
+    fig = Figure(figsize=(9, 2.6 * n + 0.6), layout="constrained")
+    axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
+    top = max((float(np.max(c.peak_torque)) for c in certificates), default=1.0)
+    for c in certificates:
+        top = max(top, float(np.max(c.torque_limit)) if c.torque_limit is not None else 0.0)
+    top = 1.25 * top if top > 0 else 1.0
+    for i, ax in enumerate(axes):
+        for c in certificates:
+            style = _VERDICT_STYLE.get(c.verdict.value, "-")
+            (line,) = ax.plot(c.motion.t, c.motion.tau[:, i], style, lw=1.4,
+                              label=f"{c.name} ({c.verdict.value})")
+            for report in c.crossings:
+                ax.axvline(report.t, color=line.get_color(), lw=0.6, alpha=0.5)
+                if report.bounded:
+                    ax.plot([report.t], [report.torque_after[i]], "o", ms=3, color=line.get_color())
+            if c.torque_limit is not None:
+                for sign in (-1, 1):
+                    ax.axhline(sign * c.torque_limit[i], color="0.3", lw=0.8, ls="-.")
+        ax.set_ylim(-top, top)
+        ax.set_ylabel(f"τ {mechanism.joint_coordinates[i]}")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("t (s)")
+    axes[0].legend(loc="upper left", fontsize=8)
+    fig.suptitle(f"{mechanism.name}: input efforts (vertical lines: Type-2 crossings)")
+    return fig
+
+
+def workspace_figure(
+    mechanism: Mechanism,
+    workspace: WorkspaceMap,
+    paths: Sequence[tuple[str, np.ndarray]] = (),
+    poses: Sequence[tuple[str, np.ndarray, np.ndarray]] = (),
+) -> Figure:
+    """The working mode's workspace: Type-1 and Type-2 loci, paths, the mechanism drawn.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    workspace : WorkspaceMap
+    paths : sequence of (label, points)
+        Sampled paths in platform coordinates, each of shape (N, m).
+    poses : sequence of (label, x, q)
+        Poses at which to draw the mechanism's skeleton (e.g. start, crossing, end).
+    """
+    i, j = workspace.axes
+    fig = Figure(figsize=(7.5, 6.5), layout="constrained")
+    ax = fig.subplots()
+    sign = np.where(workspace.reachable, np.sign(np.nan_to_num(workspace.det_A)), np.nan)
+    ax.contourf(workspace.u, workspace.v, sign, levels=[-1.5, 0, 1.5], colors=["#dbe9f6", "#fbe3d6"])
+    ax.contour(workspace.u, workspace.v, workspace.reachable.astype(float), levels=[0.5],
+               colors="k", linewidths=1.2)
+    det = np.where(workspace.reachable, workspace.det_A, np.nan)
+    ax.contour(workspace.u, workspace.v, det, levels=[0.0], colors="crimson", linewidths=1.6)
+    handles = [
+        _proxy(ax, "k", "-", "Type-1 locus (det B = 0, edge of the working mode)"),
+        _proxy(ax, "crimson", "-", "Type-2 locus (det A = 0)"),
+    ]
+    for label, points in paths:
+        (h,) = ax.plot(points[:, i], points[:, j], lw=2.0, label=label)
+        handles.append(h)
+    for k, (label, x, q) in enumerate(poses):
+        shade = str(0.15 + 0.55 * k / max(1, len(poses) - 1))
+        for line in mechanism.skeleton(x, q):
+            ax.plot(line[:, i], line[:, j], "-o", color=shade, lw=1.2, ms=3)
+        ax.annotate(label, (x[i], x[j]), textcoords="offset points", xytext=(6, 6), fontsize=8)
+    ax.set_aspect("equal")
+    names = mechanism.platform_coordinates
+    ax.set_xlabel(names[i])
+    ax.set_ylabel(names[j])
+    ax.legend(handles=handles, loc="lower left", fontsize=8)
+    ax.set_title(f"{mechanism.name}: working mode "
+                 f"{mechanism.working_mode.name if mechanism.working_mode else ''} "
+                 "(shading: sign of det A)")
+    return fig
+
+
+def _proxy(ax, color, style, label):
+    (h,) = ax.plot([], [], color=color, ls=style, label=label)
+    return h

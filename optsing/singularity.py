@@ -1,0 +1,408 @@
+"""Singularity analysis: the Type-2 locus, its uncontrollable direction, and the condition.
+
+At a Type-2 pose ``A`` is singular; the direction ``t_s`` with ``A t_s = 0`` is the
+platform's uncontrollable motion, taken here from a numeric SVD (the right singular
+vector of the smallest singular value), oriented to unit length with its largest
+component positive. ``Aᵀ λ = W_p`` has a solution there only if
+
+.. math::  t_s^T W_p(x, \\dot x, \\ddot x, q, \\dot q, \\ddot q) = 0
+
+(paper eq. 11). Along a path ``x(s)`` the platform wrench is exactly affine in ``s̈``
+and ``ṡ²``, ``W_p = a_p s̈ + b_p ṡ² + c_p``, so the condition at a crossing ``s*`` is
+``α s̈ + β ṡ² + γ = 0`` with ``(α, β, γ) = t_sᵀ (a_p, b_p, c_p)``.
+
+Where ``x`` holds orientation parameters the analysis uses the twist Jacobian
+``A_t = A E⁻¹`` (:meth:`Mechanism.twist_jacobian`) for detection and ``σ_min``; the
+condition is the same scalar either way (``t_sᵀ W_p`` with ``t_s`` in parameter
+rates equals the twist direction ``E t_s`` against the wrench ``E⁻ᵀ W_p``).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+
+from .mechanism import Mechanism
+from .trajectory import GeometricPath
+
+__all__ = [
+    "CrossingKind",
+    "DetectedCrossing",
+    "PathCondition",
+    "PathSample",
+    "WorkspaceMap",
+    "null_direction",
+    "condition_residual",
+    "path_sample",
+    "path_wrench_coefficients",
+    "path_condition",
+    "type2_measures",
+    "find_crossings",
+    "workspace_map",
+]
+
+logger = logging.getLogger(__name__)
+
+#: A local minimum of σ_min(A_t) below this fraction of its scale is a tangency.
+TANGENCY_TOLERANCE = 1e-6
+
+
+def _orient(v: np.ndarray) -> np.ndarray:
+    v = v / np.linalg.norm(v)
+    return v if v[np.argmax(np.abs(v))] > 0 else -v
+
+
+def null_direction(mechanism: Mechanism, x, q) -> tuple[np.ndarray, np.ndarray]:
+    """The uncontrollable direction ``t_s`` at a pose, and the singular values of ``A``.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    x, q : array_like
+        Pose and joints. Shapes (m,) and (n,).
+
+    Returns
+    -------
+    t_s : ndarray
+        Unit right singular vector of ``A`` for its smallest singular value, largest
+        component positive; in platform-parameter rates. Shape (m,).
+    sigma : ndarray
+        Singular values of ``A``, decreasing. Shape (m,).
+    """
+    _, sigma, vt = np.linalg.svd(np.asarray(mechanism.A(x, q)).reshape(mechanism.m, mechanism.m))
+    return _orient(vt[-1]), sigma
+
+
+def condition_residual(mechanism: Mechanism, x, xd, xdd, q, t_s=None) -> float:
+    """``t_sᵀ W_p`` at a pose and motion (joint rates from the closure).
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    x, xd, xdd : array_like
+        Platform pose, velocity and acceleration. Shape (m,).
+    q : array_like
+        Joints. Shape (n,).
+    t_s : array_like, optional
+        Direction; default :func:`null_direction` at ``(x, q)``.
+    """
+    if t_s is None:
+        t_s, _ = null_direction(mechanism, x, q)
+    qd = mechanism.joint_velocity(x, xd, q)
+    qdd = mechanism.joint_acceleration(x, xd, xdd, q)
+    return float(np.dot(t_s, mechanism.platform_wrench(x, xd, xdd, q, qd, qdd)))
+
+
+@dataclass(frozen=True)
+class PathSample:
+    """A path's pose, joints and their first two ``s``-derivatives at one ``s``.
+
+    Attributes
+    ----------
+    s : float
+    x, dx, ddx : ndarray
+        ``x(s)``, ``x'(s)``, ``x''(s)``. Shape (m,).
+    q, dq, ddq : ndarray
+        ``q(s)``, ``q'(s)``, ``q''(s)`` from the closure. Shape (n,).
+    """
+
+    s: float
+    x: np.ndarray
+    dx: np.ndarray
+    ddx: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+
+
+def path_sample(mechanism: Mechanism, path: GeometricPath, s: float, q=None) -> PathSample:
+    """Pose and joints along a path with their ``s``-derivatives (``ṡ = 1``, ``s̈ = 0``)."""
+    x, dx, ddx = (np.asarray(path(s, k), dtype=float) for k in range(3))
+    q = mechanism.inverse_kinematics(x) if q is None else np.asarray(q, dtype=float)
+    dq = mechanism.joint_velocity(x, dx, q)
+    ddq = mechanism.joint_acceleration(x, dx, ddx, q)
+    return PathSample(float(s), x, dx, ddx, q, dq, ddq)
+
+
+def path_wrench_coefficients(
+    mechanism: Mechanism, sample: PathSample
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(a_p, b_p, c_p)`` with ``W_p = a_p s̈ + b_p ṡ² + c_p`` at a path sample.
+
+    Exact: ``W_p`` is linear in ``(ẍ, q̈)`` and quadratic in ``(ẋ, q̇)``, and along a
+    path ``ẋ = x' ṡ``, ``ẍ = x'' ṡ² + x' s̈`` (likewise for ``q``); so three
+    evaluations of ``W_p`` at ``(ṡ, s̈) = (0, 0), (0, 1), (1, 0)`` give the three.
+    Shapes (m,) each.
+    """
+
+    def wrench(sd: float, sdd: float) -> np.ndarray:
+        return mechanism.platform_wrench(
+            sample.x,
+            sample.dx * sd,
+            sample.ddx * sd**2 + sample.dx * sdd,
+            sample.q,
+            sample.dq * sd,
+            sample.ddq * sd**2 + sample.dq * sdd,
+        )
+
+    c = wrench(0.0, 0.0)
+    return wrench(0.0, 1.0) - c, wrench(1.0, 0.0) - c, c
+
+
+@dataclass(frozen=True)
+class PathCondition:
+    """The condition ``α s̈ + β ṡ² + γ = 0`` at a crossing ``s`` of a path.
+
+    Attributes
+    ----------
+    s : float
+    x, q : ndarray
+        Pose and joints at the crossing.
+    t_s : ndarray
+        The direction the coefficients are reported for (unit, largest component
+        positive). Shape (m,).
+    alpha, beta, gamma : float
+        Units of a platform force times the path's ``x'`` units (N for a path in m).
+    """
+
+    s: float
+    x: np.ndarray
+    q: np.ndarray
+    t_s: np.ndarray
+    alpha: float
+    beta: float
+    gamma: float
+
+    def acceleration_for(self, sd: float) -> float:
+        """The ``s̈`` that satisfies the condition at path rate ``ṡ``."""
+        if self.alpha == 0.0:
+            raise ZeroDivisionError("alpha = 0: the condition does not involve s̈ here")
+        return -(self.beta * sd**2 + self.gamma) / self.alpha
+
+    def residual(self, sd: float, sdd: float) -> float:
+        return self.alpha * sdd + self.beta * sd**2 + self.gamma
+
+    def as_dict(self) -> dict[str, float]:
+        return {"alpha": self.alpha, "beta": self.beta, "gamma": self.gamma}
+
+
+def path_condition(mechanism: Mechanism, path: GeometricPath, s: float, t_s=None) -> PathCondition:
+    """The condition's coefficients at ``s`` on a path (normally a crossing).
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    path : GeometricPath
+    s : float
+        Path parameter.
+    t_s : array_like, optional
+        Direction to report the coefficients for; default :func:`null_direction`.
+
+    Returns
+    -------
+    PathCondition
+    """
+    sample = path_sample(mechanism, path, s)
+    if t_s is None:
+        t_s, _ = null_direction(mechanism, sample.x, sample.q)
+    a, b, c = path_wrench_coefficients(mechanism, sample)
+    t_s = np.asarray(t_s, dtype=float)
+    return PathCondition(
+        float(s), sample.x, sample.q, t_s, float(t_s @ a), float(t_s @ b), float(t_s @ c)
+    )
+
+
+def type2_measures(mechanism: Mechanism, x, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``det A_t``, ``σ_min(A_t)`` and ``σ_max(A_t)`` at poses ``x`` (N, m), ``q`` (N, n).
+
+    Returns three arrays of shape (N,).
+    """
+    A_t = np.asarray(mechanism.twist_jacobian(np.atleast_2d(x), np.atleast_2d(q)))
+    sigma = np.linalg.svd(A_t, compute_uv=False)
+    return np.linalg.det(A_t), sigma[:, -1], sigma[:, 0]
+
+
+class CrossingKind:
+    """How a motion meets the Type-2 locus."""
+
+    TRANSVERSAL = "transversal"  #: det A changes sign
+    TANGENT = "tangent"  #: σ_min has a local minimum near zero, det A keeps its sign
+
+
+@dataclass(frozen=True)
+class DetectedCrossing:
+    """Where a motion meets the Type-2 locus.
+
+    Attributes
+    ----------
+    u : float
+        The motion's parameter there (time, or path parameter).
+    kind : str
+        :class:`CrossingKind`.
+    sigma_min : float
+        ``σ_min(A_t)`` at ``u``.
+    corank : int
+        Number of singular values of ``A_t`` below the tangency tolerance (at least 1
+        for a transversal crossing); above 1, one condition is not enough.
+    """
+
+    u: float
+    kind: str
+    sigma_min: float
+    corank: int
+
+
+def find_crossings(
+    mechanism: Mechanism,
+    pose_of: Callable[[np.ndarray], np.ndarray],
+    grid: Sequence[float],
+    joints: np.ndarray | None = None,
+) -> list[DetectedCrossing]:
+    """Crossings of the Type-2 locus by a motion ``u -> x(u)`` sampled on ``grid``.
+
+    Sign changes of ``det A_t`` between grid points are refined by Brent's method
+    (to ``|Δu| ≈ 1e-15`` of the range); local minima of ``σ_min(A_t)`` below
+    :data:`TANGENCY_TOLERANCE` of its scale (the largest ``σ_max`` along the motion)
+    without a sign change are refined by a bounded scalar minimisation and reported
+    as tangencies.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    pose_of : callable
+        ``pose_of(u)`` for an array ``u`` of shape (N,) returns poses of shape (N, m),
+        e.g. a :class:`~optsing.Trajectory` or :class:`~optsing.GeometricPath`.
+    grid : sequence of float
+        Increasing parameters. Shape (N,).
+    joints : ndarray, optional
+        Joints on the grid, if already known. Shape (N, n).
+
+    Returns
+    -------
+    list of DetectedCrossing
+        In increasing ``u``.
+    """
+    u = np.asarray(grid, dtype=float)
+    xs = np.atleast_2d(pose_of(u))
+    qs = mechanism.joint_path(xs) if joints is None else joints
+    det, smin, smax = type2_measures(mechanism, xs, qs)
+    scale = float(np.max(smax))
+    span = float(u[-1] - u[0])
+
+    def measures_at(v: float) -> tuple[float, float, np.ndarray]:
+        x = np.atleast_2d(pose_of(np.array([v])))
+        q = mechanism.inverse_kinematics(x[0])
+        d, s_min, _ = type2_measures(mechanism, x, q[None, :])
+        A_t = np.asarray(mechanism.twist_jacobian(x[0], q)).reshape(mechanism.m, mechanism.m)
+        return float(d[0]), float(s_min[0]), np.linalg.svd(A_t, compute_uv=False)
+
+    found: list[DetectedCrossing] = []
+    exact = np.nonzero(det == 0.0)[0]
+    signs = np.sign(det)
+    changes = np.nonzero(signs[:-1] * signs[1:] < 0)[0]
+    for k in changes:
+        root = brentq(lambda v: measures_at(v)[0], u[k], u[k + 1], xtol=1e-15 * span, rtol=1e-15)
+        _, s_min, sigma = measures_at(root)
+        found.append(_crossing(root, CrossingKind.TRANSVERSAL, s_min, sigma, scale))
+    for k in exact:  # a grid point exactly on the locus: the neighbours tell the kind
+        before, after = signs[max(k - 1, 0)], signs[min(k + 1, u.size - 1)]
+        kind = CrossingKind.TRANSVERSAL if before * after < 0 else CrossingKind.TANGENT
+        _, s_min, sigma = measures_at(u[k])
+        found.append(_crossing(u[k], kind, s_min, sigma, scale))
+    interior = np.arange(1, u.size - 1)
+    minima = interior[(smin[interior] <= smin[interior - 1]) & (smin[interior] <= smin[interior + 1])]
+    for k in minima:
+        if signs[k - 1] * signs[k + 1] < 0 or any(abs(c.u - u[k]) <= u[k + 1] - u[k - 1] for c in found):
+            continue
+        result = minimize_scalar(
+            lambda v: measures_at(v)[1], bounds=(u[k - 1], u[k + 1]), method="bounded",
+            options={"xatol": 1e-14 * span},
+        )
+        if result.fun < TANGENCY_TOLERANCE * scale:
+            _, s_min, sigma = measures_at(result.x)
+            found.append(_crossing(float(result.x), CrossingKind.TANGENT, s_min, sigma, scale))
+    found.sort(key=lambda c: c.u)
+    logger.debug("crossings: %s", found)
+    return found
+
+
+def _crossing(u: float, kind: str, s_min: float, sigma: np.ndarray, scale: float) -> DetectedCrossing:
+    corank = max(1, int(np.count_nonzero(sigma < TANGENCY_TOLERANCE * scale)))
+    return DetectedCrossing(float(u), kind, float(s_min), corank)
+
+
+@dataclass(frozen=True)
+class WorkspaceMap:
+    """The loci of a working mode over a plane of two platform coordinates.
+
+    Attributes
+    ----------
+    axes : tuple of int
+        Indices of the two platform coordinates on the map's axes.
+    fixed : ndarray
+        The pose whose other coordinates are held fixed. Shape (m,).
+    u, v : ndarray
+        Grid values along the two axes. Shapes (nu,) and (nv,).
+    reachable : ndarray of bool
+        Poses with an inverse-kinematics solution in the working mode. Shape (nv, nu).
+        Its boundary is the Type-1 locus (``det B = 0``).
+    det_A, det_B, type2_ratio : ndarray
+        ``det A_t``, ``det B`` and ``σ_min(A_t)/σ_max(A_t)``; NaN where unreachable.
+        Shape (nv, nu). The zero contour of ``det_A`` is the Type-2 locus.
+    """
+
+    axes: tuple[int, int]
+    fixed: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    reachable: np.ndarray
+    det_A: np.ndarray
+    det_B: np.ndarray
+    type2_ratio: np.ndarray
+
+
+def workspace_map(
+    mechanism: Mechanism,
+    bounds: Sequence[Sequence[float]],
+    resolution: int = 200,
+    axes: tuple[int, int] = (0, 1),
+    fixed=None,
+) -> WorkspaceMap:
+    """Sample the Type-2 and Type-1 loci of the working mode on a grid.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    bounds : ((u_min, u_max), (v_min, v_max))
+        Ranges of the two mapped coordinates.
+    resolution : int, optional
+        Grid points per axis.
+    axes : (int, int), optional
+        Which platform coordinates are mapped.
+    fixed : array_like, optional
+        Values of all platform coordinates (the mapped ones are overwritten); zeros by
+        default. Shape (m,).
+    """
+    fixed = np.zeros(mechanism.m) if fixed is None else np.asarray(fixed, dtype=float).copy()
+    (u0, u1), (v0, v1) = bounds
+    u, v = np.linspace(u0, u1, resolution), np.linspace(v0, v1, resolution)
+    U, V = np.meshgrid(u, v)
+    xs = np.tile(fixed, (U.size, 1))
+    xs[:, axes[0]], xs[:, axes[1]] = U.ravel(), V.ravel()
+    qs, ok = mechanism.reachable(xs)
+    det_A = np.full(U.size, np.nan)
+    det_B = np.full(U.size, np.nan)
+    ratio = np.full(U.size, np.nan)
+    if ok.any():
+        d, s_min, s_max = type2_measures(mechanism, xs[ok], qs[ok])
+        det_A[ok], ratio[ok] = d, s_min / s_max
+        det_B[ok] = np.atleast_1d(mechanism.det_B(xs[ok], qs[ok]))
+    shape = U.shape
+    return WorkspaceMap(
+        tuple(axes), fixed, u, v, ok.reshape(shape),
+        det_A.reshape(shape), det_B.reshape(shape), ratio.reshape(shape),
+    )

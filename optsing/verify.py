@@ -1,0 +1,378 @@
+"""Certification: re-evaluate any trajectory on a fine grid and judge its crossings.
+
+Nothing optsing reports as passable rests on a planner's nodes (DESIGN.md §4). A
+trajectory is sampled uniformly (``samples`` points) and, around each Type-2
+crossing, geometrically down to ``δ = 1e-6`` of its duration. At each crossing the
+torque of every drive is fitted on each side as
+
+.. math::  \\delta\\,\\tau_i(t_c \\pm \\delta) \\approx k_i + c_i\\,\\delta + b_i\\,\\delta^2,
+
+over ``δ ∈ [1e-6, 1e-3] · duration``: ``k_i`` is the coefficient of the unbounded part
+(``|τ_i| ≈ k_i/δ``). The crossing is bounded iff ``max_i k_i ≤ 1e-6 · τ_ref ·
+duration``, with ``τ_ref`` the largest torque limit if limits are given, else the
+peak ``|τ|`` outside ``|t − t_c| < 1 %`` of the duration. Bounded crossings report
+their one-sided limits (``c_i``, refitted without the ``1/δ`` term) and the jump
+between them; ``peak_torque`` includes them. Unbounded ones report ``k_i``, and the
+peak is taken outside the window they exclude (``crossing_window``). Verdicts, in
+order of precedence: ``not_passable`` (some crossing unbounded), ``limits_exceeded``
+(``|τ_i| > τ_max,i (1 + 1e-3)`` somewhere), ``passable`` or ``no_crossing``.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import asdict, dataclass, field
+from enum import Enum
+from typing import Any, Sequence
+
+import numpy as np
+
+from .errors import InputError
+from .mechanism import Mechanism, MotionSamples
+from .singularity import (
+    PathCondition,
+    condition_residual,
+    find_crossings,
+    null_direction,
+    path_condition,
+)
+from .trajectory import PathTrajectory, Trajectory
+
+__all__ = ["Verdict", "CertificationSettings", "CrossingReport", "Certificate", "certify"]
+
+logger = logging.getLogger(__name__)
+
+
+class Verdict(str, Enum):
+    """The judgement of a trajectory."""
+
+    PASSABLE = "passable"  #: crosses the Type-2 locus with bounded efforts, within limits
+    NOT_PASSABLE = "not_passable"  #: some crossing needs unbounded efforts
+    LIMITS_EXCEEDED = "limits_exceeded"  #: bounded, but some effort exceeds its limit
+    NO_CROSSING = "no_crossing"  #: never meets the Type-2 locus, within limits
+
+
+@dataclass(frozen=True)
+class CertificationSettings:
+    """Tolerances of the certificate (DESIGN.md §4); always reported with it.
+
+    Attributes
+    ----------
+    samples : int
+        Uniform samples over the duration, end points included.
+    bounded_tolerance : float
+        A crossing is bounded iff ``max k_i ≤ bounded_tolerance · τ_ref · duration``.
+    limit_tolerance : float
+        A limit is exceeded iff ``|τ_i| > τ_max,i (1 + limit_tolerance)``.
+    window : float
+        Half-width, as a fraction of the duration, of the neighbourhood of an
+        unbounded crossing left out of the peak.
+    fit_range : (float, float)
+        Range of ``δ / duration`` over which the one-sided fits are made.
+    fit_points : int
+        Geometrically spaced ``δ`` per side in the fits.
+    """
+
+    samples: int = 4001
+    bounded_tolerance: float = 1e-6
+    limit_tolerance: float = 1e-3
+    window: float = 0.01
+    fit_range: tuple[float, float] = (1e-6, 1e-3)
+    fit_points: int = 13
+
+    def __post_init__(self) -> None:
+        if self.samples < 3:
+            raise InputError("certification.samples must be at least 3")
+        lo, hi = self.fit_range
+        if not 0.0 < lo < hi < self.window:
+            raise InputError("certification.fit_range must satisfy 0 < lo < hi < window")
+        if self.fit_points < 4:
+            raise InputError("certification.fit_points must be at least 4")
+
+
+@dataclass(frozen=True)
+class CrossingReport:
+    """What happens at one crossing of the Type-2 locus.
+
+    Attributes
+    ----------
+    t : float
+        Crossing time, s.
+    x, q : ndarray
+        Pose and joints there.
+    s : float or None
+        Path parameter there, for a trajectory on a path.
+    kind : str
+        ``"transversal"`` or ``"tangent"``.
+    corank : int
+        Rank deficiency of ``A_t`` there.
+    t_s : ndarray
+        Uncontrollable direction (unit, largest component positive). Shape (m,).
+    residual : float
+        ``t_sᵀ W_p`` at the crossing.
+    condition : PathCondition or None
+        ``α s̈ + β ṡ² + γ`` for the reported ``t_s``, for a trajectory on a path.
+    singular_coefficient : ndarray
+        ``k_i = lim |τ_i| |t − t_c|``, the larger of the two sides. Shape (n,).
+    bounded : bool
+    torque_before, torque_after : ndarray or None
+        One-sided limits of τ (None where unbounded). Shape (n,).
+    """
+
+    t: float
+    x: np.ndarray
+    q: np.ndarray
+    s: float | None
+    kind: str
+    corank: int
+    t_s: np.ndarray
+    residual: float
+    condition: PathCondition | None
+    singular_coefficient: np.ndarray
+    bounded: bool
+    torque_before: np.ndarray | None
+    torque_after: np.ndarray | None
+
+    @property
+    def torque_jump(self) -> np.ndarray | None:
+        if self.torque_before is None or self.torque_after is None:
+            return None
+        return self.torque_after - self.torque_before
+
+    def to_dict(self) -> dict[str, Any]:
+        def listed(a):
+            return None if a is None else np.asarray(a, dtype=float).tolist()
+
+        return {
+            "t": self.t,
+            "x": listed(self.x),
+            "q": listed(self.q),
+            "s": self.s,
+            "kind": self.kind,
+            "corank": self.corank,
+            "t_s": listed(self.t_s),
+            "residual": self.residual,
+            "condition": None if self.condition is None else self.condition.as_dict(),
+            "singular_coefficient": listed(self.singular_coefficient),
+            "bounded": self.bounded,
+            "torque_before": listed(self.torque_before),
+            "torque_after": listed(self.torque_after),
+            "torque_jump": listed(self.torque_jump),
+        }
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """The verdict on one trajectory, with the figures behind it.
+
+    Attributes
+    ----------
+    name : str
+    duration : float
+        s.
+    verdict : Verdict
+    peak_torque : ndarray
+        Peak ``|τ_i|`` (outside the windows of unbounded crossings). Shape (n,).
+    torque_limit : ndarray or None
+        ``τ_max,i``. Shape (n,).
+    margin : ndarray or None
+        ``τ_max,i − peak_i`` (negative: exceeded). Shape (n,).
+    crossing_window : list of (float, float)
+        Time windows left out of the peak (one per unbounded crossing), s.
+    crossings : list of CrossingReport
+    torque_reference : float
+        ``τ_ref`` of the boundedness test.
+    settings : CertificationSettings
+    motion : MotionSamples
+        The fine-grid motion the figures come from (crossing instants excluded).
+    """
+
+    name: str
+    duration: float
+    verdict: Verdict
+    peak_torque: np.ndarray
+    torque_limit: np.ndarray | None
+    margin: np.ndarray | None
+    crossing_window: list[tuple[float, float]]
+    crossings: list[CrossingReport]
+    torque_reference: float
+    settings: CertificationSettings
+    motion: MotionSamples = field(repr=False)
+
+    @property
+    def passable(self) -> bool:
+        return self.verdict in (Verdict.PASSABLE, Verdict.NO_CROSSING)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: the form of one entry of ``summary.json``'s ``"trajectories"``."""
+        window = self.crossing_window
+        return {
+            "name": self.name,
+            "duration": self.duration,
+            "verdict": self.verdict.value,
+            "peak_torque": self.peak_torque.tolist(),
+            "torque_limit": None if self.torque_limit is None else self.torque_limit.tolist(),
+            "margin": None if self.margin is None else self.margin.tolist(),
+            "crossing_window": (list(window[0]) if len(window) == 1 else [list(w) for w in window])
+            if window
+            else None,
+            "crossings": [c.to_dict() for c in self.crossings],
+            "torque_reference": self.torque_reference,
+            "tolerances": {
+                k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self.settings).items()
+            },
+            "grid_samples": int(self.motion.t.size),
+        }
+
+
+def certify(
+    mechanism: Mechanism,
+    trajectory: Trajectory,
+    torque_limit: Sequence[float] | float | None = None,
+    settings: CertificationSettings | None = None,
+    name: str | None = None,
+) -> Certificate:
+    """Certify a trajectory: crossings, their boundedness, peaks, limits, a verdict.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    trajectory : Trajectory
+        Any trajectory of the platform (``dof == m``).
+    torque_limit : float or sequence of float, optional
+        ``τ_max,i`` per drive (a scalar applies to all), in the drives' units.
+    settings : CertificationSettings, optional
+    name : str, optional
+        Defaults to the trajectory's ``name``.
+
+    Returns
+    -------
+    Certificate
+
+    Examples
+    --------
+    >>> from optsing import LinePath, PathTrajectory, rest_to_rest_quintic
+    >>> from optsing_problems.five_bar import five_bar
+    >>> line = LinePath((0.1, 0.345), (-0.1, 0.145))
+    >>> cert = certify(five_bar(), PathTrajectory(line, rest_to_rest_quintic(2.0)))
+    >>> cert.verdict.value
+    'not_passable'
+    """
+    settings = settings or CertificationSettings()
+    name = name or getattr(trajectory, "name", "trajectory")
+    T = float(trajectory.duration)
+    limit = None
+    if torque_limit is not None:
+        limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (mechanism.n,)).copy()
+        if np.any(limit <= 0) or not np.all(np.isfinite(limit)):
+            raise InputError("torque limits must be positive numbers")
+
+    uniform = np.linspace(0.0, T, settings.samples)
+    x_uniform = np.atleast_2d(trajectory(uniform))
+    q_uniform = mechanism.joint_path(x_uniform)
+    detected = find_crossings(mechanism, trajectory, uniform, joints=q_uniform)
+
+    lo, hi = settings.fit_range
+    deltas = T * np.geomspace(lo, hi, settings.fit_points)
+    refine = T * np.geomspace(lo, settings.window * 2, 40)
+    extra = [c.u + sign * refine for c in detected for sign in (-1.0, 1.0)]
+    grid = np.unique(np.concatenate([uniform, *extra])) if extra else uniform
+    grid = grid[(grid >= 0.0) & (grid <= T)]
+    for c in detected:  # the crossing instant itself: τ is undefined there
+        grid = grid[np.abs(grid - c.u) > 0.5 * lo * T]
+    motion = mechanism.inverse_dynamics_along(trajectory, grid)
+
+    window_half = settings.window * T
+    outside = np.ones(grid.size, dtype=bool)
+    for c in detected:
+        outside &= np.abs(grid - c.u) >= window_half
+    finite = np.all(np.isfinite(motion.tau), axis=1)
+    tau_outside = np.abs(motion.tau[outside & finite])
+    peak_outside = tau_outside.max(axis=0) if tau_outside.size else np.zeros(mechanism.n)
+    tau_ref = float(limit.max()) if limit is not None else float(peak_outside.max())
+    threshold = settings.bounded_tolerance * max(tau_ref, np.finfo(float).tiny) * T
+
+    reports = [
+        _crossing_report(mechanism, trajectory, c, deltas, threshold) for c in detected
+    ]
+
+    keep = finite.copy()
+    windows: list[tuple[float, float]] = []
+    for report in reports:
+        if not report.bounded:
+            keep &= np.abs(grid - report.t) >= window_half
+            windows.append((max(0.0, report.t - window_half), min(T, report.t + window_half)))
+    peak = np.abs(motion.tau[keep]).max(axis=0) if keep.any() else np.zeros(mechanism.n)
+    for report in reports:
+        if report.bounded:
+            peak = np.maximum.reduce([peak, np.abs(report.torque_before), np.abs(report.torque_after)])
+
+    if any(not r.bounded for r in reports):
+        verdict = Verdict.NOT_PASSABLE
+    elif limit is not None and np.any(peak > limit * (1.0 + settings.limit_tolerance)):
+        verdict = Verdict.LIMITS_EXCEEDED
+    elif reports:
+        verdict = Verdict.PASSABLE
+    else:
+        verdict = Verdict.NO_CROSSING
+    logger.info("%s: %s, %d crossing(s)", name, verdict.value, len(reports))
+    return Certificate(
+        name=name,
+        duration=T,
+        verdict=verdict,
+        peak_torque=peak,
+        torque_limit=limit,
+        margin=None if limit is None else limit - peak,
+        crossing_window=windows,
+        crossings=reports,
+        torque_reference=tau_ref,
+        settings=settings,
+        motion=motion,
+    )
+
+
+def _crossing_report(mechanism, trajectory, crossing, deltas, threshold) -> CrossingReport:
+    t_c = crossing.u
+    x, xd, xdd = (np.asarray(trajectory(t_c, k), dtype=float) for k in range(3))
+    q = mechanism.inverse_kinematics(x)
+    t_s, _ = null_direction(mechanism, x, q)
+    residual = condition_residual(mechanism, x, xd, xdd, q, t_s)
+    s, condition = None, None
+    if isinstance(trajectory, PathTrajectory):
+        s = float(trajectory.path_parameter(t_c))
+        condition = path_condition(mechanism, trajectory.path, s, t_s)
+
+    sides = {}
+    for label, sign in (("before", -1.0), ("after", 1.0)):
+        times = t_c + sign * deltas
+        inside = (times >= 0.0) & (times <= trajectory.duration)
+        d, times = deltas[inside], times[inside]
+        tau = mechanism.inverse_dynamics_along(trajectory, times).tau
+        # δ τ = k + c δ + b δ²: k is the coefficient of the 1/δ part.
+        basis = np.column_stack([np.ones_like(d), d, d**2])
+        k = np.linalg.lstsq(basis, d[:, None] * tau, rcond=None)[0][0]
+        sides[label] = (d, tau, np.abs(k))
+    k = np.maximum(sides["before"][2], sides["after"][2])
+    bounded = bool(np.max(k) <= threshold)
+
+    limits = {}
+    if bounded:
+        for label, (d, tau, _) in sides.items():
+            basis = np.column_stack([np.ones_like(d), d, d**2])
+            limits[label] = np.linalg.lstsq(basis, tau, rcond=None)[0][0]
+    return CrossingReport(
+        t=float(t_c),
+        x=x,
+        q=q,
+        s=s,
+        kind=crossing.kind,
+        corank=crossing.corank,
+        t_s=t_s,
+        residual=residual,
+        condition=condition,
+        singular_coefficient=k,
+        bounded=bounded,
+        torque_before=limits.get("before"),
+        torque_after=limits.get("after"),
+    )
+

@@ -27,6 +27,15 @@ from .mechanism import (
     RigidBody,
     WorkingMode,
 )
+from .ocp import (
+    BoundaryState,
+    ConditionForm,
+    Objective,
+    OcpResult,
+    OcpStatus,
+    PathOcp,
+    solve_path_ocp,
+)
 from .laws import DerivativeCondition, PaperMethodLaw, paper_method_law, polynomial_through
 from .singularity import (
     DetectedCrossing,
@@ -43,6 +52,7 @@ from .trajectory import (
     GeometricPath,
     LinePath,
     PathTrajectory,
+    PiecewisePolynomialLaw,
     PolynomialLaw,
     Trajectory,
     rest_to_rest_quintic,
@@ -72,9 +82,17 @@ __all__ = [
     "GeometricPath",
     "LinePath",
     "PathTrajectory",
+    "PiecewisePolynomialLaw",
     "PolynomialLaw",
     "Trajectory",
     "rest_to_rest_quintic",
+    "BoundaryState",
+    "ConditionForm",
+    "Objective",
+    "OcpResult",
+    "OcpStatus",
+    "PathOcp",
+    "solve_path_ocp",
     "DerivativeCondition",
     "PaperMethodLaw",
     "paper_method_law",

@@ -25,22 +25,102 @@ import casadi as ca
 import numpy as np
 
 from . import plots
+from .errors import InputError
+from .laws import paper_method_law
 from .mechanism import Mechanism, MotionSamples
+from .ocp import OcpResult, OcpStatus, PathOcp
 from .singularity import WorkspaceMap, workspace_map
-from .trajectory import Trajectory
-from .verify import CertificationSettings, Certificate, certify
+from .trajectory import GeometricPath, PathTrajectory, Trajectory
+from .verify import CertificationSettings, Certificate, Verdict, certify
 
 __all__ = [
+    "PaperMethodRequest",
     "InverseDynamicsReport",
     "inverse_dynamics",
     "AnalysisReport",
     "WorkspaceSpec",
     "analyze",
+    "SolveReport",
+    "solve",
     "versions",
     "motion_table",
 ]
 
 logger = logging.getLogger(__name__)
+
+
+_SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+
+
+def _file_stem(name: str) -> str:
+    """A trajectory name as a file name: letters, digits, ``_ . -``; no paths."""
+    if not _SAFE_NAME.match(name):
+        raise InputError(
+            f"trajectory name {name!r}: use letters, digits, '_', '.', '-' (it names a file)"
+        )
+    return name
+
+
+@dataclass(frozen=True)
+class PaperMethodRequest:
+    """A law to be built by the paper's method (eqs. 29–37) on a path, when it is used.
+
+    Attributes
+    ----------
+    path : GeometricPath
+    duration : float
+        s.
+    crossing_time : float
+        s.
+    crossing_rate : float
+        ``ṡ`` at the crossing, 1/s.
+    name : str
+    """
+
+    path: GeometricPath
+    duration: float
+    crossing_time: float
+    crossing_rate: float
+    name: str = "paper_method"
+
+    def resolve(self, mechanism: Mechanism) -> tuple[PathTrajectory, dict[str, Any]]:
+        try:
+            built = paper_method_law(mechanism, self.path, self.duration, self.crossing_time,
+                                     self.crossing_rate, self.name)
+        except InputError as exc:
+            raise InputError(f"{self.name}: {exc}") from None
+        notes = {
+            "method": {
+                "crossing_time": built.crossing_time,
+                "crossing_rate": built.crossing_rate,
+                "crossing_acceleration": built.crossing_acceleration,
+                "crossing_s": built.condition.s,
+                "condition": built.condition.as_dict(),
+            }
+        }
+        return PathTrajectory(self.path, built.law, self.name), notes
+
+
+def _resolve(mechanism: Mechanism, items) -> tuple[list[Trajectory], dict[str, dict[str, Any]]]:
+    """Trajectories from trajectories or :class:`PaperMethodRequest` s, with their notes."""
+    trajectories, notes = [], {}
+    for item in items:
+        if isinstance(item, PaperMethodRequest):
+            item, note = item.resolve(mechanism)
+            notes[item.name] = note
+        trajectories.append(item)
+    names = [getattr(t, "name", "") for t in trajectories]
+    for name in names:
+        _file_stem(name)
+    if len(set(names)) != len(names):
+        raise InputError(f"trajectory names must be unique: {names}")
+    return trajectories, notes
+
+
+def _settings(settings) -> CertificationSettings:
+    if settings is None or isinstance(settings, CertificationSettings):
+        return settings or CertificationSettings()
+    return CertificationSettings(**dict(settings))
 
 
 def versions() -> dict[str, str]:
@@ -135,6 +215,7 @@ def inverse_dynamics(
         A pose of a trajectory is out of reach, or the path meets a Type-1
         singularity; nothing is written.
     """
+    trajectories, _ = _resolve(mechanism, trajectories)
     motions: dict[str, MotionSamples] = {}
     entries = []
     for trajectory in trajectories:
@@ -216,11 +297,12 @@ def analyze(
     Parameters
     ----------
     mechanism : Mechanism
-    trajectories : sequence of Trajectory
-        Each with a ``name``.
+    trajectories : sequence of Trajectory or PaperMethodRequest
+        Each with a ``name`` (it names the CSV file).
     torque_limit : float or sequence of float, optional
         ``τ_max,i`` for the verdicts.
-    settings : CertificationSettings, optional
+    settings : CertificationSettings or mapping, optional
+        The certificate's tolerances (a mapping: the keyword arguments).
     workspace : WorkspaceSpec, optional
         If given, the loci are mapped and drawn with the paths.
     annotations : mapping, optional
@@ -236,7 +318,10 @@ def analyze(
     -------
     AnalysisReport
     """
-    annotations = annotations or {}
+    trajectories, notes = _resolve(mechanism, trajectories)
+    annotations = {name: {**notes.get(name, {}), **(annotations or {}).get(name, {})}
+                   for name in {*notes, *(annotations or {})}}
+    settings = _settings(settings)
     certificates = [certify(mechanism, traj, torque_limit, settings) for traj in trajectories]
     entries = []
     for traj, cert in zip(trajectories, certificates):
@@ -298,24 +383,205 @@ def _key_poses(certificate: Certificate) -> list[tuple[str, np.ndarray, np.ndarr
     return poses
 
 
+@dataclass(frozen=True)
+class SolveReport:
+    """An optimal-control plan with its certificate.
+
+    Attributes
+    ----------
+    success : bool
+        Solved and certified (``passable`` or ``no_crossing``).
+    status : str
+        ``"solved"``, ``"infeasible"``, ``"failed"`` (the solver) or ``"rejected"`` (the
+        certificate).
+    reason : str
+        One line: why it failed, or what was done.
+    result : OcpResult
+        The last solve.
+    certificate : Certificate or None
+        The certificate of the returned plan (None if there is none).
+    backoffs : int
+        Re-solves with a tightened limit after the certificate found an overshoot.
+    summary : dict
+        What ``result.json`` holds (JSON-ready).
+    """
+
+    success: bool
+    status: str
+    reason: str
+    result: OcpResult
+    certificate: Certificate | None
+    backoffs: int
+    summary: dict[str, Any]
+
+
+def solve(
+    mechanism: Mechanism,
+    path: GeometricPath,
+    torque_limit: Sequence[float] | float,
+    initial_guess: Trajectory,
+    ocp_options: Mapping[str, Any] | None = None,
+    settings: CertificationSettings | None = None,
+    workspace: WorkspaceSpec | None = None,
+    max_backoffs: int = 4,
+    out_dir: str | os.PathLike | None = None,
+    config: Mapping[str, Any] | None = None,
+) -> SolveReport:
+    """Plan the optimal time law along a path, certify it, and write the results.
+
+    The plan is certified on a fine grid against the given torque limit. If the
+    certificate finds the limit exceeded between nodes (DESIGN.md §3, second trap),
+    the problem is solved again, warm-started, with the limit tightened by the
+    overshoot, up to ``max_backoffs`` times; a plan is only returned certified.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    path : GeometricPath
+    torque_limit : float or sequence of float
+        ``τ_max,i``.
+    initial_guess : Trajectory or PaperMethodRequest
+        A time law ``s(t)``.
+    ocp_options : mapping, optional
+        Keyword arguments of :class:`~optsing.ocp.PathOcp`.
+    settings : CertificationSettings or mapping, optional
+    workspace : WorkspaceSpec, optional
+        Map the loci for the plot of the path.
+    max_backoffs : int, optional
+    out_dir : path, optional
+        On success: ``result.json``, ``trajectory.csv``, ``torques.png``,
+        ``profiles.png`` and, with a workspace, ``workspace.png``. On failure only
+        ``result.json`` (status and reason, no trajectory).
+    config : mapping, optional
+        Recorded in ``result.json``.
+
+    Returns
+    -------
+    SolveReport
+    """
+    options = dict(ocp_options or {})
+    settings = _settings(settings)
+    if isinstance(initial_guess, PaperMethodRequest):
+        initial_guess = initial_guess.resolve(mechanism)[0].law
+    limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (mechanism.n,)).copy()
+    problem = PathOcp(mechanism, path, limit, **options)
+    result = problem.solve(initial_guess)
+    certificate, backoffs, planned_limit = None, 0, limit
+    while result.success:
+        certificate = certify(mechanism, result.trajectory, limit, settings, name="optimal")
+        if certificate.verdict is not Verdict.LIMITS_EXCEEDED or backoffs >= max_backoffs:
+            break
+        overshoot = np.maximum(certificate.peak_torque / limit, 1.0)
+        planned_limit = planned_limit / overshoot * (1.0 - 1e-4)
+        logger.info("backing off the torque limit by %s", overshoot)
+        backoffs += 1
+        problem = PathOcp(mechanism, path, planned_limit, **options)
+        result = problem.solve(result.law)
+
+    if not result.success:
+        status, reason, certificate = result.status.value, result.message, None
+    elif not certificate.passable:
+        status = "rejected"
+        reason = (f"the certificate rejects the plan: {certificate.verdict.value} "
+                  f"(peak |tau| {np.round(certificate.peak_torque, 6).tolist()})")
+    else:
+        status = "solved"
+        reason = (f"solved and certified {certificate.verdict.value}"
+                  + (f" after {backoffs} back-off(s)" if backoffs else ""))
+    success = status == "solved"
+    summary = {
+        "command": "solve",
+        "status": status,
+        "reason": reason,
+        "ipopt_status": result.ipopt_status,
+        "iterations": result.iterations,
+        "build_time": result.build_time,
+        "solve_time": result.solve_time,
+        "objective": result.objective if result.success else None,
+        "duration": result.duration if result.success else None,
+        "phase_durations": result.phase_durations.tolist() if result.success else None,
+        "nodes": problem.nodes,
+        "condition_form": problem.condition_form.value,
+        "torque_limit": limit.tolist(),
+        "planned_torque_limit": planned_limit.tolist(),
+        "backoffs": backoffs,
+        "mechanism": {"name": mechanism.name, "parameters": mechanism.parameters},
+        "versions": versions(),
+        "config": dict(config or {}),
+    }
+    if success:
+        entry = certificate.to_dict()
+        entry["coefficients"] = [list(row) for row in result.law.coefficients]
+        entry["breaks"] = list(result.law.breaks)
+        entry["csv"] = "trajectory.csv"
+        summary["certificate"] = entry
+    report = SolveReport(success, status, reason, result, certificate, backoffs, summary)
+    if out_dir is not None:
+        figures = {}
+        if success:
+            figures["torques.png"] = plots.torque_figure(mechanism, [certificate])
+            figures["profiles.png"] = plots.profile_figure(mechanism, result.trajectory, certificate)
+            if workspace is not None:
+                ws = workspace_map(mechanism, workspace.bounds, workspace.resolution,
+                                   workspace.axes, workspace.fixed)
+                figures["workspace.png"] = plots.workspace_figure(
+                    mechanism, ws, _sampled_paths([result.trajectory]), _key_poses(certificate)
+                )
+        with staged_output(out_dir) as stage:
+            if success:
+                write_csv(stage / "trajectory.csv", *motion_table(mechanism, certificate.motion))
+                for filename, figure in figures.items():
+                    plots.save(figure, stage / filename)
+            write_json(stage / "result.json", summary)
+    return report
+
+
 # --------------------------------------------------------------------------------------
 # Output
 # --------------------------------------------------------------------------------------
 
 
+_RESULT_FILES = ("summary.json", "result.json")
+
+
+def check_output_folder(out_dir: str | os.PathLike) -> Path:
+    """``out_dir`` must be new, empty, or an earlier optsing output (which is replaced).
+
+    Raises
+    ------
+    InputError
+        It is a file, or a folder of other things.
+    """
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out}: exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()) and not any((out / f).is_file() for f in _RESULT_FILES):
+        raise InputError(f"--out {out}: a folder of other files, not an optsing output; "
+                         "choose a new or empty folder")
+    return out
+
+
 @contextlib.contextmanager
 def staged_output(out_dir: str | os.PathLike) -> Iterator[Path]:
-    """Write files into a staging folder; move them into ``out_dir`` only on success."""
-    out = Path(out_dir)
+    """Write files into a staging folder; on success it replaces ``out_dir`` whole.
+
+    A re-run into the same folder leaves no file of the earlier run behind; a failure
+    leaves ``out_dir`` as it was.
+    """
+    out = check_output_folder(out_dir)
     out.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.staging-", dir=out.parent))
+    old = None
     try:
         yield stage
-        out.mkdir(exist_ok=True)
-        for item in sorted(stage.iterdir()):
-            os.replace(item, out / item.name)
+        if out.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
+            os.replace(out, old / "previous")
+        os.replace(stage, out)
     finally:
         shutil.rmtree(stage, ignore_errors=True)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
 
 
 def write_csv(path: Path, names: Sequence[str], values: np.ndarray) -> None:
@@ -324,7 +590,21 @@ def write_csv(path: Path, names: Sequence[str], values: np.ndarray) -> None:
 
 
 def write_json(path: Path, data: Any) -> None:
-    path.write_text(json.dumps(data, indent=2, default=_json_default) + "\n", encoding="utf-8")
+    """Strict JSON: non-finite numbers are written as null, never as Infinity or NaN."""
+    text = json.dumps(_finite(data), indent=2, default=_json_default, allow_nan=False)
+    path.write_text(text + "\n", encoding="utf-8")
+
+
+def _finite(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _finite(value.tolist())
+    if isinstance(value, (float, np.floating)):
+        return float(value) if np.isfinite(value) else None
+    return value
 
 
 def _json_default(value: Any) -> Any:

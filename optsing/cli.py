@@ -13,7 +13,13 @@ import sys
 from typing import Sequence
 
 from . import api
-from .config import AnalyzeConfig, InverseDynamicsConfig, load_config, registered_mechanisms
+from .config import (
+    AnalyzeConfig,
+    InverseDynamicsConfig,
+    SolveConfig,
+    load_config,
+    registered_mechanisms,
+)
 from .errors import InputError, OptsingError
 
 __all__ = ["main"]
@@ -42,6 +48,13 @@ def _parser() -> argparse.ArgumentParser:
     ana.add_argument("--out", required=True, help="output folder")
     ana.set_defaults(run=_analyze)
 
+    sol = sub.add_parser(
+        "solve", help="optimal time law along a path through the singularity, certified"
+    )
+    sol.add_argument("config", help="YAML config (see configs/five_bar_min_time.yaml)")
+    sol.add_argument("--out", required=True, help="output folder")
+    sol.set_defaults(run=_solve)
+
     inv = sub.add_parser(
         "inverse-dynamics",
         help="joint motion and torques of time laws on a path, sampled (no certificate)",
@@ -56,6 +69,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _inverse_dynamics(args: argparse.Namespace) -> int:
+    api.check_output_folder(args.out)
     config = load_config(args.config, InverseDynamicsConfig)
     report = api.inverse_dynamics(**config.build(), out_dir=args.out)
     for entry in report.summary["trajectories"]:
@@ -66,6 +80,7 @@ def _inverse_dynamics(args: argparse.Namespace) -> int:
 
 
 def _analyze(args: argparse.Namespace) -> int:
+    api.check_output_folder(args.out)
     config = load_config(args.config, AnalyzeConfig)
     report = api.analyze(**config.build(), out_dir=args.out)
     print(f"{'law':>16}  {'duration':>8}  {'verdict':<15}  {'peak |tau|':<22}  {'k (max)':>9}  residual")
@@ -77,6 +92,24 @@ def _analyze(args: argparse.Namespace) -> int:
         r = ", ".join(f"{v:.2e}" for v in residuals) or "-"
         print(f"{entry['name']:>16}  {entry['duration']:8.3g}  {entry['verdict']:<15}  "
               f"[{peaks}]{'':<{max(0, 20 - len(peaks))}}  {k:>9}  {r}")
+    print(f"wrote {args.out}")
+    return EXIT_OK
+
+
+def _solve(args: argparse.Namespace) -> int:
+    api.check_output_folder(args.out)
+    config = load_config(args.config, SolveConfig)
+    report = api.solve(**config.build(), out_dir=args.out)
+    summary = report.summary
+    if not report.success:
+        print(f"optsing: failed: {report.reason}", file=sys.stderr)
+        return EXIT_FAILED
+    cert = summary["certificate"]
+    peaks = ", ".join(f"{p:.4g}" for p in cert["peak_torque"])
+    print(f"{report.reason}: duration {summary['duration']:.6g} s, objective "
+          f"{summary['objective']:.6g}, peak |tau| [{peaks}], IPOPT {summary['ipopt_status']} in "
+          f"{summary['iterations']} iterations, build {summary['build_time']:.3f} s + solve "
+          f"{summary['solve_time']:.3f} s")
     print(f"wrote {args.out}")
     return EXIT_OK
 

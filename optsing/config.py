@@ -29,20 +29,19 @@ import numpy as np
 import yaml
 from pydantic import (
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Field,
-    PositiveFloat,
     ValidationError,
     field_validator,
     model_validator,
 )
 
-from .api import WorkspaceSpec
+from .api import PaperMethodRequest, WorkspaceSpec
 from .errors import ConfigError, InputError
-from .laws import paper_method_law
 from .mechanism import Mechanism
+from .ocp import BoundaryState, ConditionForm, Objective
 from .trajectory import GeometricPath, LinePath, PathTrajectory, PolynomialLaw, rest_to_rest_quintic
-from .verify import CertificationSettings
 
 __all__ = [
     "MECHANISM_ENTRY_POINT_GROUP",
@@ -56,6 +55,8 @@ __all__ = [
     "WorkspaceMapSpec",
     "InverseDynamicsConfig",
     "AnalyzeConfig",
+    "OcpSpec",
+    "SolveConfig",
     "registered_mechanisms",
     "load_config",
 ]
@@ -68,6 +69,20 @@ SCHEMA_VERSION = 1
 
 class _Spec(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+def _not_a_bool(value):
+    if isinstance(value, bool):
+        raise ValueError("expected a number, got a boolean")
+    return value
+
+
+#: A number (YAML's true/false are not numbers here).
+Number = Annotated[float, BeforeValidator(_not_a_bool)]
+PositiveFloat = Annotated[Number, Field(gt=0)]
+Integer = Annotated[int, BeforeValidator(_not_a_bool)]
+#: A law's name, which names its CSV file.
+Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")]
 
 
 def registered_mechanisms() -> dict[str, object]:
@@ -143,8 +158,8 @@ class LinePathSpec(_Spec):
     """A straight line from ``start`` to ``goal`` (platform coordinates)."""
 
     kind: Literal["line"] = "line"
-    start: list[float] = Field(min_length=1)
-    goal: list[float] = Field(min_length=1)
+    start: list[Number] = Field(min_length=1)
+    goal: list[Number] = Field(min_length=1)
 
     @model_validator(mode="after")
     def _same_length(self) -> "LinePathSpec":
@@ -162,7 +177,7 @@ class QuinticLawSpec(_Spec):
     """The rest-to-rest quintic ``s = 10τ³ − 15τ⁴ + 6τ⁵`` over ``duration`` s."""
 
     kind: Literal["quintic"]
-    name: str = Field(min_length=1)
+    name: Name
     duration: PositiveFloat
     source: str | None = None
 
@@ -174,9 +189,9 @@ class PolynomialLawSpec(_Spec):
     """A polynomial ``s(t)``, coefficients in ascending powers of ``t`` (s)."""
 
     kind: Literal["polynomial"]
-    name: str = Field(min_length=1)
+    name: Name
     duration: PositiveFloat
-    coefficients: list[float] = Field(min_length=1)
+    coefficients: list[Number] = Field(min_length=1)
     source: str | None = None
 
     def build(self, mechanism: Mechanism, path: GeometricPath) -> tuple[PolynomialLaw, dict]:
@@ -187,25 +202,17 @@ class PaperMethodLawSpec(_Spec):
     """The paper's method (eqs. 29–37) with the condition optsing derives on the path."""
 
     kind: Literal["paper_method"]
-    name: str = Field(min_length=1)
+    name: Name
     duration: PositiveFloat
     crossing_time: PositiveFloat
-    crossing_rate: float
+    crossing_rate: Number
     source: str | None = None
 
-    def build(self, mechanism: Mechanism, path: GeometricPath) -> tuple[PolynomialLaw, dict]:
-        built = paper_method_law(
-            mechanism, path, self.duration, self.crossing_time, self.crossing_rate, self.name
-        )
-        return built.law, {
-            "method": {
-                "crossing_time": built.crossing_time,
-                "crossing_rate": built.crossing_rate,
-                "crossing_acceleration": built.crossing_acceleration,
-                "crossing_s": built.condition.s,
-                "condition": built.condition.as_dict(),
-            }
-        }
+    def build(self, mechanism: Mechanism, path: GeometricPath) -> tuple[PaperMethodRequest, dict]:
+        # Built by the API when used: the config only describes it.
+        return PaperMethodRequest(
+            path, self.duration, self.crossing_time, self.crossing_rate, self.name
+        ), {}
 
 
 LawSpec = Annotated[
@@ -213,17 +220,42 @@ LawSpec = Annotated[
 ]
 
 
-class _PathProblemConfig(_Spec):
-    """A mechanism, a path, and time laws on it (shared by several commands)."""
+class _MechanismPathConfig(_Spec):
+    """A mechanism and a path on it (shared by every command's config)."""
 
     schema_version: Literal[1]
     mechanism: MechanismSpec
     path: LinePathSpec
-    laws: list[LawSpec] = Field(min_length=1)
     #: The folder of the config file, for relative paths (set by :func:`load_config`).
     base_dir: Path = Field(default=Path("."), exclude=True)
     #: The mapping as read from the file, recorded with the results.
     source: dict[str, Any] = Field(default_factory=dict, exclude=True)
+
+    def _build_mechanism_path(self) -> tuple[Mechanism, LinePath]:
+        mechanism = self.mechanism.build(self.base_dir)
+        path = self.path.build()
+        if path.dof != mechanism.m:
+            raise ConfigError(
+                f"path.start: {path.dof} coordinates, but {mechanism.name!r} has {mechanism.m} "
+                f"({', '.join(mechanism.platform_coordinates)})"
+            )
+        mechanism.joint_path(path(np.linspace(0.0, 1.0, 401)))  # reach and Type-1, up front
+        return mechanism, path
+
+    @staticmethod
+    def _build_law(field: str, spec, mechanism: Mechanism, path: LinePath):
+        try:
+            return spec.build(mechanism, path)
+        except ConfigError:
+            raise
+        except InputError as exc:
+            raise ConfigError(f"{field} ({spec.name}): {exc}") from None
+
+
+class _PathProblemConfig(_MechanismPathConfig):
+    """A mechanism, a path, and time laws on it."""
+
+    laws: list[LawSpec] = Field(min_length=1)
 
     @model_validator(mode="after")
     def _unique_names(self) -> "_PathProblemConfig":
@@ -234,23 +266,13 @@ class _PathProblemConfig(_Spec):
         return self
 
     def _build_problem(self) -> tuple[Mechanism, list[PathTrajectory], dict[str, dict]]:
-        mechanism = self.mechanism.build(self.base_dir)
-        path = self.path.build()
-        if path.dof != mechanism.m:
-            raise ConfigError(
-                f"path.start: {path.dof} coordinates, but {mechanism.name!r} has {mechanism.m} "
-                f"({', '.join(mechanism.platform_coordinates)})"
-            )
-        mechanism.joint_path(path(np.linspace(0.0, 1.0, 401)))  # reach and Type-1, up front
+        mechanism, path = self._build_mechanism_path()
         trajectories, annotations = [], {}
         for k, spec in enumerate(self.laws):
-            try:
-                law, notes = spec.build(mechanism, path)
-            except ConfigError:
-                raise
-            except InputError as exc:
-                raise ConfigError(f"laws.{k} ({spec.name}): {exc}") from None
-            trajectories.append(PathTrajectory(path, law, spec.name))
+            law, notes = self._build_law(f"laws.{k}", spec, mechanism, path)
+            trajectories.append(
+                law if isinstance(law, PaperMethodRequest) else PathTrajectory(path, law, spec.name)
+            )
             annotations[spec.name] = {"source": spec.source, **notes} if spec.source else notes
         return mechanism, trajectories, annotations
 
@@ -258,7 +280,7 @@ class _PathProblemConfig(_Spec):
 class InverseDynamicsConfig(_PathProblemConfig):
     """Config of ``optsing inverse-dynamics``: a mechanism, a path, time laws on it."""
 
-    samples: int = Field(401, ge=2, le=1_000_000)
+    samples: Integer = Field(401, ge=2, le=1_000_000)
 
     def build(self) -> dict[str, Any]:
         """The keyword arguments of :func:`optsing.api.inverse_dynamics`."""
@@ -274,27 +296,34 @@ class InverseDynamicsConfig(_PathProblemConfig):
 class CertificationSpec(_Spec):
     """Tolerances of the certificate (defaults: DESIGN.md §4)."""
 
-    samples: int = Field(4001, ge=3, le=1_000_000)
+    samples: Integer = Field(4001, ge=101, le=1_000_000)
     bounded_tolerance: PositiveFloat = 1e-6
-    limit_tolerance: float = Field(1e-3, ge=0.0)
-    window: float = Field(0.01, gt=0.0, lt=0.5)
+    limit_tolerance: Number = Field(1e-3, ge=0.0)
+    window: Number = Field(0.01, gt=0.0, lt=0.5)
+    fit_range: tuple[PositiveFloat, PositiveFloat] = (1e-6, 1e-3)
+    fit_points: Integer = Field(16, ge=8, le=200)
 
-    def build(self) -> CertificationSettings:
-        return CertificationSettings(
-            samples=self.samples,
-            bounded_tolerance=self.bounded_tolerance,
-            limit_tolerance=self.limit_tolerance,
-            window=self.window,
-        )
+    @model_validator(mode="after")
+    def _fit_inside_window(self) -> "CertificationSpec":
+        lo, hi = self.fit_range
+        if not lo < hi < self.window:
+            raise ValueError(
+                f"fit_range [{lo:g}, {hi:g}] must be increasing and below window {self.window:g}"
+            )
+        return self
+
+    def build(self) -> dict[str, Any]:
+        """The keyword arguments of the certificate's settings."""
+        return self.model_dump()
 
 
 class WorkspaceMapSpec(_Spec):
     """Where to map the Type-1 and Type-2 loci: two platform coordinates' ranges."""
 
-    bounds: tuple[tuple[float, float], tuple[float, float]]
-    resolution: int = Field(250, ge=10, le=2000)
-    axes: tuple[int, int] = (0, 1)
-    fixed: list[float] | None = None
+    bounds: tuple[tuple[Number, Number], tuple[Number, Number]]
+    resolution: Integer = Field(250, ge=10, le=2000)
+    axes: tuple[Integer, Integer] = (0, 1)
+    fixed: list[Number] | None = None
 
     @field_validator("bounds")
     @classmethod
@@ -341,6 +370,103 @@ class AnalyzeConfig(_PathProblemConfig):
             "settings": self.certification.build(),
             "workspace": None if self.workspace is None else self.workspace.build(mechanism),
             "annotations": annotations,
+            "config": self.source,
+        }
+
+
+class BoundaryStateSpec(_Spec):
+    """``ṡ`` and ``s̈`` at an end of the motion; ``null`` leaves one free."""
+
+    sd: Number | None = 0.0
+    sdd: Number | None = 0.0
+
+
+class ObjectiveSpec(_Spec):
+    """Weights of the objectives (minimum time, effort ∫τᵀτ dt, jerk ∫s⃛² dt)."""
+
+    time: Number = Field(0.0, ge=0.0)
+    effort: Number = Field(0.0, ge=0.0)
+    jerk: Number = Field(0.0, ge=0.0)
+
+    @model_validator(mode="after")
+    def _some_weight(self) -> "ObjectiveSpec":
+        if not (self.time or self.effort or self.jerk):
+            raise ValueError("give at least one positive weight (time, effort, jerk)")
+        return self
+
+
+_Limit = Union[PositiveFloat, list[PositiveFloat], None]
+
+
+class OcpSpec(_Spec):
+    """The optimal-control problem along the path (see :class:`optsing.ocp.PathOcp`)."""
+
+    torque_limit: PositiveFloat | list[PositiveFloat]
+    objective: ObjectiveSpec = Field(default_factory=lambda: ObjectiveSpec(time=1.0))
+    final_time: PositiveFloat | None = None
+    nodes: Integer = Field(100, ge=8, le=20000)
+    condition_form: ConditionForm = ConditionForm.POINT
+    torque_rate_limit: _Limit = None
+    joint_velocity_limit: _Limit = None
+    joint_acceleration_limit: _Limit = None
+    start: BoundaryStateSpec = Field(default_factory=BoundaryStateSpec)
+    end: BoundaryStateSpec = Field(default_factory=BoundaryStateSpec)
+    type1_margin: Number = Field(0.0, ge=0.0)
+    interior_points: Integer = Field(0, ge=0, le=8)
+    jerk_regularization: Number = Field(1e-7, ge=0.0)
+    max_backoffs: Integer = Field(4, ge=0, le=20)
+    ipopt: dict[str, Union[int, float, str]] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _time_weight_if_free(self) -> "OcpSpec":
+        if self.final_time is None and self.objective.time == 0.0:
+            raise ValueError("with no final_time, the objective needs a positive time weight")
+        return self
+
+    def options(self, mechanism: Mechanism) -> dict[str, Any]:
+        for name in ("torque_limit", "torque_rate_limit", "joint_velocity_limit",
+                     "joint_acceleration_limit"):
+            value = getattr(self, name)
+            if isinstance(value, list) and len(value) != mechanism.n:
+                raise ConfigError(f"ocp.{name}: {len(value)} values for {mechanism.n} drives")
+        return {
+            "objective": Objective(self.objective.time, self.objective.effort, self.objective.jerk),
+            "final_time": self.final_time,
+            "nodes": self.nodes,
+            "condition_form": self.condition_form,
+            "torque_rate_limit": self.torque_rate_limit,
+            "joint_velocity_limit": self.joint_velocity_limit,
+            "joint_acceleration_limit": self.joint_acceleration_limit,
+            "start": BoundaryState(self.start.sd, self.start.sdd),
+            "end": BoundaryState(self.end.sd, self.end.sdd),
+            "type1_margin": self.type1_margin,
+            "interior_points": self.interior_points,
+            "jerk_regularization": self.jerk_regularization,
+            "ipopt_options": dict(self.ipopt),
+        }
+
+
+class SolveConfig(_MechanismPathConfig):
+    """Config of ``optsing solve``: the optimal time law along a path, certified."""
+
+    initial_guess: LawSpec
+    ocp: OcpSpec
+    certification: CertificationSpec = Field(default_factory=CertificationSpec)
+    workspace: WorkspaceMapSpec | None = None
+
+    def build(self) -> dict[str, Any]:
+        """The keyword arguments of :func:`optsing.api.solve`."""
+        mechanism, path = self._build_mechanism_path()
+        guess, _ = self._build_law("initial_guess", self.initial_guess, mechanism, path)
+        return {
+            "mechanism": mechanism,
+            "path": path,
+            "torque_limit": self.ocp.torque_limit,
+            "initial_guess": guess,
+            "ocp_options": self.ocp.options(mechanism),
+            "settings": self.certification.build(),
+            "workspace": None if self.workspace is None else self.workspace.build(mechanism),
+            "max_backoffs": self.ocp.max_backoffs,
             "config": self.source,
         }
 

@@ -670,8 +670,33 @@ class Mechanism:
         return _evaluate(self.functions.energy, x, xd, q, qd, kind="scalar")
 
     def _inverse_dynamics(self, x, xd, xdd, q) -> dict[str, np.ndarray]:
-        outputs = _evaluate(self.functions.inverse_dynamics, x, xd, xdd, q, all_outputs=True)
-        return dict(zip(self.functions.inverse_dynamics.name_out(), outputs))
+        function = self.functions.inverse_dynamics
+        try:
+            outputs = _evaluate(function, x, xd, xdd, q, all_outputs=True)
+        except RuntimeError:
+            # A linear solve failed: some pose is (numerically) on the Type-2 locus.
+            # Evaluate pose by pose; where A cannot be solved, λ and τ are undefined.
+            outputs = self._inverse_dynamics_rows(x, xd, xdd, q)
+        return dict(zip(function.name_out(), outputs))
+
+    def _inverse_dynamics_rows(self, x, xd, xdd, q) -> list[np.ndarray]:
+        function = self.functions.inverse_dynamics
+        rows = [np.atleast_2d(np.asarray(a, dtype=float)) for a in (x, xd, xdd, q)]
+        N = max(r.shape[0] for r in rows)
+        rows = [np.broadcast_to(r, (N, r.shape[1])) for r in rows]
+        outputs = [np.full((N, function.size1_out(k)), np.nan) for k in range(function.n_out())]
+        for i in range(N):
+            try:
+                values = _evaluate(function, *(r[i] for r in rows), all_outputs=True)
+            except RuntimeError:
+                # q̇ and q̈ need only B: keep them, leave λ and τ undefined.
+                values = [self.joint_velocity(rows[0][i], rows[1][i], rows[3][i]),
+                          self.joint_acceleration(*(r[i] for r in rows))]
+            for k, value in enumerate(values):
+                outputs[k][i] = value
+        if np.ndim(x) == 1:
+            return [o[0] for o in outputs]
+        return outputs
 
     # ---------------------------------------------------------------- inverse kinematics
 

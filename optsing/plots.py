@@ -18,7 +18,7 @@ from .mechanism import Mechanism
 from .singularity import WorkspaceMap
 from .verify import Certificate
 
-__all__ = ["torque_figure", "workspace_figure", "save"]
+__all__ = ["torque_figure", "workspace_figure", "profile_figure", "save"]
 
 _VERDICT_STYLE = {"passable": "-", "no_crossing": "-", "limits_exceeded": "--", "not_passable": ":"}
 
@@ -111,6 +111,38 @@ def workspace_figure(
     ax.set_title(f"{mechanism.name}: working mode "
                  f"{mechanism.working_mode.name if mechanism.working_mode else ''} "
                  "(shading: sign of det A)")
+    return fig
+
+
+def profile_figure(mechanism: Mechanism, trajectory, certificate: Certificate) -> Figure:
+    """The time law and the drives: ``s(t)``, ``ṡ(t)``, ``s̈(t)`` and the joint velocities.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    trajectory : PathTrajectory
+        A trajectory on a path (with ``path_parameter``).
+    certificate : Certificate
+        Its certificate (the fine grid and the crossings).
+    """
+    t = certificate.motion.t
+    fig = Figure(figsize=(9, 8), layout="constrained")
+    axes = fig.subplots(4, 1, sharex=True)
+    labels = ["s", "ds/dt (1/s)", "d²s/dt² (1/s²)"]
+    for order, (ax, label) in enumerate(zip(axes[:3], labels)):
+        ax.plot(t, trajectory.path_parameter(t, order), lw=1.4)
+        ax.set_ylabel(label)
+    for i, name in enumerate(mechanism.joint_coordinates):
+        axes[3].plot(t, certificate.motion.qd[:, i], lw=1.4, label=name)
+    axes[3].set_ylabel("joint velocity")
+    axes[3].legend(loc="upper left", fontsize=8)
+    axes[3].set_xlabel("t (s)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        for report in certificate.crossings:
+            ax.axvline(report.t, color="crimson", lw=0.8, alpha=0.6)
+    fig.suptitle(f"{mechanism.name}: {certificate.name}, {certificate.duration:.4g} s "
+                 "(red: Type-2 crossing)")
     return fig
 
 

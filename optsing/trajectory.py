@@ -23,6 +23,7 @@ __all__ = [
     "Trajectory",
     "GeometricPath",
     "PolynomialLaw",
+    "PiecewisePolynomialLaw",
     "LinePath",
     "PathTrajectory",
     "rest_to_rest_quintic",
@@ -116,6 +117,72 @@ class PolynomialLaw:
         return _shape_like(t, self._polys[order](tt)[:, None])
 
 
+@dataclass(frozen=True)
+class PiecewisePolynomialLaw:
+    """A scalar time law made of polynomial pieces, ``s(t) = Σ_k c_jk (t − t_j)^k`` on piece j.
+
+    Parameters
+    ----------
+    breaks : sequence of float
+        Increasing times ``t_0 = 0 < t_1 < ... < t_J``, s. Shape (J+1,).
+    coefficients : array_like
+        Per piece, ascending powers of the local time ``t − t_j``. Shape (J, K+1).
+    name : str, optional
+
+    Notes
+    -----
+    At a break the piece on its right is used (the last piece at the end time).
+
+    Examples
+    --------
+    >>> law = PiecewisePolynomialLaw([0.0, 1.0, 2.0], [[0, 0, 1], [1, 2, -1]])
+    >>> float(law(1.5)[0]), float(law(1.5, 1)[0])
+    (1.75, 1.0)
+    """
+
+    breaks: tuple[float, ...]
+    coefficients: tuple[tuple[float, ...], ...]
+    name: str = "piecewise_polynomial"
+    _polys: tuple[tuple[Polynomial, ...], ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        breaks = np.asarray(self.breaks, dtype=float).ravel()
+        coefficients = np.atleast_2d(np.asarray(self.coefficients, dtype=float))
+        if breaks.size < 2 or np.any(np.diff(breaks) <= 0) or breaks[0] != 0.0:
+            raise InputError("breaks must increase strictly from 0")
+        if coefficients.shape[0] != breaks.size - 1 or not np.all(np.isfinite(coefficients)):
+            raise InputError("one finite row of coefficients per piece is needed")
+        object.__setattr__(self, "breaks", tuple(breaks))
+        object.__setattr__(self, "coefficients", tuple(map(tuple, coefficients)))
+        polys = tuple(
+            tuple(Polynomial(row).deriv(k) for k in range(MAX_ORDER + 1)) for row in coefficients
+        )
+        object.__setattr__(self, "_polys", polys)
+
+    @property
+    def duration(self) -> float:
+        return self.breaks[-1]
+
+    @property
+    def dof(self) -> int:
+        return 1
+
+    def piece(self, t) -> np.ndarray:
+        """Index of the piece that evaluates each time. Shape (N,)."""
+        tt = np.atleast_1d(np.asarray(t, dtype=float))
+        return np.clip(np.searchsorted(self.breaks, tt, side="right") - 1, 0, len(self._polys) - 1)
+
+    def __call__(self, t, order: int = 0) -> np.ndarray:
+        _check_order(order)
+        tt = np.atleast_1d(np.asarray(t, dtype=float))
+        index = self.piece(tt)
+        values = np.empty(tt.size)
+        for j in np.unique(index):
+            mask = index == j
+            values[mask] = self._polys[j][order](tt[mask] - self.breaks[j])
+        return _shape_like(t, values[:, None])
+
+
 def rest_to_rest_quintic(duration: float, name: str = "quintic") -> PolynomialLaw:
     """The rest-to-rest quintic ``s = 10τ³ − 15τ⁴ + 6τ⁵``, ``τ = t / duration``.
 
@@ -173,6 +240,12 @@ class LinePath:
     @property
     def dof(self) -> int:
         return len(self.start)
+
+    def symbolic(self, s):
+        """``x(s)`` as a CasADi expression of a symbolic ``s`` (for optimal control)."""
+        import casadi as ca
+
+        return ca.DM(self.start) + s * ca.DM(np.subtract(self.goal, self.start))
 
     def __call__(self, s, order: int = 0) -> np.ndarray:
         _check_order(order)

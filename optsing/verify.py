@@ -26,6 +26,7 @@ from enum import Enum
 from typing import Any, Sequence
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from .errors import InputError
 from .mechanism import Mechanism, MotionSamples
@@ -74,20 +75,25 @@ class CertificationSettings:
     """
 
     samples: int = 4001
+    #: Fewest uniform samples accepted: the peak search needs a grid that sees the peaks.
+    MIN_SAMPLES = 101
     bounded_tolerance: float = 1e-6
     limit_tolerance: float = 1e-3
     window: float = 0.01
     fit_range: tuple[float, float] = (1e-6, 1e-3)
-    fit_points: int = 13
+    fit_points: int = 16
 
     def __post_init__(self) -> None:
-        if self.samples < 3:
-            raise InputError("certification.samples must be at least 3")
+        if self.samples < self.MIN_SAMPLES:
+            raise InputError(f"certification.samples must be at least {self.MIN_SAMPLES}")
         lo, hi = self.fit_range
         if not 0.0 < lo < hi < self.window:
-            raise InputError("certification.fit_range must satisfy 0 < lo < hi < window")
-        if self.fit_points < 4:
-            raise InputError("certification.fit_points must be at least 4")
+            raise InputError(
+                f"certification: the fit range [{lo:g}, {hi:g}] must lie inside the window "
+                f"{self.window:g} (fit_range = [lo, hi] with 0 < lo < hi < window)"
+            )
+        if self.fit_points < 8:
+            raise InputError("certification.fit_points must be at least 8")
 
 
 @dataclass(frozen=True)
@@ -113,7 +119,10 @@ class CrossingReport:
     condition : PathCondition or None
         ``α s̈ + β ṡ² + γ`` for the reported ``t_s``, for a trajectory on a path.
     singular_coefficient : ndarray
-        ``k_i = lim |τ_i| |t − t_c|``, the larger of the two sides. Shape (n,).
+        ``k_i = lim |τ_i| |t − t_c|``, the larger of the two sides; NaN (null in
+        JSON) where the torque could not be evaluated close enough to fit (for a tangency,
+        where ``τ`` may grow like ``1/δ²``, plus that part's size at the smallest
+        ``δ``: ``k₂/δ_min``). Shape (n,).
     bounded : bool
     torque_before, torque_after : ndarray or None
         One-sided limits of τ (None where unbounded). Shape (n,).
@@ -178,7 +187,8 @@ class Certificate:
     margin : ndarray or None
         ``τ_max,i − peak_i`` (negative: exceeded). Shape (n,).
     crossing_window : list of (float, float)
-        Time windows left out of the peak (one per unbounded crossing), s.
+        Time windows left out of the peak (one per unbounded crossing), s; in JSON a
+        list of ``[start, end]`` pairs, or null.
     crossings : list of CrossingReport
     torque_reference : float
         ``τ_ref`` of the boundedness test.
@@ -213,9 +223,7 @@ class Certificate:
             "peak_torque": self.peak_torque.tolist(),
             "torque_limit": None if self.torque_limit is None else self.torque_limit.tolist(),
             "margin": None if self.margin is None else self.margin.tolist(),
-            "crossing_window": (list(window[0]) if len(window) == 1 else [list(w) for w in window])
-            if window
-            else None,
+            "crossing_window": [list(w) for w in window] if window else None,
             "crossings": [c.to_dict() for c in self.crossings],
             "torque_reference": self.torque_reference,
             "tolerances": {
@@ -302,10 +310,12 @@ def certify(
         if not report.bounded:
             keep &= np.abs(grid - report.t) >= window_half
             windows.append((max(0.0, report.t - window_half), min(T, report.t + window_half)))
-    peak = np.abs(motion.tau[keep]).max(axis=0) if keep.any() else np.zeros(mechanism.n)
+    peak = _refined_peak(mechanism, trajectory, grid, motion.tau, keep)
     for report in reports:
         if report.bounded:
-            peak = np.maximum.reduce([peak, np.abs(report.torque_before), np.abs(report.torque_after)])
+            for limit_value in (report.torque_before, report.torque_after):
+                if limit_value is not None:
+                    peak = np.maximum(peak, np.abs(limit_value))
 
     if any(not r.bounded for r in reports):
         verdict = Verdict.NOT_PASSABLE
@@ -331,6 +341,22 @@ def certify(
     )
 
 
+def _fit_side(tau: np.ndarray, d: np.ndarray, tangent: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fit ``τ(δ) = k₂/δ² + k/δ + c + b δ + e δ²`` (k₂ only for a tangency) on one side.
+
+    Least squares in τ itself, with every column scaled to unit norm: the singular
+    terms are then fixed by the smallest δ and the finite part is not biased by the
+    curvature at the largest δ. Returns ``(k, k₂, c)``, each of shape (n,).
+    """
+    columns = ([d**-2.0] if tangent else []) + [1.0 / d, np.ones_like(d), d, d**2]
+    basis = np.column_stack(columns)
+    scale = np.linalg.norm(basis, axis=0)
+    fit = np.linalg.lstsq(basis / scale, tau, rcond=None)[0] / scale[:, None]
+    if tangent:
+        return fit[1], fit[0], fit[2]
+    return fit[0], np.zeros_like(fit[0]), fit[1]
+
+
 def _crossing_report(mechanism, trajectory, crossing, deltas, threshold) -> CrossingReport:
     t_c = crossing.u
     x, xd, xdd = (np.asarray(trajectory(t_c, k), dtype=float) for k in range(3))
@@ -342,24 +368,30 @@ def _crossing_report(mechanism, trajectory, crossing, deltas, threshold) -> Cros
         s = float(trajectory.path_parameter(t_c))
         condition = path_condition(mechanism, trajectory.path, s, t_s)
 
-    sides = {}
+    tangent = crossing.kind != "transversal"
+    k_sides, finite_part, k2_sides = [], {}, []
     for label, sign in (("before", -1.0), ("after", 1.0)):
         times = t_c + sign * deltas
         inside = (times >= 0.0) & (times <= trajectory.duration)
+        if np.count_nonzero(inside) < 6:  # a crossing at an end of the motion: one side
+            continue
         d, times = deltas[inside], times[inside]
         tau = mechanism.inverse_dynamics_along(trajectory, times).tau
-        # δ τ = k + c δ + b δ²: k is the coefficient of the 1/δ part.
-        basis = np.column_stack([np.ones_like(d), d, d**2])
-        k = np.linalg.lstsq(basis, d[:, None] * tau, rcond=None)[0][0]
-        sides[label] = (d, tau, np.abs(k))
-    k = np.maximum(sides["before"][2], sides["after"][2])
-    bounded = bool(np.max(k) <= threshold)
-
-    limits = {}
-    if bounded:
-        for label, (d, tau, _) in sides.items():
-            basis = np.column_stack([np.ones_like(d), d, d**2])
-            limits[label] = np.linalg.lstsq(basis, tau, rcond=None)[0][0]
+        finite = np.all(np.isfinite(tau), axis=1)  # A is numerically singular very close
+        if np.count_nonzero(finite) < 6:
+            k_sides.append(np.full(mechanism.n, np.nan))
+            continue
+        k, k2, c = _fit_side(tau[finite], d[finite], tangent)
+        k_sides.append(np.abs(k))
+        k2_sides.append(np.abs(k2))
+        finite_part[label] = c
+    k = np.max(k_sides, axis=0)  # NaN (no finite fit) propagates: then not bounded
+    # A tangency's 1/δ² part counts with its size at the smallest δ.
+    k_total = k + (np.max(k2_sides, axis=0) / deltas[0] if tangent and k2_sides else 0.0)
+    bounded = bool(np.all(np.isfinite(k_total)) and np.max(k_total) <= threshold)
+    if crossing.corank > 1:
+        logger.warning("crossing at t = %.6g has corank %d", t_c, crossing.corank)
+    limits = finite_part if bounded else {}
     return CrossingReport(
         t=float(t_c),
         x=x,
@@ -370,9 +402,37 @@ def _crossing_report(mechanism, trajectory, crossing, deltas, threshold) -> Cros
         t_s=t_s,
         residual=residual,
         condition=condition,
-        singular_coefficient=k,
+        singular_coefficient=k_total,
         bounded=bounded,
         torque_before=limits.get("before"),
         torque_after=limits.get("after"),
     )
 
+
+def _refined_peak(mechanism, trajectory, t, tau, keep, candidates: int = 3) -> np.ndarray:
+    """Peak |τ_i| refined between grid points around the largest local maxima.
+
+    The grid value is a lower bound; a bounded scalar maximisation on the two grid
+    intervals around each of the ``candidates`` largest local maxima (per drive, in
+    the kept region) makes the reported peak the torque's actual maximum.
+    """
+    peak = np.zeros(mechanism.n)
+    for i in range(mechanism.n):
+        values = np.where(keep, np.abs(tau[:, i]), -np.inf)
+        if not np.any(np.isfinite(values)):
+            continue
+        peak[i] = np.max(values[np.isfinite(values)])
+        interior = np.arange(1, t.size - 1)
+        local = interior[(values[interior] >= values[interior - 1]) & (values[interior] >= values[interior + 1])]
+        local = local[np.isfinite(values[local])]
+        for k in local[np.argsort(values[local])[::-1][:candidates]]:
+            if not (keep[k - 1] and keep[k + 1]):
+                continue
+
+            def negative(v, i=i):
+                return -abs(mechanism.inverse_dynamics_along(trajectory, np.array([v])).tau[0, i])
+
+            result = minimize_scalar(negative, bounds=(t[k - 1], t[k + 1]), method="bounded",
+                                     options={"xatol": 1e-12 * trajectory.duration})
+            peak[i] = max(peak[i], -result.fun)
+    return peak

@@ -34,7 +34,7 @@ from enum import Enum
 import casadi as ca
 import numpy as np
 
-from optsing import Mechanism, PlanarRigidBody, PointMass, WorkingMode
+from optsing import InputError, Mechanism, PlanarRigidBody, PointMass, WorkingMode
 
 __all__ = ["FiveBarParameters", "FiveBarModel", "five_bar", "point_mass_split", "PAPER_PATH"]
 
@@ -137,6 +137,13 @@ def five_bar(
     if unknown:
         raise TypeError(f"five_bar: unknown parameter(s) {sorted(unknown)}")
     p = FiveBarParameters(**parameters)
+    for name, value in asdict(p).items():
+        if isinstance(value, bool) or not np.isfinite(value):
+            raise InputError(f"five_bar: {name} must be a finite number, got {value!r}")
+        if name.startswith("r") and not 0.0 <= value <= 1.0:
+            raise InputError(f"five_bar: {name} must lie in [0, 1], got {value!r}")
+        if name[0] in "aLmI" and value <= 0.0:
+            raise InputError(f"five_bar: {name} must be positive, got {value!r}")
     base_A = ca.DM([-p.a, 0.0])
     base_E = ca.DM([p.a, 0.0])
 

@@ -34,8 +34,9 @@ def test_quintic_eq39_is_not_passable(certificates):
     assert cert.verdict is Verdict.NOT_PASSABLE
     (crossing,) = cert.crossings
     assert not crossing.bounded and crossing.torque_before is None
-    # Regression: k = 7.49e-3 N·m·s (this model, the paper's parameters), 1 %.
-    assert crossing.singular_coefficient.max() == pytest.approx(7.49e-3, rel=1e-2)
+    # k = (7.48890e-3, 7.48941e-3) N·m·s: confirmed by an independent review in
+    # 40-digit arithmetic (δ·τ at δ → 1e-9); the fit is good to ~1e-6 relative.
+    np.testing.assert_allclose(crossing.singular_coefficient, [7.48890e-3, 7.48941e-3], rtol=2e-5)
     ((lo, hi),) = cert.crossing_window
     assert lo == pytest.approx(crossing.t - 0.02) and hi == pytest.approx(crossing.t + 0.02)
 
@@ -62,26 +63,29 @@ def test_singular_coefficient_matches_the_first_order_expansion(five_bar_rigid, 
 
 
 def test_printed_eq38_is_strictly_not_passable_with_a_small_k(certificates):
-    """(38) misses the condition by 0.7 %: k is 131× smaller than (39)'s, but 83× the
-    threshold 1e-6 · τ_ref · duration."""
+    """(38) misses the condition by 0.7 %: k = 5.715e-5 N·m·s, 131× smaller than
+    (39)'s but 83× the threshold 1e-6 · τ_ref · duration (τ_ref = 0.3430 N·m)."""
     cert, quintic = certificates["eq38"], certificates["eq39"]
     assert cert.verdict is Verdict.NOT_PASSABLE
     k = cert.crossings[0].singular_coefficient.max()
+    assert k == pytest.approx(5.715e-5, rel=1e-3)
     threshold = cert.settings.bounded_tolerance * cert.torque_reference * cert.duration
-    assert 10 < k / threshold < 1000
-    assert quintic.crossings[0].singular_coefficient.max() / k > 100
+    assert k / threshold == pytest.approx(83.3, rel=2e-3)
+    assert quintic.crossings[0].singular_coefficient.max() / k == pytest.approx(131.0, rel=2e-3)
 
 
-def test_paper_method_is_passable_with_equal_one_sided_limits(certificates):
+def test_paper_method_is_passable_with_equal_one_sided_limits(five_bar_rigid, certificates):
     cert = certificates["method"]
     assert cert.verdict is Verdict.PASSABLE
     (crossing,) = cert.crossings
     assert crossing.bounded and abs(crossing.residual) < 1e-12
     assert crossing.singular_coefficient.max() < 1e-3 * cert.torque_reference * 1e-6 * cert.duration
-    np.testing.assert_allclose(crossing.torque_before, crossing.torque_after, atol=1e-7)
-    # The limit is the torque's value: the fine grid next to the crossing agrees with it.
-    near = np.argmin(np.abs(cert.motion.t - crossing.t))
-    np.testing.assert_allclose(cert.motion.tau[near], crossing.torque_after, atol=1e-5)
+    np.testing.assert_allclose(crossing.torque_before, crossing.torque_after, atol=1e-8)
+    # An independent estimate of the limit: the mean of τ(t_c − δ) and τ(t_c + δ), in
+    # which the 1/δ and δ terms cancel (error O(δ²) + round-off / δ), δ = 1e-7 s.
+    traj = PathTrajectory(LINE, paper_method_law(five_bar_rigid, LINE, 2.0, 1.0, 1.0).law)
+    tau = five_bar_rigid.inverse_dynamics_along(traj, crossing.t + np.array([-1e-7, 1e-7])).tau
+    np.testing.assert_allclose(crossing.torque_after, tau.mean(axis=0), atol=1e-8)
     assert np.all(cert.peak_torque >= np.abs(crossing.torque_after))
 
 
@@ -121,3 +125,41 @@ def test_no_crossing(five_bar_rigid):
     cert = certify(five_bar_rigid, inside)
     assert cert.verdict is Verdict.NO_CROSSING and cert.crossings == []
     assert cert.to_dict()["crossing_window"] is None
+
+
+def test_a_tangency_is_not_passable(five_bar_rigid):
+    """y = √0.06 touches the locus: det A ~ δ², τ ~ 1/δ² unless planned for it."""
+    y = np.sqrt(0.06)
+    touching = PathTrajectory(LinePath((-0.1, y), (0.1, y)), rest_to_rest_quintic(1.0))
+    cert = certify(five_bar_rigid, touching)
+    (crossing,) = cert.crossings
+    assert crossing.kind == "tangent" and not crossing.bounded
+    assert cert.verdict is Verdict.NOT_PASSABLE
+
+
+def test_a_zero_rate_crossing_is_judged_without_infinities(five_bar_rigid):
+    """ṡ = 0 at the crossing: det A ~ δ³, the torque cannot be fitted right at it."""
+    law = paper_method_law(five_bar_rigid, LINE, 2.0, 1.0, 0.0).law
+    cert = certify(five_bar_rigid, PathTrajectory(LINE, law))
+    assert cert.verdict is Verdict.NOT_PASSABLE
+    assert np.all(np.isfinite(cert.peak_torque))
+
+
+def test_a_motion_starting_on_the_locus(five_bar_rigid):
+    s_star = 0.5002551560732234
+    start = LINE(s_star)
+    cert = certify(five_bar_rigid, PathTrajectory(LinePath(tuple(start), PAPER_LINE[1]),
+                                                  rest_to_rest_quintic(1.0)))
+    assert len(cert.crossings) == 1 and cert.crossings[0].t < 1e-4
+    assert np.all(np.isfinite(cert.peak_torque))
+
+
+def test_the_peak_is_found_between_coarse_grid_points(five_bar_rigid, laws):
+    """A grid of 101 samples misses the top of the torque; the refined peak does not."""
+    from optsing.verify import CertificationSettings
+
+    coarse = certify(five_bar_rigid, laws["method"], settings=CertificationSettings(samples=101))
+    fine = certify(five_bar_rigid, laws["method"], settings=CertificationSettings(samples=20001))
+    grid_peak = np.abs(coarse.motion.tau).max(axis=0)
+    np.testing.assert_allclose(coarse.peak_torque, fine.peak_torque, rtol=1e-9)
+    assert np.all(coarse.peak_torque >= grid_peak)

@@ -17,6 +17,7 @@ from optsing.cli import main
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "five_bar_inverse_dynamics.yaml"
 ANALYZE_CONFIG = ROOT / "configs" / "five_bar_paper.yaml"
+SOLVE_CONFIG = ROOT / "configs" / "five_bar_min_time.yaml"
 COMMAND_CONFIGS = {"inverse-dynamics": CONFIG, "analyze": ANALYZE_CONFIG}
 
 
@@ -78,6 +79,10 @@ BAD_CONFIGS = {
     "wrong-dimension": ({"path.start": [0.0, 0.3, 0.0], "path.goal": [0.0, 0.2, 0.0]}, r"path\.start: 3 coordinates, but .* has 2"),
     "pose-out-of-reach": ({"path.start": [0.0, 0.6]}, r"pose \(0, 0\.6\) .* out of reach"),
     "path-through-type1": ({"path.start": [0.0, 0.3], "path.goal": [0.0, 0.55]}, r"Type-1 singularity"),
+    "name-with-a-path": ({"laws.0.name": "../escape"}, r"laws\.0\.polynomial\.name: String should match pattern"),
+    "bool-as-number": ({"laws.0.duration": True}, r"laws\.0\.polynomial\.duration: Value error, expected a number, got a boolean"),
+    "nan-parameter": ({"mechanism.options": {"m2": float("nan")}}, r"mechanism\.options: five_bar: m2 must be a finite number"),
+    "negative-length": ({"mechanism.options": {"L1": -0.25}}, r"mechanism\.options: five_bar: L1 must be positive"),
 }
 TEXT_CONFIGS = {
     "not-yaml": ("laws: [unclosed", r"not valid YAML at line 1"),
@@ -87,7 +92,9 @@ ANALYZE_ONLY = {
     "torque-limit-length": ({"torque_limit": [1.0, 2.0, 3.0]}, r"torque_limit: 3 values for 2 drives"),
     "certification-key": ({"certification.sample": 10}, r"certification\.sample: unknown key"),
     "workspace-bounds": ({"workspace.bounds": [[0.5, -0.5], [0, 1]]}, r"workspace\.bounds: Value error, bounds must be increasing"),
-    "paper-method-no-crossing": ({"path.goal": [0.05, 0.40]}, r"laws\.2 \(paper_method\): .*has 0"),
+    "paper-method-no-crossing": ({"path.goal": [0.05, 0.40]}, r"paper_method: .*one Type-2 crossing, this one has 0"),
+    "window-below-fit": ({"certification.window": 1e-7}, r"certification: Value error, fit_range .* below window"),
+    "too-few-samples": ({"certification.samples": 3}, r"certification\.samples: Input should be greater than or equal to 101"),
 }
 CASES = [
     pytest.param(command, changes, message, id=f"{command}-{name}")
@@ -205,3 +212,75 @@ def test_analyze_prints_a_table(tmp_path, capsys):
     assert lines[0].split()[:3] == ["law", "duration", "verdict"]
     assert "paper_method" in lines[3] and "passable" in lines[3]
     assert not (tmp_path / "o" / "workspace.png").exists()
+
+
+@pytest.mark.parametrize("command", COMMAND_CONFIGS)
+def test_out_must_not_be_a_file_or_a_foreign_folder(tmp_path, capsys, command):
+    target = tmp_path / "taken"
+    target.write_text("mine")
+    assert main([command, str(COMMAND_CONFIGS[command]), "--out", str(target)]) == 2
+    assert "exists and is not a folder" in capsys.readouterr().err
+    folder = tmp_path / "photos"
+    folder.mkdir()
+    (folder / "cat.jpg").write_text("meow")
+    assert main([command, str(COMMAND_CONFIGS[command]), "--out", str(folder)]) == 2
+    assert "not an optsing output" in capsys.readouterr().err
+    assert [p.name for p in folder.iterdir()] == ["cat.jpg"]
+
+
+def test_a_rerun_replaces_the_earlier_output_whole(tmp_path):
+    out = tmp_path / "out"
+    assert main(["inverse-dynamics", str(CONFIG), "--out", str(out)]) == 0
+    fewer = _config(CONFIG, laws=[yaml.safe_load(CONFIG.read_text())["laws"][1]])
+    assert main(["inverse-dynamics", str(_write(tmp_path, fewer)), "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["paper_eq39.csv", "summary.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["config.yaml", "out"]
+
+
+SOLVE_BAD = {
+    "no-torque-limit": ({"ocp.torque_limit": _DELETE}, r"ocp\.torque_limit: missing field"),
+    "no-weight": ({"ocp.objective": {"time": 0.0}}, r"ocp\.objective: Value error, give at least one positive weight"),
+    "free-time-without-time-weight": ({"ocp.objective": {"effort": 1.0}}, r"ocp: Value error, with no final_time"),
+    "bad-form": ({"ocp.condition_form": "implicit"}, r"ocp\.condition_form: Input should be 'point' or 'lambda'"),
+    "few-nodes": ({"ocp.nodes": 4}, r"ocp\.nodes: Input should be greater than or equal to 8"),
+    "limit-length": ({"ocp.torque_limit": [0.3, 0.3, 0.3]}, r"ocp\.torque_limit: 3 values for 2 drives"),
+    "unknown-ocp-key": ({"ocp.nodez": 10}, r"ocp\.nodez: unknown key"),
+    "guess-no-crossing": ({"path.goal": [0.05, 0.40]}, r"paper_method: .*has 0"),
+}
+
+
+@pytest.mark.parametrize("changes, message", SOLVE_BAD.values(), ids=SOLVE_BAD)
+def test_bad_solve_config(tmp_path, capsys, changes, message):
+    _run_bad(tmp_path, capsys, "solve", _config(SOLVE_CONFIG, **changes), message)
+
+
+def test_solve_min_time_writes_a_certified_plan(tmp_path, capsys):
+    config = _config(SOLVE_CONFIG, **{"ocp.nodes": 40, "workspace.resolution": 60})
+    out = tmp_path / "out"
+    assert main(["solve", str(_write(tmp_path, config)), "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == [
+        "profiles.png", "result.json", "torques.png", "trajectory.csv", "workspace.png"]
+    result = json.loads((out / "result.json").read_text())
+    assert result["status"] == "solved" and result["ipopt_status"] == "Solve_Succeeded"
+    assert {"iterations", "build_time", "solve_time", "objective", "duration", "versions",
+            "config"} <= set(result)
+    cert = result["certificate"]
+    assert cert["verdict"] == "passable" and cert["crossing_window"] is None
+    assert cert["duration"] == pytest.approx(result["duration"])
+    assert max(cert["peak_torque"]) <= 0.3435 * (1 + 1e-3)
+    header = (out / "trajectory.csv").read_text().splitlines()[0]
+    assert header == "t,x,y,q1,q2,tau_q1,tau_q2,det_A"
+    assert "solved and certified passable" in capsys.readouterr().out
+
+
+def test_solve_infeasible_is_exit_1_with_only_result_json(tmp_path, capsys):
+    config = _config(SOLVE_CONFIG, **{"ocp.nodes": 30, "ocp.torque_limit": 0.05,
+                                      "ocp.final_time": 2.0, "ocp.objective": {"effort": 1.0}})
+    out = tmp_path / "out"
+    assert main(["solve", str(_write(tmp_path, config)), "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "infeasible" in err
+    assert [p.name for p in out.iterdir()] == ["result.json"]
+    result = json.loads((out / "result.json").read_text())
+    assert result["status"] == "infeasible" and "certificate" not in result
+    assert result["duration"] is None

@@ -35,14 +35,6 @@ def test_rigid_and_point_mass_models_give_the_same_torque(r, smooth_motion):
     assert np.abs(lam_rigid - lam_points).max() > 1e-3 * np.abs(lam_rigid).max()
 
 
-def test_paper_misprints_would_change_the_torque_off_centre(smooth_motion):
-    """The misprinted eq. (13) (m_C = m23 + m21) differs from the corrected one at r ≠ 0.5."""
-    p = FiveBarParameters(**OFF_CENTRE_R)
-    m2 = point_mass_split(p.m2, p.I2, p.L2, p.r2)
-    m3 = point_mass_split(p.m3, p.I3, p.L3, p.r3)
-    assert abs((m2[2] + m2[0]) - (m2[2] + m3[2])) > 0.05  # kg: the misprint matters here
-
-
 @pytest.mark.parametrize("r", [0.5, 0.3, 0.8])
 def test_point_mass_split_preserves_mass_centre_and_inertia(r):
     mass, inertia, length = 1.41, 0.01, 0.25

@@ -1,0 +1,738 @@
+"""Optimal control along a fixed path, through its Type-2 crossings (CasADi + IPOPT).
+
+The platform follows a geometric path ``x(s)``; the time law ``s(t)`` is optimised.
+States ``(s, ṡ, s̈)``, control the jerk ``s⃛``, piecewise constant: each interval is
+integrated exactly (a cubic in time), which is what a collocation of the triple
+integrator with cubic states gives, so the planned ``s(t)`` between nodes is known
+exactly and is what the certificate evaluates.
+
+The horizon is split into phases at the path's crossings ``s*_c`` (found by
+:func:`~optsing.singularity.find_crossings`): the node between two phases lies on the
+locus, ``s = s*_c``, and the phase durations are free (DESIGN.md §3). At that node:
+
+- the condition ``t_sᵀ W_p = α s̈ + β ṡ² + γ = 0`` (point form, paper eq. 11);
+- the jerk is continuous across it, so the torque's two one-sided limits agree;
+- those limits are bounded by the torque limits (DESIGN.md §3, first trap). With the
+  condition satisfied, ``Aᵀ λ = W_p`` fixes ``λ`` up to ``μ u`` (``u`` the left null
+  vector of ``A``); differentiating it once in time along the motion fixes ``μ``:
+
+  .. math::
+
+      \\lambda = \\lambda_0 + \\mu u, \\quad \\lambda_0 = (A^T)^+ W_p, \\quad
+      \\mu = \\frac{t_s^T \\dot W_p - t_s^T \\dot A^T \\lambda_0}{t_s^T \\dot A^T u},
+      \\quad \\tau = W_b + B^T \\lambda,
+
+  which is L'Hôpital's limit of ``τ = N / det A`` written without an adjugate.
+
+Off the locus the torque is bounded at every node and at ``interior_points`` points
+inside every interval (DESIGN.md §3, second trap), either from ``τ = W_b + Bᵀ A⁻ᵀ W_p``
+(``ConditionForm.POINT``) or with ``λ`` as decision variables, ``Aᵀλ = W_p`` and
+``τ = W_b + Bᵀ λ`` (``ConditionForm.LAMBDA``), which never divides by ``det A``.
+
+Symbolic construction happens once per problem: one SX Function per node kind,
+mapped over the nodes inside an MX NLP (DESIGN.md §4b).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any, Sequence
+
+import casadi as ca
+import numpy as np
+from scipy.optimize import brentq
+
+from .errors import InputError, OptsingError
+from .mechanism import Mechanism
+from .singularity import find_crossings
+from .trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw, Trajectory
+
+__all__ = [
+    "ConditionForm",
+    "Objective",
+    "BoundaryState",
+    "OcpStatus",
+    "OcpResult",
+    "PathOcp",
+    "solve_path_ocp",
+    "OcpFailure",
+]
+
+logger = logging.getLogger(__name__)
+
+
+class ConditionForm(str, Enum):
+    """How the torque is formed at the nodes off the locus."""
+
+    POINT = "point"  #: τ = W_b + Bᵀ A⁻ᵀ W_p; the explicit residual at the crossing
+    LAMBDA = "lambda"  #: λ decision variables with Aᵀλ = W_p; the residual at the crossing
+
+
+class OcpStatus(str, Enum):
+    """Outcome of a solve."""
+
+    SOLVED = "solved"
+    INFEASIBLE = "infeasible"
+    FAILED = "failed"
+
+
+class OcpFailure(OptsingError):
+    """The optimal-control problem could not be solved (infeasible or a solver failure)."""
+
+
+@dataclass(frozen=True)
+class Objective:
+    """A weighted sum of the objectives (each weight ≥ 0).
+
+    Attributes
+    ----------
+    time : float
+        Weight of the duration, 1/s.
+    effort : float
+        Weight of ``∫ τᵀτ dt`` (trapezoidal over the nodes), 1/(N²·m²·s) for torques in N·m.
+    jerk : float
+        Weight of ``∫ s⃛² dt``.
+    """
+
+    time: float = 0.0
+    effort: float = 0.0
+    jerk: float = 0.0
+
+    def __post_init__(self) -> None:
+        weights = (self.time, self.effort, self.jerk)
+        if any(w < 0 or not np.isfinite(w) for w in weights) or not any(w > 0 for w in weights):
+            raise InputError("objective weights must be non-negative, at least one positive")
+
+
+@dataclass(frozen=True)
+class BoundaryState:
+    """Path rate and acceleration at an end; ``None`` leaves it free.
+
+    Attributes
+    ----------
+    sd : float or None
+        ``ṡ``, 1/s.
+    sdd : float or None
+        ``s̈``, 1/s².
+    """
+
+    sd: float | None = 0.0
+    sdd: float | None = 0.0
+
+
+REST = BoundaryState(0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class OcpResult:
+    """What a solve returns.
+
+    Attributes
+    ----------
+    status : OcpStatus
+    success : bool
+    message : str
+    ipopt_status : str
+        IPOPT's return status.
+    iterations : int
+    build_time, solve_time : float
+        Seconds spent building the NLP and in IPOPT.
+    objective : float
+    duration : float
+        s.
+    phase_durations : ndarray
+        Shape (phases,).
+    law : PiecewisePolynomialLaw
+        The optimal ``s(t)`` (cubic pieces), exact between nodes.
+    trajectory : PathTrajectory
+    nodes : dict of str to ndarray
+        ``t, s, sd, sdd`` at the nodes (shape (nodes,)), ``jerk`` per interval, ``tau``
+        (shape (nodes, n); the one-sided limit at crossing nodes).
+    problem : PathOcp
+    warm_start : dict
+        Primal and dual values, for :meth:`PathOcp.solve`'s ``warm_start``.
+    """
+
+    status: OcpStatus
+    success: bool
+    message: str
+    ipopt_status: str
+    iterations: int
+    build_time: float
+    solve_time: float
+    objective: float
+    duration: float
+    phase_durations: np.ndarray
+    law: PiecewisePolynomialLaw | None
+    trajectory: PathTrajectory | None
+    nodes: dict[str, np.ndarray]
+    problem: "PathOcp" = field(repr=False)
+    warm_start: dict[str, Any] = field(repr=False, default_factory=dict)
+
+
+class _Layout:
+    """Named blocks of the decision vector (no hand-computed strides)."""
+
+    def __init__(self) -> None:
+        self.blocks: dict[str, tuple[int, tuple[int, int]]] = {}
+        self.size = 0
+
+    def add(self, name: str, rows: int, cols: int = 1) -> None:
+        self.blocks[name] = (self.size, (rows, cols))
+        self.size += rows * cols
+
+    def get(self, w, name: str):
+        start, (rows, cols) = self.blocks[name]
+        return ca.reshape(w[start : start + rows * cols], rows, cols)
+
+    def put(self, vector: np.ndarray, name: str, value) -> None:
+        start, (rows, cols) = self.blocks[name]
+        vector[start : start + rows * cols] = np.asarray(value, float).reshape(rows, cols).ravel(order="F")
+
+    def read(self, vector: np.ndarray, name: str) -> np.ndarray:
+        start, (rows, cols) = self.blocks[name]
+        return np.asarray(vector[start : start + rows * cols]).reshape(rows, cols, order="F")
+
+
+class PathOcp:
+    """Time-optimal / minimum-effort / smoothest time law along a path through Type-2 crossings.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+        Needs a closed-form inverse kinematics (``q(s)`` is differentiated symbolically).
+    path : GeometricPath
+        With a ``symbolic(s)`` method giving ``x(s)`` as a CasADi expression.
+    torque_limit : float or sequence of float
+        ``τ_max,i`` per drive, in the drives' units.
+    objective : Objective, optional
+        Default: minimum time.
+    final_time : float, optional
+        Fixed total duration, s; free if omitted.
+    nodes : int, optional
+        Total number of intervals over all phases.
+    condition_form : ConditionForm, optional
+    torque_rate_limit : float or sequence of float, optional
+        ``|τ̇_i|`` bound, per drive unit per s (between consecutive nodes).
+    joint_velocity_limit, joint_acceleration_limit : float or sequence of float, optional
+        ``|q̇_i|`` and ``|q̈_i|`` bounds at the nodes.
+    start, end : BoundaryState, optional
+        Rest by default (``ṡ = s̈ = 0``).
+    type1_margin : float, optional
+        Minimum :meth:`Mechanism.type1_measure` along the path; checked before solving.
+    interior_points : int, optional
+        Points inside each interval where the torque limit is imposed too.
+    jerk_regularization : float, optional
+        Weight of ``∫ s⃛² dt`` added to every objective to keep the jerk finite where
+        the optimum is bang-bang (minimum time).
+    ipopt_options : dict, optional
+        Extra IPOPT options (``{"max_iter": 500}``).
+
+    Examples
+    --------
+    >>> from optsing import LinePath, rest_to_rest_quintic
+    >>> from optsing_problems.five_bar import five_bar
+    >>> ocp = PathOcp(five_bar(), LinePath((0.1, 0.345), (-0.1, 0.145)), torque_limit=0.3435,
+    ...               nodes=40)
+    >>> result = ocp.solve(rest_to_rest_quintic(2.0))
+    >>> result.success, round(result.duration, 2) < 2.0
+    (True, True)
+    """
+
+    def __init__(
+        self,
+        mechanism: Mechanism,
+        path: GeometricPath,
+        torque_limit: float | Sequence[float],
+        objective: Objective | None = None,
+        final_time: float | None = None,
+        nodes: int = 100,
+        condition_form: ConditionForm | str = ConditionForm.POINT,
+        torque_rate_limit: float | Sequence[float] | None = None,
+        joint_velocity_limit: float | Sequence[float] | None = None,
+        joint_acceleration_limit: float | Sequence[float] | None = None,
+        start: BoundaryState = REST,
+        end: BoundaryState = REST,
+        type1_margin: float = 0.0,
+        interior_points: int = 0,
+        jerk_regularization: float = 1e-7,
+        ipopt_options: dict[str, Any] | None = None,
+    ) -> None:
+        if mechanism.functions.closed_form_ik is None:
+            raise InputError(
+                f"optimal control along a path needs a closed-form inverse kinematics; "
+                f"{mechanism.name!r} declares none"
+            )
+        if not hasattr(path, "symbolic"):
+            raise InputError("the path needs a symbolic(s) method (a CasADi expression of s)")
+        self.mechanism = mechanism
+        self.path = path
+        self.objective = objective or Objective(time=1.0)
+        self.final_time = None if final_time is None else float(final_time)
+        if self.final_time is not None and self.final_time <= 0:
+            raise InputError("final_time must be positive")
+        if self.final_time is None and self.objective.time == 0.0:
+            raise InputError("with a free final time the objective needs a positive time weight")
+        self.nodes = int(nodes)
+        self.condition_form = ConditionForm(condition_form)
+        n = mechanism.n
+        self.torque_limit = self._per_drive(torque_limit, "torque_limit")
+        self.torque_rate_limit = self._per_drive(torque_rate_limit, "torque_rate_limit")
+        self.joint_velocity_limit = self._per_drive(joint_velocity_limit, "joint_velocity_limit")
+        self.joint_acceleration_limit = self._per_drive(
+            joint_acceleration_limit, "joint_acceleration_limit"
+        )
+        self.start, self.end = start, end
+        self.interior_points = int(interior_points)
+        #: Points inside each interval where joint velocity/acceleration limits apply.
+        self.kinematic_points = max(3, self.interior_points)
+        self.jerk_regularization = float(jerk_regularization)
+        self.ipopt_options = dict(ipopt_options or {})
+        if n != mechanism.m:
+            raise InputError("the mechanism must be non-redundant")
+
+        grid = np.linspace(0.0, 1.0, 401)
+        xs = np.atleast_2d(path(grid))
+        qs = mechanism.joint_path(xs)
+        measure = mechanism.type1_measure(xs, qs)
+        if measure.min() < type1_margin:
+            k = int(np.argmin(measure))
+            raise InputError(
+                f"the path comes within Type-1 measure {measure[k]:.3g} of a Type-1 singularity "
+                f"at s = {grid[k]:.4g}, below the margin {type1_margin:g}"
+            )
+        crossings = find_crossings(mechanism, path, grid, joints=qs)
+        for c in crossings:
+            if c.kind != "transversal" or c.corank != 1:
+                raise InputError(
+                    f"the path meets the Type-2 locus at s = {c.u:.6g} as a {c.kind} with corank "
+                    f"{c.corank}: one condition is not enough there"
+                )
+        self.crossings = [c.u for c in crossings]
+        self.phases = len(self.crossings) + 1
+        if self.nodes < 4 * self.phases:
+            raise InputError(f"nodes must be at least {4 * self.phases} for {self.phases} phase(s)")
+        self._model = self._symbolic_model()
+        self._built: dict[tuple[int, ...], dict[str, Any]] = {}
+
+    def _per_drive(self, value, name):
+        if value is None:
+            return None
+        array = np.broadcast_to(np.asarray(value, dtype=float), (self.mechanism.n,)).copy()
+        if np.any(array <= 0) or not np.all(np.isfinite(array)):
+            raise InputError(f"{name} must be positive numbers")
+        return array
+
+    # ------------------------------------------------------------------ symbolic model
+
+    def _symbolic_model(self) -> dict[str, ca.Function]:
+        mech, F = self.mechanism, self.mechanism.functions
+        s, sd, sdd, jerk = (ca.SX.sym(name) for name in ("s", "sd", "sdd", "jerk"))
+        lam = ca.SX.sym("lam", mech.m)
+        x = ca.SX(self.path.symbolic(s))
+        dx, q = ca.jacobian(x, s), F.closed_form_ik(x)
+        ddx, dq = ca.jacobian(dx, s), ca.jacobian(q, s)
+        ddq = ca.jacobian(dq, s)
+        xd, xdd = dx * sd, ddx * sd**2 + dx * sdd
+        qd, qdd = dq * sd, ddq * sd**2 + dq * sdd
+        W_p = F.platform_wrench(x, xd, xdd, q, qd, qdd)
+        W_b = F.joint_wrench(x, xd, xdd, q, qd, qdd)
+        A, B = F.A(x, q), F.B(x, q)
+        tau_point = W_b + ca.mtimes(B.T, ca.solve(A.T, W_p))
+        # One interval: exact integration over h, and the torque at interior points.
+        h = ca.SX.sym("h")
+        def advance(fraction):
+            t = fraction * h
+            return (s + t * sd + t**2 / 2 * sdd + t**3 / 6 * jerk,
+                    sd + t * sdd + t**2 / 2 * jerk, sdd + t * jerk)
+        node_point = ca.Function("tau_point", [s, sd, sdd], [tau_point])
+        node_kinematics = ca.Function("kinematics", [s, sd, sdd], [ca.vertcat(qd, qdd)])
+        interior = [node_point(*advance(r / (self.interior_points + 1)))
+                    for r in range(1, self.interior_points + 1)]
+        kinematic = [node_kinematics(*advance(r / (self.kinematic_points + 1)))
+                     for r in range(1, self.kinematic_points + 1)]
+        model = {
+            "interval": ca.Function(
+                "interval", [s, sd, sdd, jerk, h],
+                [ca.vertcat(*advance(1.0)), ca.cse(ca.vertcat(*interior)) if interior else ca.SX(0, 1)],
+                ["s", "sd", "sdd", "jerk", "h"], ["next", "interior"],
+            ),
+            # Joint velocity and acceleration inside the intervals (cheap: no dynamics).
+            "interval_kinematics": ca.Function(
+                "interval_kinematics", [s, sd, sdd, jerk, h], [ca.cse(ca.vertcat(*kinematic))],
+                ["s", "sd", "sdd", "jerk", "h"], ["kinematics"],
+            ),
+            "point": ca.Function(
+                "node_point", [s, sd, sdd], [ca.cse(ca.vertcat(tau_point, qd, qdd))],
+                ["s", "sd", "sdd"], ["out"],
+            ),
+            "lambda": ca.Function(
+                "node_lambda", [s, sd, sdd, lam],
+                [ca.cse(ca.mtimes(A.T, lam) - W_p), ca.cse(ca.vertcat(W_b + ca.mtimes(B.T, lam), qd, qdd))],
+                ["s", "sd", "sdd", "lam"], ["residual", "out"],
+            ),
+        }
+        # At each crossing s*: the condition and L'Hôpital's one-sided torque (module doc).
+        for index, s_star in enumerate(self.crossings):
+            x_star = np.asarray(self.path(s_star), dtype=float)
+            q_star = mech.inverse_kinematics(x_star)
+            U, S, Vt = np.linalg.svd(np.asarray(mech.A(x_star, q_star)))
+            u, t_s = U[:, -1], Vt[-1]
+            pinv_AT = U[:, :-1] @ np.diag(1.0 / S[:-1]) @ Vt[:-1, :]
+            W_p_dot = ca.jtimes(W_p, ca.vertcat(s, sd, sdd), ca.vertcat(sd, sdd, jerk))
+            A_dot = ca.jacobian(ca.vec(A), s) * sd
+            A_dot = ca.reshape(A_dot, mech.m, mech.m)
+            lam0 = ca.mtimes(ca.DM(pinv_AT), W_p)
+            ts, uu = ca.DM(t_s), ca.DM(u)
+            mu = (ca.dot(ts, W_p_dot) - ca.dot(ts, ca.mtimes(A_dot.T, lam0))) / ca.dot(
+                ts, ca.mtimes(A_dot.T, uu)
+            )
+            tau_limit = W_b + ca.mtimes(B.T, lam0 + mu * uu)
+            crossing = ca.Function(
+                f"crossing{index}", [s, sd, sdd, jerk],
+                [ca.dot(ts, W_p), ca.cse(tau_limit)], ["s", "sd", "sdd", "jerk"],
+                ["residual", "tau"],
+            )
+            model[f"crossing{index}"] = crossing
+        return model
+
+    # ------------------------------------------------------------------ transcription
+
+    def _build(self, split: tuple[int, ...]) -> dict[str, Any]:
+        if split in self._built:
+            return self._built[split]
+        start_time = time.perf_counter()
+        mech, model = self.mechanism, self._model
+        n, P = mech.n, self.phases
+        layout = _Layout()
+        for p, N in enumerate(split):
+            layout.add(f"s{p}", 1, N + 1)
+            layout.add(f"sd{p}", 1, N + 1)
+            layout.add(f"sdd{p}", 1, N + 1)
+            layout.add(f"jerk{p}", 1, N)
+            # One step per interval, chained equal: a banded Hessian (one shared T would
+            # couple every interval and make IPOPT's second derivatives dense).
+            layout.add(f"h{p}", 1, N)
+            if self.condition_form is ConditionForm.LAMBDA:
+                layout.add(f"lam{p}", mech.m, N + 1)
+        w = ca.MX.sym("w", layout.size)
+        lbw, ubw = np.full(layout.size, -np.inf), np.full(layout.size, np.inf)
+        g, lbg, ubg, names = [], [], [], []
+
+        def constrain(expr, lo, hi, name):
+            expr = ca.vec(expr)
+            g.append(expr)
+            k = expr.numel()
+            lbg.append(np.broadcast_to(lo, (k,)).astype(float))
+            ubg.append(np.broadcast_to(hi, (k,)).astype(float))
+            names.append((name, k))
+
+        bounds = [0.0, *self.crossings, 1.0]
+        torque_nodes: list[tuple[Any, Any]] = []  # (tau (n × K), h or None) for the effort
+        objective = 0
+        tau_max = self.torque_limit
+        for p, N in enumerate(split):
+            S, Sd, Sdd = (layout.get(w, f"{name}{p}") for name in ("s", "sd", "sdd"))
+            J, H = layout.get(w, f"jerk{p}"), layout.get(w, f"h{p}")
+            h, T = H[:, 0], N * H[:, 0]
+            constrain(H[:, 1:] - H[:, :-1], 0, 0, f"equal_steps{p}")
+            # Bounds: s within the phase, ṡ ≥ 0, durations positive.
+            self._bound(layout, lbw, ubw, f"s{p}", bounds[p], bounds[p + 1])
+            self._bound(layout, lbw, ubw, f"sd{p}", 0.0, np.inf)
+            self._bound(layout, lbw, ubw, f"h{p}", 1e-3 / N, np.inf)
+            # Each interval: exact integration of the triple integrator, and the torque
+            # inside it from the exact cubic (DESIGN.md §3, second trap).
+            nxt, inner = model["interval"].map(N)(S[:, :-1], Sd[:, :-1], Sdd[:, :-1], J, H)
+            constrain(ca.vertcat(S[:, 1:], Sd[:, 1:], Sdd[:, 1:]) - nxt, 0, 0, f"dynamics{p}")
+            if self.interior_points:
+                constrain(inner / ca.repmat(tau_max, self.interior_points, 1), -1, 1,
+                          f"torque_interior{p}")
+            if self.joint_velocity_limit is not None or self.joint_acceleration_limit is not None:
+                kin = model["interval_kinematics"].map(N)(S[:, :-1], Sd[:, :-1], Sdd[:, :-1], J, H)
+                for r in range(self.kinematic_points):
+                    block = kin[2 * n * r : 2 * n * (r + 1), :]
+                    if self.joint_velocity_limit is not None:
+                        constrain(block[:n, :] / self.joint_velocity_limit[:, None], -1, 1,
+                                  f"joint_velocity_interior{p}")
+                    if self.joint_acceleration_limit is not None:
+                        constrain(block[n:, :] / self.joint_acceleration_limit[:, None], -1, 1,
+                                  f"joint_acceleration_interior{p}")
+            # Nodes off the locus: all but a phase end or start that is a crossing.
+            first = 1 if p > 0 else 0
+            last = N if p < P - 1 else N + 1
+            idx = slice(first, last)
+            K = last - first
+            if self.condition_form is ConditionForm.POINT:
+                out = model["point"].map(K)(S[:, idx], Sd[:, idx], Sdd[:, idx])
+            else:
+                lam = layout.get(w, f"lam{p}")[:, idx]
+                residual, out = model["lambda"].map(K)(S[:, idx], Sd[:, idx], Sdd[:, idx], lam)
+                constrain(residual, 0, 0, f"lambda{p}")
+            tau, qd, qdd = out[:n, :], out[n : 2 * n, :], out[2 * n :, :]
+            constrain(tau / tau_max[:, None], -1, 1, f"torque{p}")
+            if self.joint_velocity_limit is not None:
+                constrain(qd / self.joint_velocity_limit[:, None], -1, 1, f"joint_velocity{p}")
+            if self.joint_acceleration_limit is not None:
+                constrain(qdd / self.joint_acceleration_limit[:, None], -1, 1, f"joint_acceleration{p}")
+            # The crossing node that ends this phase.
+            if p < P - 1:
+                J_next = layout.get(w, f"jerk{p + 1}")
+                residual, tau_c = model[f"crossing{p}"](S[:, N], Sd[:, N], Sdd[:, N], J[:, N - 1])
+                # The phase ends on the locus: an equality (IPOPT relaxes bounds slightly).
+                constrain(S[:, N], self.crossings[p], self.crossings[p], f"on_locus{p}")
+                constrain(residual, 0, 0, f"condition{p}")
+                constrain(tau_c / tau_max, -1, 1, f"crossing_torque{p}")
+                constrain(J[:, N - 1] - J_next[:, 0], 0, 0, f"jerk_continuity{p}")
+                # Continuity of the state into the next phase (its first node is s*).
+                for name in ("s", "sd", "sdd"):
+                    nxt = layout.get(w, f"{name}{p + 1}")
+                    constrain(nxt[:, 0] - layout.get(w, f"{name}{p}")[:, N], 0, 0, f"continuity_{name}{p}")
+                tau_full = ca.horzcat(tau, tau_c) if first == 0 else ca.horzcat(tau_prev_crossing, tau, tau_c)
+            else:
+                tau_full = tau if first == 0 else ca.horzcat(tau_prev_crossing, tau)
+            if p < P - 1:
+                tau_prev_crossing = tau_c
+            if self.torque_rate_limit is not None:
+                rate = (tau_full[:, 1:] - tau_full[:, :-1]) / ca.repmat(H, n, 1)
+                constrain(rate / self.torque_rate_limit[:, None], -1, 1, f"torque_rate{p}")
+            torque_nodes.append((tau_full, h))
+            effort = ca.sum2(ca.sum1(tau_full**2) * ca.DM(_trapezoid_weights(N))) * h
+            objective += self.objective.effort * effort
+            objective += (self.objective.jerk + self.jerk_regularization) * ca.sum2(H * J**2)
+            objective += self.objective.time * T
+        # Ends of the motion.
+        S0, Sd0, Sdd0 = (layout.get(w, f"{k}0") for k in ("s", "sd", "sdd"))
+        Sf, Sdf, Sddf = (layout.get(w, f"{k}{P - 1}") for k in ("s", "sd", "sdd"))
+        constrain(S0[:, 0], 0, 0, "start_s")
+        constrain(Sf[:, -1], 1, 1, "end_s")
+        for value, expr, name in (
+            (self.start.sd, Sd0[:, 0], "start_sd"), (self.start.sdd, Sdd0[:, 0], "start_sdd"),
+            (self.end.sd, Sdf[:, -1], "end_sd"), (self.end.sdd, Sddf[:, -1], "end_sdd"),
+        ):
+            if value is not None:
+                constrain(expr, value, value, name)
+        if self.final_time is not None:
+            total = sum(N * layout.get(w, f"h{p}")[:, 0] for p, N in enumerate(split))
+            constrain(total, self.final_time, self.final_time, "final_time")
+        nlp = {"x": w, "f": objective, "g": ca.vertcat(*g)}
+        options = {
+            "print_time": False,
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "ipopt.mu_strategy": "adaptive",
+            "ipopt.tol": 1e-9,
+            "ipopt.max_iter": 3000,
+        }
+        options.update({f"ipopt.{k}": v for k, v in self.ipopt_options.items()})
+        solver = ca.nlpsol("path_ocp", "ipopt", nlp, options)
+        warm_options = dict(options)
+        warm_options.update({
+            "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-8,
+            "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9,
+            "ipopt.warm_start_slack_bound_push": 1e-9, "ipopt.mu_strategy": "monotone",
+        })
+        torque_fn = ca.Function("node_torques", [w], [ca.horzcat(*[t for t, _ in torque_nodes])])
+        built = {
+            "layout": layout, "solver": solver, "lbw": lbw, "ubw": ubw,
+            "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg), "names": names,
+            "torques": torque_fn, "build_time": time.perf_counter() - start_time,
+            "warm_solver": lambda: ca.nlpsol("path_ocp_warm", "ipopt", nlp, warm_options),
+        }
+        self._built[split] = built
+        return built
+
+    @staticmethod
+    def _bound(layout, lbw, ubw, name, lo, hi):
+        start, (rows, cols) = layout.blocks[name]
+        lbw[start : start + rows * cols] = lo
+        ubw[start : start + rows * cols] = hi
+
+    # ------------------------------------------------------------------ solve
+
+    def split_for(self, guess_phase_durations: Sequence[float]) -> tuple[int, ...]:
+        """Intervals per phase, in proportion to a guess's phase durations (at least 4 each)."""
+        d = np.asarray(guess_phase_durations, dtype=float)
+        raw = np.maximum(4, np.round(self.nodes * d / d.sum())).astype(int)
+        raw[np.argmax(raw)] += self.nodes - raw.sum()
+        return tuple(int(v) for v in raw)
+
+    def solve(
+        self,
+        initial_guess: Trajectory | None = None,
+        warm_start: OcpResult | None = None,
+    ) -> OcpResult:
+        """Solve the problem.
+
+        Parameters
+        ----------
+        initial_guess : Trajectory, optional
+            A time law ``s(t)`` (one degree of freedom, from 0 to 1), e.g. the paper's
+            method or a rest-to-rest quintic; sampled at the nodes.
+        warm_start : OcpResult, optional
+            A previous result: its primal and dual values start the solver (same node
+            split), or its law is the initial guess (another split).
+
+        Returns
+        -------
+        OcpResult
+            Check ``success``; a failed solve carries IPOPT's status and no trajectory.
+        """
+        if warm_start is not None and warm_start.law is not None and initial_guess is None:
+            initial_guess = warm_start.law
+        if initial_guess is None:
+            raise InputError("give an initial guess (a time law s(t)) or a warm start")
+        if initial_guess.dof != 1:
+            raise InputError("the initial guess must be a time law s(t), one degree of freedom")
+        crossing_times = self._crossing_times(initial_guess)
+        breaks = [0.0, *crossing_times, initial_guess.duration]
+        split = (warm_start.warm_start["split"] if warm_start is not None and warm_start.warm_start
+                 else self.split_for(np.diff(breaks)))
+        built = self._build(split)
+        layout = built["layout"]
+        w0 = self._guess_vector(layout, split, initial_guess, breaks)
+        args = {"x0": w0, "lbx": built["lbw"], "ubx": built["ubw"], "lbg": built["lbg"], "ubg": built["ubg"]}
+        solver = built["solver"]
+        if warm_start is not None and warm_start.warm_start.get("split") == split:
+            args.update(x0=warm_start.warm_start["x"], lam_x0=warm_start.warm_start["lam_x"],
+                        lam_g0=warm_start.warm_start["lam_g"])
+            if callable(built["warm_solver"]):
+                built["warm_solver"] = built["warm_solver"]()
+            solver = built["warm_solver"]
+        t0 = time.perf_counter()
+        solution = solver(**args)
+        solve_time = time.perf_counter() - t0
+        stats = solver.stats()
+        return self._result(built, split, solution, stats, solve_time)
+
+    def _crossing_times(self, law: Trajectory) -> list[float]:
+        t = np.linspace(0.0, law.duration, 2001)
+        s = law(t)[:, 0]
+        if abs(s[0]) > 1e-6 or abs(s[-1] - 1.0) > 1e-3:
+            raise InputError("the initial guess must go from s = 0 to s = 1")
+        times = []
+        for s_star in self.crossings:  # the first time the guess reaches each crossing
+            k = int(np.argmax(s >= s_star))
+            if k == 0:
+                raise InputError(f"the initial guess never reaches the crossing s = {s_star:.6g}")
+            times.append(brentq(lambda v: law(v)[0] - s_star, t[k - 1], t[k]))
+        return times
+
+    def _guess_vector(self, layout, split, law, breaks) -> np.ndarray:
+        w0 = np.zeros(layout.size)
+        mech = self.mechanism
+        for p, N in enumerate(split):
+            t = np.linspace(breaks[p], breaks[p + 1], N + 1)
+            s = np.clip(law(t, 0)[:, 0], [0.0, *self.crossings][p], [*self.crossings, 1.0][p])
+            sd, sdd = law(t, 1)[:, 0], law(t, 2)[:, 0]
+            layout.put(w0, f"s{p}", s)
+            layout.put(w0, f"sd{p}", np.maximum(sd, 0.0))
+            layout.put(w0, f"sdd{p}", sdd)
+            layout.put(w0, f"jerk{p}", np.diff(sdd) / np.diff(t))
+            layout.put(w0, f"h{p}", np.full(N, (breaks[p + 1] - breaks[p]) / N))
+            if self.condition_form is ConditionForm.LAMBDA:
+                xs = np.atleast_2d(self.path(s))
+                dx = np.atleast_2d(self.path(s, 1))
+                ddx = np.atleast_2d(self.path(s, 2))
+                xd, xdd = dx * sd[:, None], ddx * sd[:, None] ** 2 + dx * sdd[:, None]
+                qs = mech.joint_path(xs)
+                qd = mech.joint_velocity(xs, xd, qs)
+                qdd = mech.joint_acceleration(xs, xd, xdd, qs)
+                W_p = mech.platform_wrench(xs, xd, xdd, qs, qd, qdd)
+                A = mech.A(xs, qs)  # least squares: exact off the locus, defined on it
+                lam = np.array([np.linalg.lstsq(A[k].T, W_p[k], rcond=None)[0] for k in range(s.size)])
+                layout.put(w0, f"lam{p}", lam.T)
+        return w0
+
+    def _result(self, built, split, solution, stats, solve_time) -> OcpResult:
+        layout, w = built["layout"], np.asarray(solution["x"]).ravel()
+        status_text = stats.get("return_status", "unknown")
+        if stats.get("success", False):
+            status = OcpStatus.SOLVED
+        elif status_text in ("Infeasible_Problem_Detected", "Restoration_Failed",
+                             "Local_Infeasibility"):
+            status = OcpStatus.INFEASIBLE
+        else:
+            status = OcpStatus.FAILED
+        T = np.array([N * layout.read(w, f"h{p}")[0, 0] for p, N in enumerate(split)])
+        times, s, sd, sdd, jerk, coefficients, breaks = [], [], [], [], [], [], [0.0]
+        offset = 0.0
+        for p, N in enumerate(split):
+            S, Sd, Sdd = (layout.read(w, f"{k}{p}")[0] for k in ("s", "sd", "sdd"))
+            J = layout.read(w, f"jerk{p}")[0]
+            h = T[p] / N
+            t = offset + h * np.arange(N + 1)
+            keep = slice(0, N + 1) if p == 0 else slice(1, N + 1)
+            times.append(t[keep]), s.append(S[keep]), sd.append(Sd[keep]), sdd.append(Sdd[keep])
+            jerk.append(J)
+            coefficients.extend(np.column_stack([S[:-1], Sd[:-1], Sdd[:-1] / 2, J / 6]))
+            breaks.extend(t[1:])
+            offset += T[p]
+        nodes = {
+            "t": np.concatenate(times), "s": np.concatenate(s), "sd": np.concatenate(sd),
+            "sdd": np.concatenate(sdd), "jerk": np.concatenate(jerk),
+            "tau": np.asarray(built["torques"](w)).T,
+        }
+        law = trajectory = None
+        message = f"IPOPT: {status_text}"
+        if status is OcpStatus.SOLVED:
+            law = PiecewisePolynomialLaw(tuple(breaks), tuple(map(tuple, coefficients)), "optimal")
+            trajectory = PathTrajectory(self.path, law, "optimal")
+        elif status is OcpStatus.INFEASIBLE:
+            message = f"the problem is infeasible (IPOPT: {status_text})"
+        else:
+            message = f"the solver failed (IPOPT: {status_text})"
+        return OcpResult(
+            status=status,
+            success=status is OcpStatus.SOLVED,
+            message=message,
+            ipopt_status=status_text,
+            iterations=int(stats.get("iter_count", -1)),
+            build_time=built["build_time"],
+            solve_time=solve_time,
+            objective=float(solution["f"]),
+            duration=float(T.sum()),
+            phase_durations=T,
+            law=law,
+            trajectory=trajectory,
+            nodes=nodes,
+            problem=self,
+            warm_start={
+                "split": split, "x": w, "lam_x": np.asarray(solution["lam_x"]).ravel(),
+                "lam_g": np.asarray(solution["lam_g"]).ravel(),
+            },
+        )
+
+
+def _trapezoid_weights(N: int) -> np.ndarray:
+    weights = np.ones(N + 1)
+    weights[[0, -1]] = 0.5
+    return weights.reshape(1, -1)
+
+
+def solve_path_ocp(
+    mechanism: Mechanism,
+    path: GeometricPath,
+    initial_guess: Trajectory,
+    torque_limit: float | Sequence[float],
+    **options: Any,
+) -> OcpResult:
+    """Build a :class:`PathOcp` and solve it: one call.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    path : GeometricPath
+    initial_guess : Trajectory
+        A time law ``s(t)``.
+    torque_limit : float or sequence of float
+    **options : Any
+        The other keyword arguments of :class:`PathOcp` (unknown ones are errors).
+
+    Returns
+    -------
+    OcpResult
+    """
+    return PathOcp(mechanism, path, torque_limit, **options).solve(initial_guess)

@@ -1,0 +1,132 @@
+"""Optimal control along a path: an analytic oracle, the paper's line, the two forms."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from support import PAPER_LINE
+from optsing import (
+    InputError, LinePath, Mechanism, PathTrajectory, PointMass, certify, paper_method_law,
+    rest_to_rest_quintic,
+)
+from optsing.ocp import BoundaryState, ConditionForm, Objective, OcpStatus, PathOcp, solve_path_ocp
+from optsing.verify import Verdict
+
+LINE = LinePath(*PAPER_LINE)
+TAU_MAX = 0.3435  # N·m: configs/five_bar_min_time.yaml
+
+
+@pytest.fixture(scope="module")
+def guess(five_bar_rigid):
+    return paper_method_law(five_bar_rigid, LINE, 2.0, 1.0, 1.0).law
+
+
+@pytest.fixture(scope="module")
+def min_time(five_bar_rigid, guess):
+    return {
+        N: PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=N).solve(guess) for N in (25, 50, 100)
+    }
+
+
+def test_bang_bang_oracle_for_a_slider():
+    """A mass m moved by d under |F| ≤ F_max, rest to rest: T* = 2 √(m d / F_max).
+
+    Jerk control smooths the switch, so T_N approaches T* from above as N grows."""
+    slider = Mechanism("slider", ["x"], ["q"], closure=lambda x, q: x - q,
+                       bodies=lambda x, q: [PointMass(2.0, x)], inverse_kinematics=lambda x: x)
+    path = LinePath((0.0,), (1.0,))
+    exact = 2.0 * np.sqrt(2.0 * 1.0 / 4.0)
+    durations = [solve_path_ocp(slider, path, rest_to_rest_quintic(2.0), 4.0, nodes=N).duration
+                 for N in (40, 160)]
+    assert exact < durations[1] < durations[0] < exact * 1.05
+    assert durations[1] - exact < 0.3 * (durations[0] - exact)
+
+
+def test_min_time_on_the_paper_line_is_certified_and_fast(five_bar_rigid, min_time):
+    result = min_time[100]
+    assert result.status is OcpStatus.SOLVED
+    assert 1.55 < result.duration < 1.7  # the paper's law takes 2 s
+    cert = certify(five_bar_rigid, result.trajectory, torque_limit=TAU_MAX)
+    assert cert.verdict is Verdict.PASSABLE
+    (crossing,) = cert.crossings
+    np.testing.assert_allclose(crossing.torque_before, crossing.torque_after, atol=1e-6)
+    assert np.all(cert.peak_torque <= TAU_MAX * (1 + 1e-3))
+
+
+def test_crossing_torque_formula_matches_the_certificate(five_bar_rigid, min_time):
+    """The OCP bounds the crossing torque by L'Hôpital's λ = λ0 + μu formula; the
+    certificate fits it independently from τ(t_c ± δ) on the exact cubic."""
+    result = min_time[100]
+    cert = certify(five_bar_rigid, result.trajectory, torque_limit=TAU_MAX)
+    k = int(np.argmin(np.abs(result.nodes["t"] - cert.crossings[0].t)))
+    np.testing.assert_allclose(result.nodes["tau"][k], cert.crossings[0].torque_after, atol=1e-6)
+
+
+def test_jerk_is_continuous_across_the_crossing(min_time):
+    result, problem = min_time[100], min_time[100].problem
+    N0 = result.warm_start["split"][0]
+    assert result.nodes["jerk"][N0 - 1] == pytest.approx(result.nodes["jerk"][N0], abs=1e-9)
+    assert result.nodes["s"][N0] == pytest.approx(problem.crossings[0], abs=1e-12)
+
+
+def test_durations_converge_with_the_grid(min_time):
+    """Each doubling of N shortens the plan, by less each time (first order here)."""
+    T = [min_time[N].duration for N in (25, 50, 100)]
+    assert T[0] > T[1] > T[2]
+    assert 0.3 < (T[1] - T[2]) / (T[0] - T[1]) < 0.7
+
+
+def test_point_and_lambda_forms_agree(five_bar_rigid, guess, min_time):
+    lam = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=50, condition_form=ConditionForm.LAMBDA)
+    result = lam.solve(guess)
+    assert result.duration == pytest.approx(min_time[50].duration, rel=1e-4)
+
+
+def test_warm_start_converges_at_once(five_bar_rigid, guess, min_time):
+    result = min_time[50]
+    again = result.problem.solve(warm_start=result)
+    assert again.duration == pytest.approx(result.duration, rel=1e-8)
+    assert again.iterations <= max(3, result.iterations // 3)
+
+
+def test_min_effort_in_the_paper_time(five_bar_rigid, guess):
+    result = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=60, objective=Objective(effort=1.0),
+                     final_time=2.0).solve(guess)
+    assert result.duration == pytest.approx(2.0, abs=1e-9)
+    cert = certify(five_bar_rigid, result.trajectory, torque_limit=TAU_MAX)
+    paper = certify(five_bar_rigid, PathTrajectory(LINE, guess))
+    assert cert.verdict is Verdict.PASSABLE
+    assert cert.peak_torque.max() < paper.peak_torque.max()
+    effort = [np.trapezoid(np.sum(c.motion.tau**2, axis=1), c.motion.t) for c in (cert, paper)]
+    assert effort[0] < effort[1]
+
+
+def test_joint_velocity_limit_lengthens_the_plan(five_bar_rigid, guess, min_time):
+    limited = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=50, joint_velocity_limit=0.8).solve(guess)
+    assert limited.duration > min_time[50].duration
+    cert = certify(five_bar_rigid, limited.trajectory, torque_limit=TAU_MAX)
+    assert np.abs(cert.motion.qd).max() <= 0.8 * (1 + 1e-3)
+
+
+def test_free_end_state(five_bar_rigid, guess, min_time):
+    free = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=50, end=BoundaryState(None, None)).solve(guess)
+    assert free.duration < min_time[50].duration
+    assert free.nodes["sd"][-1] > 0.1
+
+
+def test_limits_that_cannot_be_met_are_infeasible(five_bar_rigid, guess):
+    result = PathOcp(five_bar_rigid, LINE, 0.05, nodes=40, objective=Objective(effort=1.0),
+                     final_time=2.0).solve(guess)
+    assert result.status is OcpStatus.INFEASIBLE and not result.success
+    assert result.trajectory is None and "infeasible" in result.message
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"objective": Objective(effort=1.0)}, "positive time weight"),
+    ({"nodes": 5}, "nodes must be at least 8"),
+    ({"type1_margin": 0.9}, "below the margin"),
+])
+def test_bad_problems_are_input_errors(five_bar_rigid, kwargs, match):
+    with pytest.raises(InputError, match=match):
+        PathOcp(five_bar_rigid, LINE, TAU_MAX, **kwargs)

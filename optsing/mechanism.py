@@ -368,8 +368,11 @@ class Mechanism:
         Type-2 singularities are ``det(A E⁻¹) = 0``; ``det E = 0`` is a singularity of
         the parametrisation.
     characteristic_length : float, optional
-        Length, m, by which angular components are scaled when a twist mixes metres
-        and radians (so that condition coefficients are comparable).
+        Length L, m, by which angular components are scaled when a direction mixes
+        metres and radians, so that condition coefficients are comparable: reported
+        directions ``t_s`` have unit length in the metric ``diag(1 or L)``.
+    angular_coordinates : sequence of str, optional
+        Names of the platform coordinates that are angles (rad).
     parameters : mapping, optional
         The numeric parameters the declaration was built with, for reports.
     type1_tolerance : float, optional
@@ -411,6 +414,7 @@ class Mechanism:
         joint_seed: Sequence[float] | None = None,
         rate_to_twist: Callable[[ca.SX], ca.SX] | None = None,
         characteristic_length: float = 1.0,
+        angular_coordinates: Sequence[str] = (),
         parameters: Mapping[str, object] | None = None,
         type1_tolerance: float = 1e-9,
         skeleton: Callable[[ca.SX, ca.SX], Sequence[Sequence[Expression]]] | None = None,
@@ -438,6 +442,15 @@ class Mechanism:
             raise MechanismDeclarationError("characteristic_length must be positive")
         self.working_mode = working_mode
         self.characteristic_length = float(characteristic_length)
+        unknown = set(angular_coordinates) - set(self.platform_coordinates)
+        if unknown:
+            raise MechanismDeclarationError(f"angular_coordinates {sorted(unknown)} are not "
+                                            "platform coordinates")
+        #: Per platform coordinate: 1 for a length, L for an angle (see characteristic_length).
+        self.coordinate_scale = np.array([
+            self.characteristic_length if name in angular_coordinates else 1.0
+            for name in self.platform_coordinates
+        ])
         self.parameters = dict(parameters or {})
         self.type1_tolerance = float(type1_tolerance)
         self.joint_seed = None if joint_seed is None else np.asarray(joint_seed, float).ravel()

@@ -26,6 +26,7 @@ from typing import Callable, Sequence
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
+from .errors import InputError
 from .mechanism import Mechanism
 from .trajectory import GeometricPath
 
@@ -51,9 +52,11 @@ logger = logging.getLogger(__name__)
 TANGENCY_TOLERANCE = 1e-6
 
 
-def _orient(v: np.ndarray) -> np.ndarray:
-    v = v / np.linalg.norm(v)
-    return v if v[np.argmax(np.abs(v))] > 0 else -v
+def _orient(v: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """Unit length in the metric diag(scale), largest scaled component positive."""
+    scaled = scale * v
+    v = v / np.linalg.norm(scaled)
+    return v if scaled[np.argmax(np.abs(scaled))] > 0 else -v
 
 
 def null_direction(mechanism: Mechanism, x, q) -> tuple[np.ndarray, np.ndarray]:
@@ -68,13 +71,15 @@ def null_direction(mechanism: Mechanism, x, q) -> tuple[np.ndarray, np.ndarray]:
     Returns
     -------
     t_s : ndarray
-        Unit right singular vector of ``A`` for its smallest singular value, largest
-        component positive; in platform-parameter rates. Shape (m,).
+        Right singular vector of ``A`` for its smallest singular value, in
+        platform-parameter rates, of unit length with its largest component positive
+        — both measured with angles scaled by the mechanism's characteristic length
+        (:attr:`Mechanism.coordinate_scale`). Shape (m,).
     sigma : ndarray
         Singular values of ``A``, decreasing. Shape (m,).
     """
     _, sigma, vt = np.linalg.svd(np.asarray(mechanism.A(x, q)).reshape(mechanism.m, mechanism.m))
-    return _orient(vt[-1]), sigma
+    return _orient(vt[-1], mechanism.coordinate_scale), sigma
 
 
 def condition_residual(mechanism: Mechanism, x, xd, xdd, q, t_s=None) -> float:
@@ -133,7 +138,9 @@ def path_wrench_coefficients(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(a_p, b_p, c_p)`` with ``W_p = a_p s̈ + b_p ṡ² + c_p`` at a path sample.
 
-    Exact: ``W_p`` is linear in ``(ẍ, q̈)`` and quadratic in ``(ẋ, q̇)``, and along a
+    Exact when ``W_p`` is linear in ``(ẍ, q̈)`` and quadratic in ``(ẋ, q̇)`` (a kinetic
+    energy quadratic in the velocities: every body-built Lagrangian; checked, an
+    :class:`InputError` otherwise), and along a
     path ``ẋ = x' ṡ``, ``ẍ = x'' ṡ² + x' s̈`` (likewise for ``q``); so three
     evaluations of ``W_p`` at ``(ṡ, s̈) = (0, 0), (0, 1), (1, 0)`` give the three.
     Shapes (m,) each.
@@ -150,7 +157,13 @@ def path_wrench_coefficients(
         )
 
     c = wrench(0.0, 0.0)
-    return wrench(0.0, 1.0) - c, wrench(1.0, 0.0) - c, c
+    forward, backward = wrench(1.0, 0.0), wrench(-1.0, 0.0)
+    if not np.allclose(forward, backward, rtol=1e-9, atol=1e-12 * (1.0 + np.abs(forward).max())):
+        raise InputError(
+            "the platform wrench is not even in the velocities (the Lagrangian has terms "
+            "linear in them): the path condition is not of the form α s̈ + β ṡ² + γ"
+        )
+    return wrench(0.0, 1.0) - c, forward - c, c
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from optsing import (
+    InputError,
     Mechanism,
     MechanismDeclarationError,
     PointMass,
@@ -123,3 +124,38 @@ def test_declaration_errors(kwargs, match):
 def test_pose_of_wrong_size_is_an_input_error(cartesian_3dof):
     with pytest.raises(UnreachablePoseError, match="3 coordinates"):
         cartesian_3dof.inverse_kinematics([0.0, 1.0])
+
+
+def test_characteristic_length_scales_reported_directions():
+    """A rotary platform coordinate: t_s has unit length with the angle scaled by L."""
+    from optsing.singularity import null_direction
+
+    def declare(L):
+        return Mechanism(
+            "singular_slider_rotor", ["x", "phi"], ["q1", "q2"],
+            # A ẋ = B q̇ with A singular along (1, 2): x + 2 φ is not controlled.
+            closure=lambda x, q: ca.vertcat(2 * x[0] - x[1] - q[0], 4 * x[0] - 2 * x[1] - q[1]),
+            bodies=lambda x, q: [PointMass(1.0, x)],
+            inverse_kinematics=lambda x: ca.vertcat(2 * x[0] - x[1], 4 * x[0] - 2 * x[1]),
+            characteristic_length=L, angular_coordinates=["phi"],
+        )
+
+    for L in (1.0, 0.1):
+        t_s, _ = null_direction(declare(L), [0.0, 0.0], [0.0, 0.0])
+        scaled = t_s * np.array([1.0, L])
+        assert np.linalg.norm(scaled) == pytest.approx(1.0)
+        assert t_s[1] / t_s[0] == pytest.approx(2.0)
+
+
+def test_velocity_linear_lagrangian_is_refused_by_the_path_condition():
+    from optsing import LinePath
+    from optsing.singularity import path_sample, path_wrench_coefficients
+
+    gyro = Mechanism(
+        "gyro", ["x", "y"], ["q1", "q2"], closure=lambda x, q: x - q,
+        lagrangian=lambda x, xd, q, qd: 0.5 * ca.sumsqr(xd) + 0.3 * (x[0] * xd[1] - x[1] * xd[0]),
+        inverse_kinematics=lambda x: x,
+    )
+    sample = path_sample(gyro, LinePath((0.0, 0.0), (1.0, 2.0)), 0.3)
+    with pytest.raises(InputError, match="linear in them"):
+        path_wrench_coefficients(gyro, sample)

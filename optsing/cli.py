@@ -68,10 +68,15 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _inverse_dynamics(args: argparse.Namespace) -> int:
+def _job(args: argparse.Namespace, model, job):
+    """Check --out, read the config into ``model``, run the one API call ``job``."""
     api.check_output_folder(args.out)
-    config = load_config(args.config, InverseDynamicsConfig)
-    report = api.inverse_dynamics(**config.build(), out_dir=args.out)
+    config = load_config(args.config, model)
+    return job(**config.build(), out_dir=args.out)
+
+
+def _inverse_dynamics(args: argparse.Namespace) -> int:
+    report = _job(args, InverseDynamicsConfig, api.inverse_dynamics)
     for entry in report.summary["trajectories"]:
         peaks = ", ".join(f"{p:.4g}" for p in entry["grid_peak_torque"])
         print(f"{entry['name']:>24}: {entry['duration']:.3g} s, grid peak |tau| = [{peaks}]")
@@ -80,9 +85,7 @@ def _inverse_dynamics(args: argparse.Namespace) -> int:
 
 
 def _analyze(args: argparse.Namespace) -> int:
-    api.check_output_folder(args.out)
-    config = load_config(args.config, AnalyzeConfig)
-    report = api.analyze(**config.build(), out_dir=args.out)
+    report = _job(args, AnalyzeConfig, api.analyze)
     print(f"{'law':>16}  {'duration':>8}  {'verdict':<15}  {'peak |tau|':<22}  {'k (max)':>9}  residual")
     for entry in report.summary["trajectories"]:
         peaks = ", ".join(f"{p:.4g}" for p in entry["peak_torque"])
@@ -97,9 +100,7 @@ def _analyze(args: argparse.Namespace) -> int:
 
 
 def _solve(args: argparse.Namespace) -> int:
-    api.check_output_folder(args.out)
-    config = load_config(args.config, SolveConfig)
-    report = api.solve(**config.build(), out_dir=args.out)
+    report = _job(args, SolveConfig, api.solve)
     summary = report.summary
     if not report.success:
         print(f"optsing: failed: {report.reason}", file=sys.stderr)

@@ -448,6 +448,8 @@ def solve(
     workspace : WorkspaceSpec, optional
         Map the loci for the plot of the path.
     max_backoffs : int, optional
+        Re-solves allowed with limits tightened by the certificate's overshoot (all
+        totals in the summary — iterations, build and solve times — add them up).
     out_dir : path, optional
         On success: ``result.json``, ``trajectory.csv``, ``torques.png``,
         ``profiles.png`` and, with a workspace, ``workspace.png``. On failure only
@@ -464,19 +466,30 @@ def solve(
     if isinstance(initial_guess, PaperMethodRequest):
         initial_guess = initial_guess.resolve(mechanism)[0].law
     limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (mechanism.n,)).copy()
+    drive_limits = {key: options.get(f"{key}_limit") for key in
+                    ("joint_velocity", "joint_acceleration", "torque_rate")}
     problem = PathOcp(mechanism, path, limit, **options)
     result = problem.solve(initial_guess)
+    iterations, solve_time, build_time = result.iterations, result.solve_time, result.build_time
     certificate, backoffs, planned_limit = None, 0, limit
     while result.success:
-        certificate = certify(mechanism, result.trajectory, limit, settings, name="optimal")
+        certificate = certify(mechanism, result.trajectory, limit, settings, name="optimal",
+                              **{f"{k}_limit": v for k, v in drive_limits.items()})
         if certificate.verdict is not Verdict.LIMITS_EXCEEDED or backoffs >= max_backoffs:
             break
+        # Tighten each limit that the plan overshoots between nodes, by the overshoot.
         overshoot = np.maximum(certificate.peak_torque / limit, 1.0)
         planned_limit = planned_limit / overshoot * (1.0 - 1e-4)
-        logger.info("backing off the torque limit by %s", overshoot)
+        for key, value in certificate.drive_limits.items():
+            ratio = np.maximum(certificate.drive_peaks[key] / value, 1.0)
+            options[f"{key}_limit"] = np.asarray(options[f"{key}_limit"], float) / ratio * (1.0 - 1e-4)
+        logger.info("backing off the limits (torque by %s)", overshoot)
         backoffs += 1
         problem = PathOcp(mechanism, path, planned_limit, **options)
         result = problem.solve(result.law)
+        iterations += result.iterations
+        solve_time += result.solve_time
+        build_time += result.build_time
 
     if not result.success:
         status, reason, certificate = result.status.value, result.message, None
@@ -494,9 +507,11 @@ def solve(
         "status": status,
         "reason": reason,
         "ipopt_status": result.ipopt_status,
-        "iterations": result.iterations,
-        "build_time": result.build_time,
-        "solve_time": result.solve_time,
+        "iterations": iterations,
+        "build_time": build_time,
+        "solve_time": solve_time,
+        "last_solve": {"iterations": result.iterations, "build_time": result.build_time,
+                       "solve_time": result.solve_time},
         "objective": result.objective if result.success else None,
         "duration": result.duration if result.success else None,
         "phase_durations": result.phase_durations.tolist() if result.success else None,

@@ -242,6 +242,8 @@ class MechanismFunctions:
         (x, xd, xdd, q, qd, qdd) -> W_b
     inverse_dynamics : ca.Function
         (x, xd, xdd, q) -> qd, qdd, W_p, W_b, lambda, tau
+    torque_rate : ca.Function
+        (x, xd, xdd, xddd, q) -> dτ/dt along the motion
     mass_matrix : ca.Function
         (x, q) -> M, shape (m+n, m+n)
     dynamic_bias : ca.Function
@@ -275,6 +277,7 @@ class MechanismFunctions:
     platform_wrench: ca.Function
     joint_wrench: ca.Function
     inverse_dynamics: ca.Function
+    torque_rate: ca.Function
     mass_matrix: ca.Function
     dynamic_bias: ca.Function
     constraint_jacobian: ca.Function
@@ -541,6 +544,8 @@ class Mechanism:
         Wp_, Wb_ = F_Wp(X, Xd, Xdd, Q, Qd, Qdd), F_Wb(X, Xd, Xdd, Q, Qd, Qdd)
         lam = ca.solve(A_.T, Wp_)
         tau = Wb_ + ca.mtimes(B_.T, lam)
+        Xddd = ca.MX.sym("xddd", m)
+        tau_rate = ca.jtimes(tau, ca.vertcat(X, Xd, Xdd, Q), ca.vertcat(Xd, Xdd, Xddd, Qd))
 
         if rate_to_twist is None:
             E = ca.SX.eye(m)
@@ -590,6 +595,10 @@ class Mechanism:
                 [Qd, Qdd, Wp_, Wb_, lam, tau],
                 ["x", "xd", "xdd", "q"],
                 ["qd", "qdd", "W_p", "W_b", "lambda", "tau"],
+            ),
+            torque_rate=fn(
+                "torque_rate", [X, Xd, Xdd, Xddd, Q], [tau_rate],
+                ["x", "xd", "xdd", "xddd", "q"], ["tau_rate"],
             ),
             mass_matrix=fn("mass_matrix", xq, [ca.cse(M)], xq_names, ["M"]),
             dynamic_bias=fn("dynamic_bias", state, [ca.cse(h)], state_names, ["h"]),
@@ -665,6 +674,21 @@ class Mechanism:
         Undefined (inf or NaN) exactly on the Type-2 locus, where ``A`` is singular.
         """
         return self._inverse_dynamics(x, xd, xdd, q)["tau"]
+
+    def torque_rate(self, x, xd, xdd, xddd, q) -> np.ndarray:
+        """``dτ/dt`` along a motion with jerk ``xddd`` (NaN where A is singular). Shape (n,) or (N, n)."""
+        try:
+            return _evaluate(self.functions.torque_rate, x, xd, xdd, xddd, q)
+        except RuntimeError:
+            rows = [np.atleast_2d(np.asarray(a, dtype=float)) for a in (x, xd, xdd, xddd, q)]
+            N = max(r.shape[0] for r in rows)
+            out = np.full((N, self.n), np.nan)
+            for i in range(N):
+                try:
+                    out[i] = _evaluate(self.functions.torque_rate, *(r[min(i, r.shape[0] - 1)] for r in rows))
+                except RuntimeError:
+                    pass
+            return out if np.ndim(x) == 2 else out[0]
 
     def mass_matrix(self, x, q) -> np.ndarray:
         """Mass matrix ``M = ∂²L/∂ż²`` of the descriptor form, ``z = (x, q)``. Shape (m+n, m+n)."""

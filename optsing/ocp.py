@@ -24,10 +24,15 @@ locus, ``s = s*_c``, and the phase durations are free (DESIGN.md §3). At that n
 
   which is L'Hôpital's limit of ``τ = N / det A`` written without an adjugate.
 
-Off the locus the torque is bounded at every node and at ``interior_points`` points
-inside every interval (DESIGN.md §3, second trap), either from ``τ = W_b + Bᵀ A⁻ᵀ W_p``
+Off the locus the torque is bounded at every node, either from ``τ = W_b + Bᵀ A⁻ᵀ W_p``
 (``ConditionForm.POINT``) or with ``λ`` as decision variables, ``Aᵀλ = W_p`` and
-``τ = W_b + Bᵀ λ`` (``ConditionForm.LAMBDA``), which never divides by ``det A``.
+``τ = W_b + Bᵀ λ`` (``ConditionForm.LAMBDA``, which does not divide by ``det A`` at the
+nodes). Optionally it is bounded at ``interior_points`` points inside every interval
+too, from the point formula in both forms (those points are never on the locus);
+between nodes the certificate has the last word (DESIGN.md §3, second trap). Joint
+velocity and acceleration limits hold at every node, the crossings included, and at
+points inside the intervals; a torque-rate limit holds on the exact ``τ̇`` at both ends
+of every interval (with that interval's jerk) except at a crossing.
 
 Symbolic construction happens once per problem: one SX Function per node kind,
 mapped over the nodes inside an MX NLP (DESIGN.md §4b).
@@ -350,6 +355,7 @@ class PathOcp:
                     sd + t * sdd + t**2 / 2 * jerk, sdd + t * jerk)
         node_point = ca.Function("tau_point", [s, sd, sdd], [tau_point])
         node_kinematics = ca.Function("kinematics", [s, sd, sdd], [ca.vertcat(qd, qdd)])
+        tau_rate = ca.jtimes(tau_point, ca.vertcat(s, sd, sdd), ca.vertcat(sd, sdd, jerk))
         interior = [node_point(*advance(r / (self.interior_points + 1)))
                     for r in range(1, self.interior_points + 1)]
         kinematic = [node_kinematics(*advance(r / (self.kinematic_points + 1)))
@@ -360,19 +366,28 @@ class PathOcp:
                 [ca.vertcat(*advance(1.0)), ca.cse(ca.vertcat(*interior)) if interior else ca.SX(0, 1)],
                 ["s", "sd", "sdd", "jerk", "h"], ["next", "interior"],
             ),
+            # τ̇ at both ends of an interval, with the interval's jerk.
+            "interval_rate": ca.Function(
+                "interval_rate", [s, sd, sdd, jerk, h],
+                [ca.cse(ca.horzcat(
+                    ca.Function("rate", [s, sd, sdd, jerk], [tau_rate])(s, sd, sdd, jerk),
+                    ca.Function("rate", [s, sd, sdd, jerk], [tau_rate])(*advance(1.0), jerk),
+                ))],
+                ["s", "sd", "sdd", "jerk", "h"], ["rate"],
+            ),
+            "node_kinematics": node_kinematics,
             # Joint velocity and acceleration inside the intervals (cheap: no dynamics).
             "interval_kinematics": ca.Function(
                 "interval_kinematics", [s, sd, sdd, jerk, h], [ca.cse(ca.vertcat(*kinematic))],
                 ["s", "sd", "sdd", "jerk", "h"], ["kinematics"],
             ),
             "point": ca.Function(
-                "node_point", [s, sd, sdd], [ca.cse(ca.vertcat(tau_point, qd, qdd))],
-                ["s", "sd", "sdd"], ["out"],
+                "node_point", [s, sd, sdd], [ca.cse(tau_point)], ["s", "sd", "sdd"], ["tau"],
             ),
             "lambda": ca.Function(
                 "node_lambda", [s, sd, sdd, lam],
-                [ca.cse(ca.mtimes(A.T, lam) - W_p), ca.cse(ca.vertcat(W_b + ca.mtimes(B.T, lam), qd, qdd))],
-                ["s", "sd", "sdd", "lam"], ["residual", "out"],
+                [ca.cse(ca.mtimes(A.T, lam) - W_p), ca.cse(W_b + ca.mtimes(B.T, lam))],
+                ["s", "sd", "sdd", "lam"], ["residual", "tau"],
             ),
         }
         # At each crossing s*: the condition and L'Hôpital's one-sided torque (module doc).
@@ -431,7 +446,7 @@ class PathOcp:
             names.append((name, k))
 
         bounds = [0.0, *self.crossings, 1.0]
-        torque_nodes: list[tuple[Any, Any]] = []  # (tau (n × K), h or None) for the effort
+        torque_nodes: list[Any] = []  # τ at the nodes of the motion (n × nodes)
         objective = 0
         tau_max = self.torque_limit
         for p, N in enumerate(split):
@@ -466,17 +481,21 @@ class PathOcp:
             idx = slice(first, last)
             K = last - first
             if self.condition_form is ConditionForm.POINT:
-                out = model["point"].map(K)(S[:, idx], Sd[:, idx], Sdd[:, idx])
+                tau = model["point"].map(K)(S[:, idx], Sd[:, idx], Sdd[:, idx])
             else:
                 lam = layout.get(w, f"lam{p}")[:, idx]
-                residual, out = model["lambda"].map(K)(S[:, idx], Sd[:, idx], Sdd[:, idx], lam)
+                residual, tau = model["lambda"].map(K)(S[:, idx], Sd[:, idx], Sdd[:, idx], lam)
                 constrain(residual, 0, 0, f"lambda{p}")
-            tau, qd, qdd = out[:n, :], out[n : 2 * n, :], out[2 * n :, :]
             constrain(tau / tau_max[:, None], -1, 1, f"torque{p}")
-            if self.joint_velocity_limit is not None:
-                constrain(qd / self.joint_velocity_limit[:, None], -1, 1, f"joint_velocity{p}")
-            if self.joint_acceleration_limit is not None:
-                constrain(qdd / self.joint_acceleration_limit[:, None], -1, 1, f"joint_acceleration{p}")
+            if self.joint_velocity_limit is not None or self.joint_acceleration_limit is not None:
+                # Every node, the crossings included (joint rates need only B).
+                kin = model["node_kinematics"].map(N + 1)(S, Sd, Sdd)
+                if self.joint_velocity_limit is not None:
+                    constrain(kin[:n, :] / self.joint_velocity_limit[:, None], -1, 1,
+                              f"joint_velocity{p}")
+                if self.joint_acceleration_limit is not None:
+                    constrain(kin[n:, :] / self.joint_acceleration_limit[:, None], -1, 1,
+                              f"joint_acceleration{p}")
             # The crossing node that ends this phase.
             if p < P - 1:
                 J_next = layout.get(w, f"jerk{p + 1}")
@@ -496,9 +515,18 @@ class PathOcp:
             if p < P - 1:
                 tau_prev_crossing = tau_c
             if self.torque_rate_limit is not None:
-                rate = (tau_full[:, 1:] - tau_full[:, :-1]) / ca.repmat(H, n, 1)
-                constrain(rate / self.torque_rate_limit[:, None], -1, 1, f"torque_rate{p}")
-            torque_nodes.append((tau_full, h))
+                rate = model["interval_rate"].map(N)(S[:, :-1], Sd[:, :-1], Sdd[:, :-1], J, H)
+                starts, ends = rate[:, 0::2], rate[:, 1::2]  # (n, N) each
+                if p > 0:  # the first interval starts on the locus
+                    starts = starts[:, 1:]
+                if p < P - 1:  # the last interval ends on it
+                    ends = ends[:, :-1]
+                limit = self.torque_rate_limit[:, None]
+                constrain(starts / limit, -1, 1, f"torque_rate_start{p}")
+                constrain(ends / limit, -1, 1, f"torque_rate_end{p}")
+            # One column per node of the motion: a phase after the first starts on the
+            # crossing that ended the one before.
+            torque_nodes.append(tau_full if p == 0 else tau_full[:, 1:])
             effort = ca.sum2(ca.sum1(tau_full**2) * ca.DM(_trapezoid_weights(N))) * h
             objective += self.objective.effort * effort
             objective += (self.objective.jerk + self.jerk_regularization) * ca.sum2(H * J**2)
@@ -534,7 +562,7 @@ class PathOcp:
             "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9,
             "ipopt.warm_start_slack_bound_push": 1e-9, "ipopt.mu_strategy": "monotone",
         })
-        torque_fn = ca.Function("node_torques", [w], [ca.horzcat(*[t for t, _ in torque_nodes])])
+        torque_fn = ca.Function("node_torques", [w], [ca.horzcat(*torque_nodes)])
         built = {
             "layout": layout, "solver": solver, "lbw": lbw, "ubw": ubw,
             "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg), "names": names,
@@ -649,10 +677,11 @@ class PathOcp:
     def _result(self, built, split, solution, stats, solve_time) -> OcpResult:
         layout, w = built["layout"], np.asarray(solution["x"]).ravel()
         status_text = stats.get("return_status", "unknown")
-        if stats.get("success", False):
+        # Only a converged solve counts ("Solved_To_Acceptable_Level" may leave the
+        # constraints violated by 1e-2); only IPOPT's proof counts as infeasibility.
+        if status_text == "Solve_Succeeded":
             status = OcpStatus.SOLVED
-        elif status_text in ("Infeasible_Problem_Detected", "Restoration_Failed",
-                             "Local_Infeasibility"):
+        elif status_text == "Infeasible_Problem_Detected":
             status = OcpStatus.INFEASIBLE
         else:
             status = OcpStatus.FAILED

@@ -152,8 +152,9 @@ class PiecewisePolynomialLaw:
             raise InputError("breaks must increase strictly from 0")
         if coefficients.shape[0] != breaks.size - 1 or not np.all(np.isfinite(coefficients)):
             raise InputError("one finite row of coefficients per piece is needed")
-        object.__setattr__(self, "breaks", tuple(breaks))
-        object.__setattr__(self, "coefficients", tuple(map(tuple, coefficients)))
+        object.__setattr__(self, "breaks", tuple(float(b) for b in breaks))
+        object.__setattr__(self, "coefficients",
+                           tuple(tuple(float(c) for c in row) for row in coefficients))
         polys = tuple(
             tuple(Polynomial(row).deriv(k) for k in range(MAX_ORDER + 1)) for row in coefficients
         )

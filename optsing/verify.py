@@ -195,6 +195,13 @@ class Certificate:
     settings : CertificationSettings
     motion : MotionSamples
         The fine-grid motion the figures come from (crossing instants excluded).
+    drive_peaks : dict of str to ndarray
+        Peak ``|q̇_i|`` and ``|q̈_i|`` on the fine grid (``"joint_velocity"``,
+        ``"joint_acceleration"``), and peak ``|τ̇_i|`` (``"torque_rate"``, exact, from
+        the trajectory's jerk; left out within ``fit_range[1]`` of a crossing) when a
+        torque-rate limit is given.
+    drive_limits : dict of str to ndarray
+        The limits they were checked against (same keys; only those given).
     """
 
     name: str
@@ -208,6 +215,8 @@ class Certificate:
     torque_reference: float
     settings: CertificationSettings
     motion: MotionSamples = field(repr=False)
+    drive_peaks: dict[str, np.ndarray] = field(default_factory=dict)
+    drive_limits: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def passable(self) -> bool:
@@ -226,6 +235,8 @@ class Certificate:
             "crossing_window": [list(w) for w in window] if window else None,
             "crossings": [c.to_dict() for c in self.crossings],
             "torque_reference": self.torque_reference,
+            "drive_peaks": {k: v.tolist() for k, v in self.drive_peaks.items()},
+            "drive_limits": {k: v.tolist() for k, v in self.drive_limits.items()},
             "tolerances": {
                 k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self.settings).items()
             },
@@ -239,6 +250,9 @@ def certify(
     torque_limit: Sequence[float] | float | None = None,
     settings: CertificationSettings | None = None,
     name: str | None = None,
+    joint_velocity_limit: Sequence[float] | float | None = None,
+    joint_acceleration_limit: Sequence[float] | float | None = None,
+    torque_rate_limit: Sequence[float] | float | None = None,
 ) -> Certificate:
     """Certify a trajectory: crossings, their boundedness, peaks, limits, a verdict.
 
@@ -252,6 +266,9 @@ def certify(
     settings : CertificationSettings, optional
     name : str, optional
         Defaults to the trajectory's ``name``.
+    joint_velocity_limit, joint_acceleration_limit, torque_rate_limit : float or sequence, optional
+        Further drive limits the plan was made under; exceeding one by more than the
+        limit tolerance anywhere on the fine grid is ``limits_exceeded`` too.
 
     Returns
     -------
@@ -269,11 +286,23 @@ def certify(
     settings = settings or CertificationSettings()
     name = name or getattr(trajectory, "name", "trajectory")
     T = float(trajectory.duration)
-    limit = None
-    if torque_limit is not None:
-        limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (mechanism.n,)).copy()
-        if np.any(limit <= 0) or not np.all(np.isfinite(limit)):
-            raise InputError("torque limits must be positive numbers")
+
+    def per_drive(value, what):
+        if value is None:
+            return None
+        array = np.broadcast_to(np.asarray(value, dtype=float), (mechanism.n,)).copy()
+        if np.any(array <= 0) or not np.all(np.isfinite(array)):
+            raise InputError(f"{what} limits must be positive numbers")
+        return array
+
+    limit = per_drive(torque_limit, "torque")
+    drive_limits = {
+        key: value for key, value in (
+            ("joint_velocity", per_drive(joint_velocity_limit, "joint velocity")),
+            ("joint_acceleration", per_drive(joint_acceleration_limit, "joint acceleration")),
+            ("torque_rate", per_drive(torque_rate_limit, "torque rate")),
+        ) if value is not None
+    }
 
     uniform = np.linspace(0.0, T, settings.samples)
     x_uniform = np.atleast_2d(trajectory(uniform))
@@ -317,9 +346,25 @@ def certify(
                 if limit_value is not None:
                     peak = np.maximum(peak, np.abs(limit_value))
 
+    drive_peaks = {
+        "joint_velocity": np.abs(motion.qd).max(axis=0),
+        "joint_acceleration": np.abs(motion.qdd).max(axis=0),
+    }
+    if "torque_rate" in drive_limits:
+        away = np.ones(grid.size, dtype=bool)
+        for c in detected:
+            away &= np.abs(grid - c.u) >= hi * T
+        xddd = np.atleast_2d(trajectory(grid[away], 3))
+        rate = mechanism.torque_rate(motion.x[away], motion.xd[away], motion.xdd[away], xddd,
+                                     motion.q[away])
+        drive_peaks["torque_rate"] = np.nanmax(np.abs(rate), axis=0)
+    over = 1.0 + settings.limit_tolerance
+    exceeded = (limit is not None and np.any(peak > limit * over)) or any(
+        np.any(drive_peaks[key] > value * over) for key, value in drive_limits.items()
+    )
     if any(not r.bounded for r in reports):
         verdict = Verdict.NOT_PASSABLE
-    elif limit is not None and np.any(peak > limit * (1.0 + settings.limit_tolerance)):
+    elif exceeded:
         verdict = Verdict.LIMITS_EXCEEDED
     elif reports:
         verdict = Verdict.PASSABLE
@@ -338,6 +383,8 @@ def certify(
         torque_reference=tau_ref,
         settings=settings,
         motion=motion,
+        drive_peaks=drive_peaks,
+        drive_limits=drive_limits,
     )
 
 
@@ -370,12 +417,20 @@ def _crossing_report(mechanism, trajectory, crossing, deltas, threshold) -> Cros
 
     tangent = crossing.kind != "transversal"
     k_sides, finite_part, k2_sides = [], {}, []
+    breaks = _breaks(trajectory)
     for label, sign in (("before", -1.0), ("after", 1.0)):
-        times = t_c + sign * deltas
+        # Stay on the smooth piece next to the crossing: a break of a piecewise law
+        # inside the fit range would put a kink into a fit that assumes none.
+        ahead = sign * (breaks - t_c)
+        ahead = ahead[ahead > 1e-9 * trajectory.duration]
+        reach = 0.9 * ahead.min() if ahead.size else np.inf
+        side = deltas if reach >= deltas[-1] else np.geomspace(
+            deltas[0], max(reach, 4 * deltas[0]), deltas.size)
+        times = t_c + sign * side
         inside = (times >= 0.0) & (times <= trajectory.duration)
         if np.count_nonzero(inside) < 6:  # a crossing at an end of the motion: one side
             continue
-        d, times = deltas[inside], times[inside]
+        d, times = side[inside], times[inside]
         tau = mechanism.inverse_dynamics_along(trajectory, times).tau
         finite = np.all(np.isfinite(tau), axis=1)  # A is numerically singular very close
         if np.count_nonzero(finite) < 6:
@@ -407,6 +462,12 @@ def _crossing_report(mechanism, trajectory, crossing, deltas, threshold) -> Cros
         torque_before=limits.get("before"),
         torque_after=limits.get("after"),
     )
+
+
+def _breaks(trajectory) -> np.ndarray:
+    """Times where a piecewise time law changes piece (none for a smooth trajectory)."""
+    law = getattr(trajectory, "law", trajectory)
+    return np.asarray(getattr(law, "breaks", ()), dtype=float)
 
 
 def _refined_peak(mechanism, trajectory, t, tau, keep, candidates: int = 3) -> np.ndarray:

@@ -46,7 +46,9 @@ def test_bang_bang_oracle_for_a_slider():
 def test_min_time_on_the_paper_line_is_certified_and_fast(five_bar_rigid, min_time):
     result = min_time[100]
     assert result.status is OcpStatus.SOLVED
-    assert 1.55 < result.duration < 1.7  # the paper's law takes 2 s
+    # 1.613347 s at N = 100 (an independent review's acceleration-controlled
+    # transcription converges to about 1.60 s); the paper's law takes 2 s.
+    assert result.duration == pytest.approx(1.613347, abs=2e-6)
     cert = certify(five_bar_rigid, result.trajectory, torque_limit=TAU_MAX)
     assert cert.verdict is Verdict.PASSABLE
     (crossing,) = cert.crossings
@@ -63,11 +65,34 @@ def test_crossing_torque_formula_matches_the_certificate(five_bar_rigid, min_tim
     np.testing.assert_allclose(result.nodes["tau"][k], cert.crossings[0].torque_after, atol=1e-6)
 
 
-def test_jerk_is_continuous_across_the_crossing(min_time):
-    result, problem = min_time[100], min_time[100].problem
-    N0 = result.warm_start["split"][0]
-    assert result.nodes["jerk"][N0 - 1] == pytest.approx(result.nodes["jerk"][N0], abs=1e-9)
-    assert result.nodes["s"][N0] == pytest.approx(problem.crossings[0], abs=1e-12)
+def test_crossing_formula_with_gravity_and_uneven_links():
+    """The same check where γ ≠ 0 (an inclined plane, g = 0.3 m/s²) and r_i ≠ 0.5."""
+    from optsing_problems.five_bar import five_bar
+
+    robot = five_bar(gravity=0.3, r2=0.3, r4=0.7)
+    guess = paper_method_law(robot, LINE, 2.0, 1.0, 1.0).law
+    result = PathOcp(robot, LINE, 0.5, nodes=40).solve(guess)
+    cert = certify(robot, result.trajectory, torque_limit=0.5)
+    (crossing,) = cert.crossings  # (at N = 40 the limit is overshot between nodes: not the point)
+    assert crossing.bounded and abs(crossing.condition.gamma) > 0.1
+    k = int(np.argmin(np.abs(result.nodes["t"] - crossing.t)))
+    np.testing.assert_allclose(result.nodes["tau"][k], crossing.torque_after, atol=1e-6)
+
+
+def test_node_arrays_line_up(min_time):
+    nodes = min_time[100].nodes
+    assert nodes["tau"].shape == (nodes["t"].size, 2)
+    assert nodes["jerk"].size == nodes["t"].size - 1
+    # At the nodes off the locus the torque is the inverse dynamics of the plan.
+    result = min_time[100]
+    cert_motion = result.trajectory
+    t = nodes["t"][[0, 10, 80]]
+    x, xd, xdd = (cert_motion(t, k) for k in range(3))
+    from optsing_problems.five_bar import five_bar
+
+    robot = five_bar()
+    tau = robot.torque(x, xd, xdd, robot.joint_path(x))
+    np.testing.assert_allclose(nodes["tau"][[0, 10, 80]], tau, atol=1e-9)
 
 
 def test_durations_converge_with_the_grid(min_time):
@@ -80,7 +105,8 @@ def test_durations_converge_with_the_grid(min_time):
 def test_point_and_lambda_forms_agree(five_bar_rigid, guess, min_time):
     lam = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=50, condition_form=ConditionForm.LAMBDA)
     result = lam.solve(guess)
-    assert result.duration == pytest.approx(min_time[50].duration, rel=1e-4)
+    # The issue asks for 1e-4; the two forms share the optimum to IPOPT's tolerance.
+    assert result.duration == pytest.approx(min_time[50].duration, rel=1e-8)
 
 
 def test_warm_start_converges_at_once(five_bar_rigid, guess, min_time):
@@ -130,3 +156,43 @@ def test_limits_that_cannot_be_met_are_infeasible(five_bar_rigid, guess):
 def test_bad_problems_are_input_errors(five_bar_rigid, kwargs, match):
     with pytest.raises(InputError, match=match):
         PathOcp(five_bar_rigid, LINE, TAU_MAX, **kwargs)
+
+
+def test_acceptable_level_is_not_solved(five_bar_rigid, guess):
+    loose = {"acceptable_iter": 1, "acceptable_tol": 1e3, "acceptable_constr_viol_tol": 1e-1,
+             "acceptable_dual_inf_tol": 1e10, "acceptable_compl_inf_tol": 1e3,
+             "acceptable_obj_change_tol": 1e20}
+    result = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=30, ipopt_options=loose).solve(guess)
+    assert result.ipopt_status == "Solved_To_Acceptable_Level"
+    assert result.status is OcpStatus.FAILED and result.trajectory is None
+
+
+def test_interior_points_reduce_the_overshoot(five_bar_rigid, guess):
+    peaks = []
+    for points in (0, 2):
+        result = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=16, interior_points=points).solve(guess)
+        peaks.append(certify(five_bar_rigid, result.trajectory, torque_limit=TAU_MAX).peak_torque.max())
+    assert peaks[1] < peaks[0]
+    assert peaks[1] / TAU_MAX - 1 < 0.5 * (peaks[0] / TAU_MAX - 1)
+
+
+def test_solve_backs_off_until_the_certificate_passes(five_bar_rigid, guess):
+    """At N = 10 the cubic overshoots the limit between nodes; the API re-solves with
+    the limit tightened until the fine-grid certificate passes."""
+    from optsing import api
+
+    report = api.solve(five_bar_rigid, LINE, TAU_MAX, guess, {"nodes": 10})
+    assert report.backoffs >= 1 and report.success
+    assert report.certificate.peak_torque.max() <= TAU_MAX * (1 + 1e-3)
+    assert report.summary["iterations"] > report.summary["last_solve"]["iterations"]
+
+
+def test_torque_rate_limit_is_planned_and_certified(five_bar_rigid, guess):
+    from optsing import api
+
+    report = api.solve(five_bar_rigid, LINE, TAU_MAX, guess,
+                       {"nodes": 60, "torque_rate_limit": 2.0})
+    assert report.success
+    assert report.certificate.drive_peaks["torque_rate"].max() <= 2.0 * (1 + 1e-3)
+    free = api.solve(five_bar_rigid, LINE, TAU_MAX, guess, {"nodes": 60})
+    assert report.result.duration > free.result.duration

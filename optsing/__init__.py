@@ -36,9 +36,11 @@ from .ocp import (
     PathOcp,
     solve_path_ocp,
 )
+from .retime import RetimeFailure, RetimeResult, retime
 from .laws import DerivativeCondition, PaperMethodLaw, paper_method_law, polynomial_through
 from .singularity import (
     DetectedCrossing,
+    PathModel,
     PathCondition,
     WorkspaceMap,
     condition_residual,
@@ -93,11 +95,15 @@ __all__ = [
     "OcpStatus",
     "PathOcp",
     "solve_path_ocp",
+    "RetimeFailure",
+    "RetimeResult",
+    "retime",
     "DerivativeCondition",
     "PaperMethodLaw",
     "paper_method_law",
     "polynomial_through",
     "DetectedCrossing",
+    "PathModel",
     "PathCondition",
     "WorkspaceMap",
     "condition_residual",

@@ -29,6 +29,7 @@ from .errors import InputError
 from .laws import paper_method_law
 from .mechanism import Mechanism, MotionSamples
 from .ocp import OcpResult, OcpStatus, PathOcp
+from .retime import RetimeFailure, RetimeResult, retime as retime_path
 from .singularity import WorkspaceMap, workspace_map
 from .trajectory import GeometricPath, PathTrajectory, Trajectory
 from .verify import CertificationSettings, Certificate, Verdict, certify
@@ -40,8 +41,9 @@ __all__ = [
     "AnalysisReport",
     "WorkspaceSpec",
     "analyze",
-    "SolveReport",
+    "PlanReport",
     "solve",
+    "retime",
     "versions",
     "motion_table",
 ]
@@ -384,8 +386,8 @@ def _key_poses(certificate: Certificate) -> list[tuple[str, np.ndarray, np.ndarr
 
 
 @dataclass(frozen=True)
-class SolveReport:
-    """An optimal-control plan with its certificate.
+class PlanReport:
+    """A plan (optimal control or re-timing) with its certificate.
 
     Attributes
     ----------
@@ -396,7 +398,7 @@ class SolveReport:
         certificate).
     reason : str
         One line: why it failed, or what was done.
-    result : OcpResult
+    result : OcpResult or RetimeResult
         The last solve.
     certificate : Certificate or None
         The certificate of the returned plan (None if there is none).
@@ -409,7 +411,7 @@ class SolveReport:
     success: bool
     status: str
     reason: str
-    result: OcpResult
+    result: OcpResult | RetimeResult
     certificate: Certificate | None
     backoffs: int
     summary: dict[str, Any]
@@ -426,7 +428,7 @@ def solve(
     max_backoffs: int = 4,
     out_dir: str | os.PathLike | None = None,
     config: Mapping[str, Any] | None = None,
-) -> SolveReport:
+) -> PlanReport:
     """Plan the optimal time law along a path, certify it, and write the results.
 
     The plan is certified on a fine grid against the given torque limit. If the
@@ -459,7 +461,7 @@ def solve(
 
     Returns
     -------
-    SolveReport
+    PlanReport
     """
     options = dict(ocp_options or {})
     settings = _settings(settings)
@@ -493,15 +495,8 @@ def solve(
 
     if not result.success:
         status, reason, certificate = result.status.value, result.message, None
-    elif not certificate.passable:
-        status = "rejected"
-        reason = (f"the certificate rejects the plan: {certificate.verdict.value} "
-                  f"(peak |tau| {np.round(certificate.peak_torque, 6).tolist()})")
     else:
-        status = "solved"
-        reason = (f"solved and certified {certificate.verdict.value}"
-                  + (f" after {backoffs} back-off(s)" if backoffs else ""))
-    success = status == "solved"
+        status, reason = _judge(certificate, backoffs)
     summary = {
         "command": "solve",
         "status": status,
@@ -520,17 +515,127 @@ def solve(
         "torque_limit": limit.tolist(),
         "planned_torque_limit": planned_limit.tolist(),
         "backoffs": backoffs,
-        "mechanism": {"name": mechanism.name, "parameters": mechanism.parameters},
-        "versions": versions(),
-        "config": dict(config or {}),
     }
+    return _report_plan(mechanism, result, certificate, status, reason, backoffs, summary,
+                        workspace, out_dir, config)
+
+
+def retime(
+    mechanism: Mechanism,
+    path: GeometricPath,
+    torque_limit: Sequence[float] | float | None = None,
+    velocity_limit: Sequence[float] | float | None = None,
+    acceleration_limit: Sequence[float] | float | None = None,
+    deceleration_limit: Sequence[float] | float | None = None,
+    grid: int = 400,
+    settings: CertificationSettings | Mapping[str, Any] | None = None,
+    workspace: WorkspaceSpec | None = None,
+    max_backoffs: int = 4,
+    out_dir: str | os.PathLike | None = None,
+    config: Mapping[str, Any] | None = None,
+) -> PlanReport:
+    """Re-time a path to the drives' limits with toppra (through its crossings), certified.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    path : GeometricPath
+        Any path: the paper's line, or the path of an optimal-control result.
+    torque_limit, velocity_limit, acceleration_limit, deceleration_limit : float or sequence, optional
+        Drive limits (see :func:`optsing.retime.retime`).
+    grid : int, optional
+        Uniform intervals in ``s`` (the crossings are added as grid points).
+    settings : CertificationSettings or mapping, optional
+    workspace : WorkspaceSpec, optional
+    max_backoffs : int, optional
+        Re-runs with the limits tightened by the certificate's overshoot between grid points.
+    out_dir : path, optional
+        The same files as :func:`solve`.
+    config : mapping, optional
+
+    Returns
+    -------
+    PlanReport
+    """
+    settings = _settings(settings)
+    limits = {"torque": torque_limit, "velocity": velocity_limit,
+              "acceleration": acceleration_limit, "deceleration": deceleration_limit}
+    planned = dict(limits)
+    backoffs, certificate, result, coefficient_time, solve_time = 0, None, None, 0.0, 0.0
+    try:
+        while True:
+            result = retime_path(
+                mechanism, path, planned["torque"], planned["velocity"], planned["acceleration"],
+                planned["deceleration"], grid,
+            )
+            coefficient_time += result.coefficient_time
+            solve_time += result.solve_time
+            certificate = certify(
+                mechanism, result.trajectory, torque_limit, settings, name="retimed",
+                joint_velocity_limit=velocity_limit,
+                joint_acceleration_limit=_larger(acceleration_limit, deceleration_limit),
+            )
+            if certificate.verdict is not Verdict.LIMITS_EXCEEDED or backoffs >= max_backoffs:
+                break
+            backoffs += 1
+            if torque_limit is not None:
+                over = np.maximum(certificate.peak_torque / np.asarray(torque_limit, float), 1.0)
+                planned["torque"] = np.asarray(planned["torque"], float) / over * (1 - 1e-4)
+            if velocity_limit is not None:
+                over = np.maximum(certificate.drive_peaks["joint_velocity"]
+                                  / np.asarray(velocity_limit, float), 1.0)
+                planned["velocity"] = np.asarray(planned["velocity"], float) / over * (1 - 1e-4)
+        status, reason = _judge(certificate, backoffs)
+    except RetimeFailure as exc:
+        status, reason, certificate = "infeasible", str(exc), None
+    solved = certificate is not None
+    summary = {
+        "command": "retime",
+        "status": status,
+        "reason": reason,
+        "coefficient_time": coefficient_time,
+        "solve_time": solve_time,
+        "duration": result.duration if solved else None,
+        "grid_points": int(result.grid.size) if solved else None,
+        "condition_correction": result.condition_correction if solved else None,
+        "limits": {k: None if v is None else np.broadcast_to(np.asarray(v, float),
+                                                              (mechanism.n,)).tolist()
+                   for k, v in limits.items()},
+        "backoffs": backoffs,
+    }
+    return _report_plan(mechanism, result, certificate, status, reason, backoffs, summary,
+                        workspace, out_dir, config)
+
+
+def _larger(a, b):
+    """The acceleration bound the certificate checks: |q̈| ≤ max(a, d) per drive."""
+    if a is None:
+        return None
+    return np.maximum(np.asarray(a, float), np.asarray(b if b is not None else a, float))
+
+
+def _judge(certificate: Certificate, backoffs: int) -> tuple[str, str]:
+    if not certificate.passable:
+        return "rejected", (f"the certificate rejects the plan: {certificate.verdict.value} "
+                            f"(peak |tau| {np.round(certificate.peak_torque, 6).tolist()})")
+    return "solved", (f"solved and certified {certificate.verdict.value}"
+                      + (f" after {backoffs} back-off(s)" if backoffs else ""))
+
+
+def _report_plan(mechanism, result, certificate, status, reason, backoffs, summary, workspace,
+                 out_dir, config) -> PlanReport:
+    """The shared tail of solve and retime: the summary, and the files on success."""
+    success = status == "solved"
+    summary = {**summary, "mechanism": {"name": mechanism.name, "parameters": mechanism.parameters},
+               "versions": versions(), "config": dict(config or {})}
     if success:
         entry = certificate.to_dict()
-        entry["coefficients"] = [list(row) for row in result.law.coefficients]
         entry["breaks"] = list(result.law.breaks)
+        entry["coefficients"] = [list(row) for row in result.law.coefficients]
         entry["csv"] = "trajectory.csv"
         summary["certificate"] = entry
-    report = SolveReport(success, status, reason, result, certificate, backoffs, summary)
+    report = PlanReport(success, status, reason, result, certificate if success else None,
+                        backoffs, summary)
     if out_dir is not None:
         figures = {}
         if success:

@@ -16,6 +16,7 @@ from . import api
 from .config import (
     AnalyzeConfig,
     InverseDynamicsConfig,
+    RetimeConfig,
     SolveConfig,
     load_config,
     registered_mechanisms,
@@ -54,6 +55,13 @@ def _parser() -> argparse.ArgumentParser:
     sol.add_argument("config", help="YAML config (see configs/five_bar_min_time.yaml)")
     sol.add_argument("--out", required=True, help="output folder")
     sol.set_defaults(run=_solve)
+
+    ret = sub.add_parser(
+        "retime", help="re-time a path to drive limits with toppra, through the singularity"
+    )
+    ret.add_argument("config", help="YAML config (see configs/five_bar_retime.yaml)")
+    ret.add_argument("--out", required=True, help="output folder")
+    ret.set_defaults(run=_retime)
 
     inv = sub.add_parser(
         "inverse-dynamics",
@@ -111,6 +119,20 @@ def _solve(args: argparse.Namespace) -> int:
           f"{summary['objective']:.6g}, peak |tau| [{peaks}], IPOPT {summary['ipopt_status']} in "
           f"{summary['iterations']} iterations, build {summary['build_time']:.3f} s + solve "
           f"{summary['solve_time']:.3f} s")
+    print(f"wrote {args.out}")
+    return EXIT_OK
+
+
+def _retime(args: argparse.Namespace) -> int:
+    report = _job(args, RetimeConfig, api.retime)
+    summary = report.summary
+    if not report.success:
+        print(f"optsing: failed: {report.reason}", file=sys.stderr)
+        return EXIT_FAILED
+    peaks = ", ".join(f"{p:.4g}" for p in summary["certificate"]["peak_torque"])
+    print(f"{report.reason}: duration {summary['duration']:.6g} s on {summary['grid_points']} "
+          f"grid points, peak |tau| [{peaks}], coefficients {summary['coefficient_time'] * 1e3:.1f} ms "
+          f"+ toppra {summary['solve_time'] * 1e3:.1f} ms")
     print(f"wrote {args.out}")
     return EXIT_OK
 

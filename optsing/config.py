@@ -57,6 +57,8 @@ __all__ = [
     "AnalyzeConfig",
     "OcpSpec",
     "SolveConfig",
+    "RetimeSpec",
+    "RetimeConfig",
     "registered_mechanisms",
     "load_config",
 ]
@@ -467,6 +469,54 @@ class SolveConfig(_MechanismPathConfig):
             "settings": self.certification.build(),
             "workspace": None if self.workspace is None else self.workspace.build(mechanism),
             "max_backoffs": self.ocp.max_backoffs,
+            "config": self.source,
+        }
+
+
+class RetimeSpec(_Spec):
+    """Drive limits and grid of the re-timing (see :func:`optsing.retime.retime`)."""
+
+    torque_limit: _Limit = None
+    velocity_limit: _Limit = None
+    acceleration_limit: _Limit = None
+    deceleration_limit: _Limit = None
+    grid: Integer = Field(400, ge=10, le=100_000)
+    max_backoffs: Integer = Field(4, ge=0, le=20)
+
+    @model_validator(mode="after")
+    def _some_limit(self) -> "RetimeSpec":
+        if self.torque_limit is None and self.velocity_limit is None and self.acceleration_limit is None:
+            raise ValueError("give at least one of torque_limit, velocity_limit, acceleration_limit")
+        if self.deceleration_limit is not None and self.acceleration_limit is None:
+            raise ValueError("deceleration_limit needs acceleration_limit")
+        return self
+
+
+class RetimeConfig(_MechanismPathConfig):
+    """Config of ``optsing retime``: toppra along the path, through the crossings, certified."""
+
+    retime: RetimeSpec
+    certification: CertificationSpec = Field(default_factory=CertificationSpec)
+    workspace: WorkspaceMapSpec | None = None
+
+    def build(self) -> dict[str, Any]:
+        """The keyword arguments of :func:`optsing.api.retime`."""
+        mechanism, path = self._build_mechanism_path()
+        for name in ("torque_limit", "velocity_limit", "acceleration_limit", "deceleration_limit"):
+            value = getattr(self.retime, name)
+            if isinstance(value, list) and len(value) != mechanism.n:
+                raise ConfigError(f"retime.{name}: {len(value)} values for {mechanism.n} drives")
+        return {
+            "mechanism": mechanism,
+            "path": path,
+            "torque_limit": self.retime.torque_limit,
+            "velocity_limit": self.retime.velocity_limit,
+            "acceleration_limit": self.retime.acceleration_limit,
+            "deceleration_limit": self.retime.deceleration_limit,
+            "grid": self.retime.grid,
+            "settings": self.certification.build(),
+            "workspace": None if self.workspace is None else self.workspace.build(mechanism),
+            "max_backoffs": self.retime.max_backoffs,
             "config": self.source,
         }
 

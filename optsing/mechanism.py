@@ -464,6 +464,8 @@ class Mechanism:
                 f"mechanism {self.name!r}: give a closed-form 'inverse_kinematics' or a "
                 "'joint_seed' for Newton's method"
             )
+        #: True when the platform coordinates' rates are the twist (``E = I``).
+        self.rates_are_twist = rate_to_twist is None
         self.functions = self._derive(
             closure, bodies, lagrangian, gravity, potential, inverse_kinematics, rate_to_twist,
             skeleton,

@@ -52,7 +52,7 @@ from scipy.optimize import brentq
 
 from .errors import InputError, OptsingError
 from .mechanism import Mechanism
-from .singularity import find_crossings
+from .singularity import PathModel, find_crossings
 from .trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw, Trajectory
 
 __all__ = [
@@ -334,18 +334,13 @@ class PathOcp:
     # ------------------------------------------------------------------ symbolic model
 
     def _symbolic_model(self) -> dict[str, ca.Function]:
-        mech, F = self.mechanism, self.mechanism.functions
-        s, sd, sdd, jerk = (ca.SX.sym(name) for name in ("s", "sd", "sdd", "jerk"))
+        mech = self.mechanism
+        path_model = PathModel(mech, self.path)
+        s, sd, sdd = path_model.s, path_model.sd, path_model.sdd
+        jerk = ca.SX.sym("jerk")
         lam = ca.SX.sym("lam", mech.m)
-        x = ca.SX(self.path.symbolic(s))
-        dx, q = ca.jacobian(x, s), F.closed_form_ik(x)
-        ddx, dq = ca.jacobian(dx, s), ca.jacobian(q, s)
-        ddq = ca.jacobian(dq, s)
-        xd, xdd = dx * sd, ddx * sd**2 + dx * sdd
-        qd, qdd = dq * sd, ddq * sd**2 + dq * sdd
-        W_p = F.platform_wrench(x, xd, xdd, q, qd, qdd)
-        W_b = F.joint_wrench(x, xd, xdd, q, qd, qdd)
-        A, B = F.A(x, q), F.B(x, q)
+        qd, qdd = path_model.qd, path_model.qdd
+        W_p, W_b, A, B = path_model.W_p, path_model.W_b, path_model.A, path_model.B
         tau_point = W_b + ca.mtimes(B.T, ca.solve(A.T, W_p))
         # One interval: exact integration over h, and the torque at interior points.
         h = ca.SX.sym("h")

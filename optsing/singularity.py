@@ -23,6 +23,7 @@ import logging
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
+import casadi as ca
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
@@ -31,6 +32,7 @@ from .mechanism import Mechanism
 from .trajectory import GeometricPath
 
 __all__ = [
+    "PathModel",
     "CrossingKind",
     "DetectedCrossing",
     "PathCondition",
@@ -239,6 +241,112 @@ def type2_measures(mechanism: Mechanism, x, q) -> tuple[np.ndarray, np.ndarray, 
     return np.linalg.det(A_t), sigma[:, -1], sigma[:, 0]
 
 
+class PathModel:
+    """Symbolic kinematics and dynamics of a mechanism along a path ``x(s)``.
+
+    Built once from the path's ``symbolic(s)`` and the mechanism's closed-form inverse
+    kinematics; planners make their Functions from these expressions. All attributes
+    are CasADi SX expressions of the symbols ``s``, ``sd`` (``ṡ``) and ``sdd`` (``s̈``).
+
+    Attributes
+    ----------
+    s, sd, sdd : casadi.SX
+    x, dx, ddx : casadi.SX
+        ``x(s)``, ``x'``, ``x''``. Shape (m, 1).
+    q, dq, ddq : casadi.SX
+        ``q(s)``, ``q'``, ``q''``. Shape (n, 1).
+    xd, xdd, qd, qdd : casadi.SX
+        Time derivatives along the motion.
+    W_p, W_b : casadi.SX
+        Platform and joint wrenches along the motion.
+    A, B : casadi.SX
+    coefficients : casadi.Function
+        ``s -> (a_p, b_p, c_p, a_b, b_b, c_b, A, B, x, q, dq, ddq)`` with
+        ``W = a s̈ + b ṡ² + c`` (exact for a kinetic energy quadratic in the velocities);
+        evaluate it on a whole grid at once (columns).
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+        With a closed-form inverse kinematics.
+    path : GeometricPath
+        With a ``symbolic(s)`` method.
+    """
+
+    def __init__(self, mechanism: Mechanism, path: GeometricPath) -> None:
+        F = mechanism.functions
+        if F.closed_form_ik is None:
+            raise InputError(f"{mechanism.name!r} declares no closed-form inverse kinematics")
+        if not hasattr(path, "symbolic"):
+            raise InputError("the path needs a symbolic(s) method (a CasADi expression of s)")
+        s, sd, sdd = (ca.SX.sym(name) for name in ("s", "sd", "sdd"))
+        x = ca.SX(path.symbolic(s))
+        dx, q = ca.jacobian(x, s), F.closed_form_ik(x)
+        ddx, dq = ca.jacobian(dx, s), ca.jacobian(q, s)
+        ddq = ca.jacobian(dq, s)
+        xd, xdd = dx * sd, ddx * sd**2 + dx * sdd
+        qd, qdd = dq * sd, ddq * sd**2 + dq * sdd
+        self.s, self.sd, self.sdd = s, sd, sdd
+        self.x, self.dx, self.ddx, self.q, self.dq, self.ddq = x, dx, ddx, q, dq, ddq
+        self.xd, self.xdd, self.qd, self.qdd = xd, xdd, qd, qdd
+        self.W_p = F.platform_wrench(x, xd, xdd, q, qd, qdd)
+        self.W_b = F.joint_wrench(x, xd, xdd, q, qd, qdd)
+        self.A, self.B = F.A(x, q), F.B(x, q)
+
+        def at(expr, sd_value, sdd_value):
+            return ca.substitute(expr, ca.vertcat(sd, sdd), ca.vertcat(sd_value, sdd_value))
+
+        outputs = []
+        for W in (self.W_p, self.W_b):
+            c = at(W, 0, 0)
+            outputs += [at(W, 0, 1) - c, at(W, 1, 0) - c, c]
+        outputs += [ca.vec(self.A), ca.vec(self.B), x, q, dq, ddq]
+        names = ["a_p", "b_p", "c_p", "a_b", "b_b", "c_b", "A", "B", "x", "q", "dq", "ddq"]
+        self.coefficients = ca.Function("path_coefficients", [s], [ca.cse(o) for o in outputs],
+                                        ["s"], names)
+        self._m, self._n = mechanism.m, mechanism.n
+        self._mapped: dict[int, ca.Function] = {}
+        self._A = ca.Function("A_of_s", [s], [ca.vec(self.A), x])
+        self._E = None if mechanism.rates_are_twist else F.rate_to_twist
+        self._scale = mechanism.coordinate_scale
+
+    def evaluate(self, s) -> dict[str, np.ndarray]:
+        """The coefficients on a grid ``s`` (shape (K,)): arrays with a leading axis K."""
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        if s.size not in self._mapped:
+            self._mapped[s.size] = self.coefficients.map(s.size)
+        raw = self._mapped[s.size].call([s.reshape(1, -1)])
+        out = {}
+        for name, value in zip(self.coefficients.name_out(), raw):
+            value = np.asarray(value, dtype=float).T
+            if name == "A":
+                value = value.reshape(-1, self._m, self._m).transpose(0, 2, 1)
+            elif name == "B":
+                value = value.reshape(-1, self._n, self._m).transpose(0, 2, 1)
+            out[name] = value
+        return out
+
+    def twist_jacobian(self, s) -> np.ndarray:
+        """``A_t = A E⁻¹`` along the path, for :func:`find_crossings`. Shape (K, m, m)."""
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        A_vec, x = self._A.call([s.reshape(1, -1)])
+        A = np.asarray(A_vec, dtype=float).T.reshape(-1, self._m, self._m).transpose(0, 2, 1)
+        if self._E is None:
+            return A
+        E = np.stack([np.asarray(self._E(xk), dtype=float) for xk in np.asarray(x, float).T])
+        return np.linalg.solve(E.transpose(0, 2, 1), A.transpose(0, 2, 1)).transpose(0, 2, 1)
+
+    def condition(self, s: float, t_s=None) -> "PathCondition":
+        """:func:`path_condition` from the model (one evaluation)."""
+        v = {k: a[0] for k, a in self.evaluate([s]).items()}
+        if t_s is None:
+            _, _, vt = np.linalg.svd(v["A"])
+            t_s = _orient(vt[-1], self._scale)
+        t_s = np.asarray(t_s, dtype=float)
+        return PathCondition(float(s), v["x"], v["q"], t_s, float(t_s @ v["a_p"]),
+                             float(t_s @ v["b_p"]), float(t_s @ v["c_p"]))
+
+
 class CrossingKind:
     """How a motion meets the Type-2 locus."""
 
@@ -274,6 +382,7 @@ def find_crossings(
     pose_of: Callable[[np.ndarray], np.ndarray],
     grid: Sequence[float],
     joints: np.ndarray | None = None,
+    twist_jacobian: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> list[DetectedCrossing]:
     """Crossings of the Type-2 locus by a motion ``u -> x(u)`` sampled on ``grid``.
 
@@ -293,6 +402,10 @@ def find_crossings(
         Increasing parameters. Shape (N,).
     joints : ndarray, optional
         Joints on the grid, if already known. Shape (N, n).
+    twist_jacobian : callable, optional
+        ``twist_jacobian(u)`` for an array ``u`` returns ``A_t`` there, shape (N, m, m)
+        (e.g. :meth:`PathModel.twist_jacobian`); by default from inverse kinematics of
+        ``pose_of(u)``.
 
     Returns
     -------
@@ -300,18 +413,22 @@ def find_crossings(
         In increasing ``u``.
     """
     u = np.asarray(grid, dtype=float)
-    xs = np.atleast_2d(pose_of(u))
-    qs = mechanism.joint_path(xs) if joints is None else joints
-    det, smin, smax = type2_measures(mechanism, xs, qs)
+    if twist_jacobian is None:
+        def twist_jacobian(v):
+            xs = np.atleast_2d(pose_of(v))
+            qs = mechanism.joint_path(xs) if joints is None or v is not u else joints
+            return np.asarray(mechanism.twist_jacobian(xs, qs)).reshape(-1, mechanism.m, mechanism.m)
+
+    A_t = twist_jacobian(u)
+    sigma_grid = np.linalg.svd(A_t, compute_uv=False)
+    det, smin, smax = np.linalg.det(A_t), sigma_grid[:, -1], sigma_grid[:, 0]
     scale = float(np.max(smax))
     span = float(u[-1] - u[0])
 
     def measures_at(v: float) -> tuple[float, float, np.ndarray]:
-        x = np.atleast_2d(pose_of(np.array([v])))
-        q = mechanism.inverse_kinematics(x[0])
-        d, s_min, _ = type2_measures(mechanism, x, q[None, :])
-        A_t = np.asarray(mechanism.twist_jacobian(x[0], q)).reshape(mechanism.m, mechanism.m)
-        return float(d[0]), float(s_min[0]), np.linalg.svd(A_t, compute_uv=False)
+        A = twist_jacobian(np.array([v]))[0]
+        sigma = np.linalg.svd(A, compute_uv=False)
+        return float(np.linalg.det(A)), float(sigma[-1]), sigma
 
     found: list[DetectedCrossing] = []
     exact = np.nonzero(det == 0.0)[0]
@@ -330,6 +447,13 @@ def find_crossings(
     minima = interior[(smin[interior] <= smin[interior - 1]) & (smin[interior] <= smin[interior + 1])]
     for k in minima:
         if signs[k - 1] * signs[k + 1] < 0 or any(abs(c.u - u[k]) <= u[k + 1] - u[k - 1] for c in found):
+            continue
+        # σ_min is smooth: the parabola through the three grid values tells, to O(h³),
+        # whether the minimum can come near zero; far from it, there is nothing to refine.
+        left, mid, right = smin[k - 1], smin[k], smin[k + 1]
+        curvature = left - 2 * mid + right
+        estimate = mid - (right - left) ** 2 / (8 * curvature) if curvature > 0 else mid
+        if estimate > 1e3 * TANGENCY_TOLERANCE * scale:
             continue
         result = minimize_scalar(
             lambda v: measures_at(v)[1], bounds=(u[k - 1], u[k + 1]), method="bounded",

@@ -143,7 +143,7 @@ class PiecewisePolynomialLaw:
     breaks: tuple[float, ...]
     coefficients: tuple[tuple[float, ...], ...]
     name: str = "piecewise_polynomial"
-    _polys: tuple[tuple[Polynomial, ...], ...] = field(init=False, repr=False, compare=False)
+    _tables: tuple[np.ndarray, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         breaks = np.asarray(self.breaks, dtype=float).ravel()
@@ -152,13 +152,17 @@ class PiecewisePolynomialLaw:
             raise InputError("breaks must increase strictly from 0")
         if coefficients.shape[0] != breaks.size - 1 or not np.all(np.isfinite(coefficients)):
             raise InputError("one finite row of coefficients per piece is needed")
-        object.__setattr__(self, "breaks", tuple(float(b) for b in breaks))
-        object.__setattr__(self, "coefficients",
-                           tuple(tuple(float(c) for c in row) for row in coefficients))
-        polys = tuple(
-            tuple(Polynomial(row).deriv(k) for k in range(MAX_ORDER + 1)) for row in coefficients
-        )
-        object.__setattr__(self, "_polys", polys)
+        object.__setattr__(self, "breaks", tuple(breaks.tolist()))
+        object.__setattr__(self, "coefficients", tuple(map(tuple, coefficients.tolist())))
+        # Coefficients of every derivative, per piece (ascending powers), for Horner.
+        tables = [coefficients]
+        for _ in range(MAX_ORDER):
+            previous = tables[-1]
+            if previous.shape[1] > 1:
+                tables.append(previous[:, 1:] * np.arange(1, previous.shape[1]))
+            else:
+                tables.append(np.zeros((previous.shape[0], 1)))
+        object.__setattr__(self, "_tables", (np.asarray(breaks), *tables))
 
     @property
     def duration(self) -> float:
@@ -171,16 +175,18 @@ class PiecewisePolynomialLaw:
     def piece(self, t) -> np.ndarray:
         """Index of the piece that evaluates each time. Shape (N,)."""
         tt = np.atleast_1d(np.asarray(t, dtype=float))
-        return np.clip(np.searchsorted(self.breaks, tt, side="right") - 1, 0, len(self._polys) - 1)
+        return np.clip(np.searchsorted(self._tables[0], tt, side="right") - 1, 0,
+                       len(self.coefficients) - 1)
 
     def __call__(self, t, order: int = 0) -> np.ndarray:
         _check_order(order)
         tt = np.atleast_1d(np.asarray(t, dtype=float))
         index = self.piece(tt)
-        values = np.empty(tt.size)
-        for j in np.unique(index):
-            mask = index == j
-            values[mask] = self._polys[j][order](tt[mask] - self.breaks[j])
+        local = tt - self._tables[0][index]
+        table = self._tables[1 + order][index]  # (N, K)
+        values = table[:, -1].copy()
+        for column in range(table.shape[1] - 2, -1, -1):
+            values = values * local + table[:, column]
         return _shape_like(t, values[:, None])
 
 

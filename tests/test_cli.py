@@ -284,3 +284,42 @@ def test_solve_infeasible_is_exit_1_with_only_result_json(tmp_path, capsys):
     result = json.loads((out / "result.json").read_text())
     assert result["status"] == "infeasible" and "certificate" not in result
     assert result["duration"] is None
+
+RETIME_CONFIG = ROOT / "configs" / "five_bar_retime.yaml"
+
+
+def test_retime_writes_a_certified_plan(tmp_path, capsys):
+    config = _config(RETIME_CONFIG, **{"retime.grid": 150, "workspace.resolution": 60})
+    out = tmp_path / "out"
+    assert main(["retime", str(_write(tmp_path, config)), "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == [
+        "profiles.png", "result.json", "torques.png", "trajectory.csv", "workspace.png"]
+    result = json.loads((out / "result.json").read_text())
+    assert result["status"] == "solved" and result["command"] == "retime"
+    assert result["certificate"]["verdict"] == "passable"
+    assert result["duration"] == pytest.approx(1.6, abs=0.01)
+    assert "solved and certified passable" in capsys.readouterr().out
+
+
+RETIME_BAD = {
+    "no-limit": ({"retime": {"grid": 100}}, r"retime: Value error, give at least one of"),
+    "decel-alone": ({"retime.deceleration_limit": 1.0}, r"retime: Value error, deceleration_limit needs acceleration_limit"),
+    "limit-length": ({"retime.torque_limit": [1.0, 1.0, 1.0]}, r"retime\.torque_limit: 3 values for 2 drives"),
+    "tiny-grid": ({"retime.grid": 2}, r"retime\.grid: Input should be greater than or equal to 10"),
+}
+
+
+@pytest.mark.parametrize("changes, message", RETIME_BAD.values(), ids=RETIME_BAD)
+def test_bad_retime_config(tmp_path, capsys, changes, message):
+    _run_bad(tmp_path, capsys, "retime", _config(RETIME_CONFIG, **changes), message)
+
+
+def test_retime_infeasible_is_exit_1_with_only_result_json(tmp_path, capsys):
+    config = _config(RETIME_CONFIG, **{"mechanism.options": {"gravity": 0.3},
+                                        "retime.torque_limit": 1e-3, "retime.grid": 100})
+    out = tmp_path / "out"
+    assert main(["retime", str(_write(tmp_path, config)), "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no parametrization" in err
+    assert [p.name for p in out.iterdir()] == ["result.json"]
+    assert json.loads((out / "result.json").read_text())["status"] == "infeasible"

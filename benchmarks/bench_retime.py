@@ -1,0 +1,71 @@
+"""Re-timing along the paper's line: time against the grid, duration against the OCP.
+
+Run: ``.venv/bin/python benchmarks/bench_retime.py``. For 100 ... 2000 grid points:
+coefficient evaluation (path model, adjugate, crossing, condition) and toppra, each the
+best of 7, with a path model built once (as a user re-timing many times would); the
+re-timed duration against the optimal control's minimum time on the same path with the
+end accelerations free (N = 400). The baseline in the same run: toppra alone with its
+stock joint-acceleration constraint on the same grid.
+"""
+
+from __future__ import annotations
+
+import platform
+import time
+
+import numpy as np
+import toppra
+import toppra.algorithm
+import toppra.constraint
+
+from optsing import BoundaryState, LinePath, PathOcp, certify, paper_method_law
+from optsing.retime import _ToppraPath, retime
+from optsing.singularity import PathModel
+from optsing_problems.five_bar import five_bar
+
+TAU_MAX = 0.3435
+
+
+def best(fn, repeat=7):
+    out = None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        value = fn()
+        elapsed = time.perf_counter() - start
+        if out is None or elapsed < out[0]:
+            out = (elapsed, value)
+    return out
+
+
+def main():
+    print(f"{platform.machine()}, {platform.python_version()}, {time.strftime('%Y-%m-%d')}")
+    robot = five_bar()
+    path = LinePath((0.1, 0.345), (-0.1, 0.145))
+    build, model = best(lambda: PathModel(robot, path), 3)
+    print(f"path model built once: {build * 1e3:.1f} ms")
+    guess = paper_method_law(robot, path, 2.0, 1.0, 1.0).law
+    free = BoundaryState(0.0, None)
+    ocp = PathOcp(robot, path, TAU_MAX, nodes=400, start=free, end=free).solve(guess)
+    print(f"OCP minimum time, end accelerations free, N = 400: {ocp.duration:.6f} s")
+    print(f"{'grid':>5} {'total':>8} {'coeffs':>8} {'toppra':>8} {'stock toppra':>13} "
+          f"{'ratio':>6} {'duration':>10} {'vs OCP':>8} {'verdict':>9}")
+    for K in (100, 200, 400, 1000, 2000):
+        total, result = best(lambda: retime(robot, path, torque_limit=TAU_MAX, grid=K, model=model))
+        grid = result.grid
+        accel = toppra.constraint.JointAccelerationConstraint(np.array([[-1.0, 1.0]] * 2))
+
+        def stock():
+            algorithm = toppra.algorithm.TOPPRA([accel], _ToppraPath(path), gridpoints=grid,
+                                                solver_wrapper="seidel")
+            return algorithm.compute_parameterization(0.0, 0.0)
+
+        baseline, _ = best(stock)
+        cert = certify(robot, result.trajectory, torque_limit=TAU_MAX)
+        print(f"{K:5d} {total * 1e3:7.2f}ms {result.coefficient_time * 1e3:7.2f}ms "
+              f"{result.solve_time * 1e3:7.2f}ms {baseline * 1e3:12.2f}ms "
+              f"{total / baseline:6.2f} {result.duration:10.6f} "
+              f"{(result.duration / ocp.duration - 1) * 100:+7.3f}% {cert.verdict.value:>9}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,474 @@
+"""Re-timing along a path with toppra, through the Type-2 crossings (DESIGN.md §3).
+
+Along a fixed path ``x(s)`` the efforts are exactly ``τ = a(s) s̈ + b(s) ṡ² + c(s)``,
+toppra's canonical linear form in ``u = s̈`` and ``x = ṡ²`` — except that ``a, b, c``
+grow like ``1/(s − s*)`` near a crossing and do not exist at it. So this module bounds
+
+.. math::  |N_i(s)| \\le \\tau_{max,i}\\, |\\det A(s)|, \\qquad
+           N = \\det A\\, W_b + B^T \\operatorname{adj}(A)^T W_p
+           \\quad (\\tau = N / \\det A),
+
+which is linear in ``(u, x)`` with bounded coefficients everywhere (the adjugate is
+taken from an SVD, so it exists on the locus too). At each crossing ``s*``, a grid
+point, the torque is replaced by
+
+- the condition ``α u + β x + γ = 0``, and
+- the one-sided torque ``τ(s*) = N'(s*) / det A'(s*)`` (L'Hôpital along the path, with
+  ``u`` constant on the segment: ``N' = a_N' u + b_N' x + 2 b_N u + c_N'``), bounded.
+
+Every constraint uses toppra's *interpolation* discretisation, which imposes the
+constraint of grid point ``i + 1`` on the segment before it too (``x_{i+1} = x_i +
+2Δ u_i``): the condition then holds on both segments next to ``s*``, so ``s̈`` is the
+same on both sides and the one-sided torques agree. Drive limits: joint velocity
+``|q'_i| ṡ ≤ v_i``; acceleration and deceleration ``−d_i ≤ sign(q̇_i) q̈_i ≤ a_i`` with
+``sign(q̇_i) = sign(q'_i)`` for ``ṡ ≥ 0``. The output keeps toppra's
+piecewise-constant acceleration (what ``ParametrizeConstAccel`` represents) as a
+:class:`~optsing.PiecewisePolynomialLaw`: a spline refit would break the condition.
+
+This is the only module that imports toppra.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+import toppra
+import toppra.algorithm
+import toppra.constraint
+from toppra.constraint import DiscretizationType
+from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
+from toppra.interpolator import AbstractGeometricPath
+
+from .errors import InputError, OptsingError
+from .mechanism import Mechanism
+from .singularity import PathModel, find_crossings
+from .trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw
+
+__all__ = ["PathCoefficients", "path_coefficients", "RetimeResult", "RetimeFailure", "retime",
+           "stock_torque_constraint"]
+
+logger = logging.getLogger(__name__)
+
+#: Half-width of the condition's equality band, relative to the condition's scale.
+CONDITION_BAND = 1e-10
+
+
+class RetimeFailure(OptsingError):
+    """toppra found no parametrization under the constraints."""
+
+
+@dataclass(frozen=True)
+class PathCoefficients:
+    """Everything the constraints need at the grid points of a path.
+
+    Attributes
+    ----------
+    s : ndarray
+        Grid, shape (K,).
+    a_N, b_N, c_N : ndarray
+        ``N = a_N s̈ + b_N ṡ² + c_N`` (``τ = N / det A``). Shape (K, n).
+    det_A : ndarray
+        Shape (K,).
+    dq, ddq : ndarray
+        ``q'(s)``, ``q''(s)``. Shape (K, n).
+    crossing_index : list of int
+        Grid indices of the crossings.
+    crossing_rows : list of dict
+        Per crossing: ``alpha, beta, gamma`` (the condition) and the one-sided torque
+        ``τ = lim_a u + lim_b x + lim_c`` (arrays of shape (n,)).
+    """
+
+    s: np.ndarray
+    a_N: np.ndarray
+    b_N: np.ndarray
+    c_N: np.ndarray
+    det_A: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+    crossing_index: list[int]
+    crossing_rows: list[dict]
+
+
+def _adjugate(A: np.ndarray) -> np.ndarray:
+    """Adjugates of a stack of square matrices (N, m, m), valid for singular ones too.
+
+    With ``A = U Σ Vᵀ``: ``adj(A) = det(U) det(V) V adj(Σ) Uᵀ``, ``adj(Σ)_ii = Π_{j≠i} σ_j``.
+    """
+    det = np.linalg.det(A)
+    size = np.linalg.norm(A, axis=(1, 2)) ** A.shape[1]
+    regular = np.abs(det) > 1e-6 * size  # well conditioned: det · A⁻¹ is exact enough
+    adj = np.empty_like(A)
+    if regular.any():
+        adj[regular] = det[regular, None, None] * np.linalg.inv(A[regular])
+    if (~regular).any():
+        U, S, Vt = np.linalg.svd(A[~regular])
+        m = S.shape[1]
+        others = np.stack([np.prod(np.delete(S, i, axis=1), axis=1) for i in range(m)], axis=1)
+        sign = np.linalg.det(U) * np.linalg.det(Vt)
+        adj[~regular] = sign[:, None, None] * np.einsum("nji,nj,nkj->nik", Vt, others, U)
+    return adj
+
+
+def _N_coefficients(model: PathModel, s: np.ndarray):
+    """``a_N, b_N, c_N, det A, q', q''`` on a grid (one mapped call, no inversion of A)."""
+    v = model.evaluate(s)
+    A, B = v["A"], v["B"]
+    D = np.linalg.det(A)
+    # N = D W_b + Bᵀ adj(A)ᵀ W_p: the matrix Bᵀ adj(A)ᵀ, once per grid point.
+    M = np.einsum("nji,nkj->nik", B, _adjugate(A))
+
+    def N(wp, wb):
+        return D[:, None] * wb + np.einsum("nij,nj->ni", M, wp)
+
+    return (N(v["a_p"], v["a_b"]), N(v["b_p"], v["b_b"]), N(v["c_p"], v["c_b"]), D,
+            v["dq"], v["ddq"])
+
+
+def path_coefficients(
+    mechanism: Mechanism, path: GeometricPath, grid: int | Sequence[float] = 400,
+    fd_step: float = 1e-6, crossings_on_grid: bool = True, model: PathModel | None = None,
+) -> PathCoefficients:
+    """The path's torque coefficients on a grid that has every crossing as a grid point.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    path : GeometricPath
+    grid : int or sequence of float, optional
+        A number of uniform intervals, or the grid itself (in ``[0, 1]``); crossings are
+        inserted, and uniform points closer than half an interval to one are dropped.
+    fd_step : float, optional
+        Step of the central difference for ``N'`` and ``det A'`` at the crossings.
+    crossings_on_grid : bool, optional
+        Insert the crossings into the grid (and treat them); False only to reproduce
+        what a stock re-timing does.
+    model : PathModel, optional
+        The path model to evaluate (built here if not given; pass one to reuse it).
+    """
+    model = model or PathModel(mechanism, path)
+    if np.ndim(grid) == 0:
+        base = np.linspace(0.0, 1.0, int(grid) + 1)
+    else:
+        base = np.unique(np.clip(np.asarray(grid, dtype=float), 0.0, 1.0))
+    crossings = (find_crossings(mechanism, path, base, twist_jacobian=model.twist_jacobian)
+                 if crossings_on_grid else [])
+    for c in crossings:
+        if c.kind != "transversal" or c.corank != 1:
+            raise InputError(f"the path meets the locus at s = {c.u:.6g} as a {c.kind} "
+                             f"(corank {c.corank}): one condition is not enough there")
+    s = base
+    spacing = np.min(np.diff(base))
+    for c in crossings:
+        s = s[np.abs(s - c.u) > 0.5 * spacing]
+    s = np.unique(np.concatenate([s, [0.0, 1.0], [c.u for c in crossings]]))
+    a_N, b_N, c_N, D, dq, ddq = _N_coefficients(model, s)
+    index = [int(np.argmin(np.abs(s - c.u))) for c in crossings]
+    rows = []
+    for k, c in zip(index, crossings):
+        cond = model.condition(c.u)
+        h = fd_step
+        a2, b2, c2, D2, *_ = _N_coefficients(model, np.array([c.u - h, c.u + h]))
+        da, db, dc = ((v[1] - v[0]) / (2 * h) for v in (a2, b2, c2))
+        dD = (D2[1] - D2[0]) / (2 * h)
+        # τ(s*) = N'/D' with N' = a_N' u + b_N' x + 2 b_N u + c_N' (u constant on the segment).
+        rows.append({
+            "alpha": cond.alpha, "beta": cond.beta, "gamma": cond.gamma,
+            "lim_a": (da + 2 * b_N[k]) / dD, "lim_b": db / dD, "lim_c": dc / dD,
+        })
+    return PathCoefficients(s, a_N, b_N, c_N, D, dq, ddq, index, rows)
+
+
+class _ToppraPath(AbstractGeometricPath):
+    """optsing's path ``x(s)``, ``s ∈ [0, 1]``, as toppra sees it."""
+
+    def __init__(self, path: GeometricPath) -> None:
+        self._path = path
+
+    def __call__(self, path_positions, order=0):
+        return self._path(path_positions, order)
+
+    @property
+    def dof(self):
+        return self._path.dof
+
+    @property
+    def path_interval(self):
+        return np.array([0.0, 1.0])
+
+
+class _TabulatedConstraint(toppra.constraint.LinearConstraint):
+    """A canonical linear constraint ``a u + b x + c = v``, ``F v ≤ g`` on a fixed grid.
+
+    The coefficients are computed by optsing for exactly the grid toppra is given;
+    interpolation discretisation (each segment's ``u`` at both of its ends).
+    """
+
+    def __init__(self, grid, a, b, c, F, g, name):
+        super().__init__()
+        self._grid = np.asarray(grid)
+        self._params = (a, b, c, F, g)
+        self.discretization_type = DiscretizationType.Interpolation
+        self.name = name
+
+    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+        if not np.array_equal(np.asarray(gridpoints), self._grid):
+            raise ValueError(f"{self.name}: tabulated for another grid")
+        a, b, c, F, g = self._params
+        # Each segment's u also at its far end: x_{i+1} = x_i + 2Δ_i u_i (toppra applies
+        # the scheme inside each constraint, so a tabulated one converts itself).
+        return canlinear_colloc_to_interpolate(a, b, c, F, g, None, None, self._grid)
+
+
+class _VelocityConstraint(toppra.constraint.LinearConstraint):
+    """``x = ṡ² ≤ (v_i / |q'_i|)²`` on a fixed grid."""
+
+    def __init__(self, grid, xbound, name="joint_velocity"):
+        super().__init__()
+        self._grid = np.asarray(grid)
+        self._xbound = xbound
+        self.name = name
+
+    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+        if not np.array_equal(np.asarray(gridpoints), self._grid):
+            raise ValueError(f"{self.name}: tabulated for another grid")
+        return None, None, None, None, None, None, self._xbound
+
+
+def _box(values_a, values_b, values_c, lower, upper):
+    """``lower ≤ a u + b x + c ≤ upper`` as toppra's ``F v ≤ g`` (rows: v ≤ up, −v ≤ −lo)."""
+    K, k = values_a.shape
+    F = np.concatenate([np.eye(k), -np.eye(k)])
+    g = np.concatenate([upper, -lower], axis=1)
+    return values_a, values_b, values_c, np.broadcast_to(F, (K, 2 * k, k)).copy(), g
+
+
+def _torque_constraint(coeff: PathCoefficients, tau_max: np.ndarray) -> _TabulatedConstraint:
+    """Rows: the torque (n) and the condition (1).
+
+    Off the crossings the torque rows are ``|N| ≤ τ_max |det A|`` and the condition row
+    is idle (``0 ∈ [−1, 1]``); at a crossing the torque rows are the one-sided torque
+    ``τ(s*) = lim_a u + lim_b x + lim_c`` within ``±τ_max`` and the condition row is
+    ``|α u + β x + γ| ≤ band`` (normalised by the coefficients' size).
+    """
+    K, n = coeff.a_N.shape
+    a, b, c = np.zeros((K, n + 1)), np.zeros((K, n + 1)), np.zeros((K, n + 1))
+    lower, upper = np.full((K, n + 1), -1.0), np.full((K, n + 1), 1.0)
+    bound = tau_max[None, :] * np.abs(coeff.det_A)[:, None]
+    a[:, :n], b[:, :n], c[:, :n] = coeff.a_N, coeff.b_N, coeff.c_N
+    lower[:, :n], upper[:, :n] = -bound, bound
+    for k, row in zip(coeff.crossing_index, coeff.crossing_rows):
+        a[k, :n], b[k, :n], c[k, :n] = row["lim_a"], row["lim_b"], row["lim_c"]
+        lower[k, :n], upper[k, :n] = -tau_max, tau_max
+        scale = max(abs(row["alpha"]), abs(row["beta"]), abs(row["gamma"]))
+        a[k, n], b[k, n], c[k, n] = row["alpha"] / scale, row["beta"] / scale, row["gamma"] / scale
+        lower[k, n], upper[k, n] = -CONDITION_BAND, CONDITION_BAND
+    return _TabulatedConstraint(coeff.s, *_box(a, b, c, lower, upper), name="torque")
+
+
+def _acceleration_constraint(coeff, accel, decel) -> _TabulatedConstraint:
+    """``−d_i ≤ sign(q'_i) q̈_i ≤ a_i`` with ``q̈ = q' u + q'' x``."""
+    sign = np.sign(coeff.dq)
+    a = np.abs(coeff.dq)
+    b = sign * coeff.ddq
+    lower = np.broadcast_to(-decel, a.shape).copy()
+    upper = np.broadcast_to(accel, a.shape).copy()
+    still = sign == 0  # q'_i = 0: q̈_i = q''_i x, the tighter of the two bounds both ways
+    b[still] = coeff.ddq[still]
+    tight = np.broadcast_to(np.minimum(accel, decel), a.shape)
+    lower[still], upper[still] = -tight[still], tight[still]
+    return _TabulatedConstraint(coeff.s, *_box(a, b, np.zeros_like(a), lower, upper),
+                                name="joint_acceleration")
+
+
+def stock_torque_constraint(mechanism: Mechanism, tau_max) -> toppra.constraint.JointTorqueConstraint:
+    """toppra's own ``JointTorqueConstraint`` on the platform path, for comparison.
+
+    Its coefficients come from inverse dynamics, ``τ(x, ẋ, ẍ)``, which divides by
+    ``det A``: huge next to a crossing and undefined on it.
+    """
+
+    def inverse_dynamics(x, xd, xdd):
+        q = mechanism.inverse_kinematics(x)
+        return mechanism.torque(x, xd, xdd, q)
+
+    tau_max = np.broadcast_to(np.asarray(tau_max, float), (mechanism.n,))
+    return toppra.constraint.JointTorqueConstraint(
+        inverse_dynamics, np.column_stack([-tau_max, tau_max]), np.zeros(mechanism.n),
+        discretization_scheme=DiscretizationType.Interpolation,
+    )
+
+
+@dataclass(frozen=True)
+class RetimeResult:
+    """A re-timed path.
+
+    Attributes
+    ----------
+    law : PiecewisePolynomialLaw
+        ``s(t)``, piecewise quadratic (constant acceleration between grid points).
+    trajectory : PathTrajectory
+    duration : float
+        s.
+    grid : ndarray
+        The grid in ``s``, crossings included. Shape (K,).
+    sd : ndarray
+        ``ṡ`` at the grid points. Shape (K,).
+    coefficient_time, solve_time : float
+        Seconds to evaluate the coefficients, and in toppra.
+    condition_correction : float
+        Largest relative change of ``ṡ²`` made to restore the condition exactly at the
+        crossings after toppra (see :func:`_restore_conditions`).
+    coefficients : PathCoefficients
+    """
+
+    law: PiecewisePolynomialLaw
+    trajectory: PathTrajectory
+    duration: float
+    grid: np.ndarray
+    sd: np.ndarray
+    coefficient_time: float
+    solve_time: float
+    condition_correction: float
+    coefficients: PathCoefficients = field(repr=False)
+
+
+def retime(
+    mechanism: Mechanism,
+    path: GeometricPath,
+    torque_limit: float | Sequence[float] | None = None,
+    velocity_limit: float | Sequence[float] | None = None,
+    acceleration_limit: float | Sequence[float] | None = None,
+    deceleration_limit: float | Sequence[float] | None = None,
+    grid: int | Sequence[float] = 400,
+    stock_torque: bool = False,
+    model: PathModel | None = None,
+) -> RetimeResult:
+    """Time-optimal re-timing of a path under drive limits, through its crossings.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    path : GeometricPath
+    torque_limit : float or sequence of float, optional
+        ``τ_max,i``.
+    velocity_limit : float or sequence of float, optional
+        ``|q̇_i| ≤ v_i``.
+    acceleration_limit : float or sequence of float, optional
+        ``a_i``: the bound on ``q̈_i`` while ``|q̇_i|`` grows.
+    deceleration_limit : float or sequence of float, optional
+        ``d_i``: the bound while ``|q̇_i|`` decreases; the acceleration limit if omitted.
+    grid : int or sequence of float, optional
+        Uniform intervals in ``s``, or the grid (crossings are inserted).
+    stock_torque : bool, optional
+        Use toppra's own torque constraint on a grid that ignores the crossings, as a
+        stock re-timing would (it breaks there: for comparison only).
+    model : PathModel, optional
+        A path model built before, to reuse (its construction is ~10 ms).
+
+    Returns
+    -------
+    RetimeResult
+
+    Raises
+    ------
+    RetimeFailure
+        toppra finds the path not parametrizable under the limits.
+
+    Examples
+    --------
+    >>> from optsing import LinePath
+    >>> from optsing_problems.five_bar import five_bar
+    >>> result = retime(five_bar(), LinePath((0.1, 0.345), (-0.1, 0.145)), torque_limit=0.3435)
+    >>> round(result.duration, 2)
+    1.6
+    """
+
+    def per_drive(value, name):
+        if value is None:
+            return None
+        array = np.broadcast_to(np.asarray(value, dtype=float), (mechanism.n,)).copy()
+        if np.any(array <= 0) or not np.all(np.isfinite(array)):
+            raise InputError(f"{name} must be positive numbers")
+        return array
+
+    tau_max = per_drive(torque_limit, "torque_limit")
+    vel = per_drive(velocity_limit, "velocity_limit")
+    acc = per_drive(acceleration_limit, "acceleration_limit")
+    dec = per_drive(deceleration_limit, "deceleration_limit")
+    if dec is not None and acc is None:
+        raise InputError("deceleration_limit needs an acceleration_limit")
+    if dec is None:
+        dec = acc
+    if tau_max is None and vel is None and acc is None:
+        raise InputError("give at least one limit (torque, velocity or acceleration)")
+
+    t0 = time.perf_counter()
+    coeff = path_coefficients(mechanism, path, grid, crossings_on_grid=not stock_torque,
+                              model=model)
+    constraints = []
+    if tau_max is not None:
+        constraints.append(stock_torque_constraint(mechanism, tau_max) if stock_torque
+                           else _torque_constraint(coeff, tau_max))
+    if vel is not None:
+        with np.errstate(divide="ignore"):
+            bound = np.min(np.where(np.abs(coeff.dq) > 0, (vel / np.abs(coeff.dq)) ** 2, np.inf), axis=1)
+        constraints.append(_VelocityConstraint(coeff.s, np.column_stack([np.zeros_like(bound), bound])))
+    if acc is not None:
+        constraints.append(_acceleration_constraint(coeff, acc, dec))
+    coefficient_time = time.perf_counter() - t0
+
+    t1 = time.perf_counter()
+    algorithm = toppra.algorithm.TOPPRA(constraints, _ToppraPath(path), gridpoints=coeff.s,
+                                        solver_wrapper="seidel")
+    sdd, sd, _ = algorithm.compute_parameterization(0.0, 0.0, return_data=False)
+    solve_time = time.perf_counter() - t1
+    code = algorithm.problem_data.return_code
+    if sd is None or code != toppra.algorithm.ParameterizationReturnCode.Ok:
+        raise RetimeFailure(f"toppra finds no parametrization under the limits ({code})")
+    sd, correction = _restore_conditions(coeff, np.asarray(sd, dtype=float))
+    law = _constant_acceleration_law(coeff.s, sd)
+    return RetimeResult(law, PathTrajectory(path, law, "retimed"), law.duration, coeff.s, sd,
+                        coefficient_time, solve_time, correction, coeff)
+
+
+def _restore_conditions(coeff: PathCoefficients, sd: np.ndarray) -> tuple[np.ndarray, float]:
+    """Make the condition hold exactly on both segments next to each crossing.
+
+    toppra's LP keeps the condition's equality band only to its solver tolerance (a
+    relative residual of ~1e-6, which leaves a small 1/δ torque). With ``x_k = ṡ²`` at
+    the crossing kept, ``u* = −(β x_k + γ)/α`` on both segments fixes the neighbours:
+    ``x_{k∓1} = x_k ∓ 2Δ u*``. Returns the new ``ṡ`` and the largest relative change
+    of ``ṡ²`` (reported; limits are then certified on the result as always).
+    """
+    x = sd**2
+    new = x.copy()
+    ds = np.diff(coeff.s)
+    for k, row in zip(coeff.crossing_index, coeff.crossing_rows):
+        if k == 0 or k == x.size - 1:
+            continue
+        u = -(row["beta"] * x[k] + row["gamma"]) / row["alpha"]
+        if k - 1 > 0:
+            new[k - 1] = x[k] - 2 * ds[k - 1] * u
+        if k + 1 < x.size - 1:
+            new[k + 1] = x[k] + 2 * ds[k] * u
+    if np.any(new < 0):
+        raise RetimeFailure("restoring the condition at a crossing would need ṡ² < 0")
+    change = float(np.max(np.abs(new - x) / np.maximum(x, 1e-300), initial=0.0))
+    return np.sqrt(new), change
+
+
+def _constant_acceleration_law(s: np.ndarray, sd: np.ndarray) -> PiecewisePolynomialLaw:
+    """``s(t)`` with constant ``s̈`` on each grid segment (toppra's ParametrizeConstAccel)."""
+    ds = np.diff(s)
+    mean_rate = 0.5 * (sd[:-1] + sd[1:])
+    if np.any(mean_rate <= 0):
+        raise RetimeFailure("the re-timed path stops inside the motion (ṡ = 0 at two grid points)")
+    dt = ds / mean_rate
+    u = (sd[1:] ** 2 - sd[:-1] ** 2) / (2 * ds)
+    breaks = np.concatenate([[0.0], np.cumsum(dt)])
+    coefficients = np.column_stack([s[:-1], sd[:-1], u / 2])
+    return PiecewisePolynomialLaw(tuple(breaks), tuple(map(tuple, coefficients)), "retimed")

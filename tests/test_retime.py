@@ -1,0 +1,115 @@
+"""Re-timing with toppra through the crossing: the paper's line against the OCP's limit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import toppra
+
+from support import PAPER_LINE
+from optsing import BoundaryState, LinePath, PathOcp, certify, paper_method_law
+from optsing.retime import RetimeFailure, _ToppraPath, retime
+from optsing.verify import Verdict
+
+LINE = LinePath(*PAPER_LINE)
+TAU_MAX = 0.3435
+
+
+@pytest.fixture(scope="module")
+def retimed(five_bar_rigid):
+    return retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, grid=400)
+
+
+def test_retimed_duration_is_the_minimum_time(five_bar_rigid, retimed):
+    """toppra cannot impose zero end accelerations: compare with the OCP whose end
+    accelerations are free (N = 200: 1.597136 s; it converges to 1.59711 s)."""
+    guess = paper_method_law(five_bar_rigid, LINE, 2.0, 1.0, 1.0).law
+    free = BoundaryState(0.0, None)
+    ocp = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=200, start=free, end=free).solve(guess)
+    assert retimed.duration == pytest.approx(ocp.duration, rel=5e-3)
+    assert retimed.duration > ocp.duration * (1 - 1e-3)  # not faster than the optimum
+
+
+def test_retimed_plan_is_certified_next_to_the_crossing_too(five_bar_rigid, retimed):
+    cert = certify(five_bar_rigid, retimed.trajectory, torque_limit=TAU_MAX)
+    assert cert.verdict is Verdict.PASSABLE
+    (crossing,) = cert.crossings
+    np.testing.assert_allclose(crossing.torque_before, crossing.torque_after, atol=1e-9)
+    assert np.all(cert.peak_torque <= TAU_MAX * (1 + 1e-3))
+    near = np.abs(cert.motion.t - crossing.t) < 1e-2
+    assert np.abs(cert.motion.tau[near]).max() <= TAU_MAX * (1 + 1e-3)
+    assert retimed.condition_correction < 1e-6  # toppra held the condition nearly already
+
+
+def test_output_is_toppras_constant_acceleration_parametrization(retimed):
+    reference = toppra.parametrizer.ParametrizeConstAccel(_ToppraPath(LINE), retimed.grid, retimed.sd)
+    assert retimed.duration == pytest.approx(reference.path_interval[1], rel=1e-12)
+    t = np.linspace(0.0, retimed.duration, 57)
+    np.testing.assert_allclose(retimed.trajectory(t), reference(t), atol=1e-9)
+
+
+def test_crossing_is_a_grid_point_with_equal_accelerations_around_it(retimed):
+    k = retimed.coefficients.crossing_index[0]
+    s, sd = retimed.grid, retimed.sd
+    u = (sd[1:] ** 2 - sd[:-1] ** 2) / (2 * np.diff(s))
+    assert u[k - 1] == pytest.approx(u[k], rel=1e-9)
+    row = retimed.coefficients.crossing_rows[0]
+    assert row["alpha"] * u[k] + row["beta"] * sd[k] ** 2 + row["gamma"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_stock_toppra_torque_constraint_fails_the_certificate(five_bar_rigid):
+    """Inverse dynamics divides by det A: next to the crossing the stock coefficients are
+    ~1/(s − s*), and the re-timed motion leaves the condition unmet."""
+    try:
+        stock = retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, grid=400, stock_torque=True)
+    except RetimeFailure:
+        return  # no parametrization at all: a failure too
+    cert = certify(five_bar_rigid, stock.trajectory, torque_limit=TAU_MAX)
+    assert not cert.passable
+
+
+def test_deceleration_limit_tighter_than_acceleration(five_bar_rigid):
+    accel, decel = 2.0, 0.8  # rad/s²; unlimited, the plan reaches +2.34 and −1.50
+    both = retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, acceleration_limit=accel,
+                  deceleration_limit=decel, grid=400)
+    symmetric = retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, acceleration_limit=accel,
+                       grid=400)
+    assert both.duration > symmetric.duration
+    cert = certify(five_bar_rigid, both.trajectory, torque_limit=TAU_MAX)
+    assert cert.verdict is Verdict.PASSABLE
+    qd, qdd = cert.motion.qd, cert.motion.qdd
+    along = np.sign(qd) * qdd  # > 0 speeding up, < 0 slowing down
+    assert along.max() <= accel * (1 + 1e-3)
+    assert along.min() >= -decel * (1 + 1e-3)
+    assert along.min() <= -decel * 0.99  # the deceleration limit is active
+
+
+def test_velocity_limit(five_bar_rigid):
+    limited = retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, velocity_limit=0.6, grid=300)
+    cert = certify(five_bar_rigid, limited.trajectory, torque_limit=TAU_MAX,
+                   joint_velocity_limit=0.6)
+    assert cert.verdict is Verdict.PASSABLE
+    assert cert.drive_peaks["joint_velocity"].max() == pytest.approx(0.6, rel=1e-3)
+
+
+def test_unreachable_limits_fail_cleanly():
+    """On an inclined plane the drives must hold the weight: 1e-3 N·m cannot."""
+    from optsing_problems.five_bar import five_bar
+
+    with pytest.raises(RetimeFailure, match="no parametrization"):
+        retime(five_bar(gravity=0.3), LINE, torque_limit=1e-3, grid=100)
+
+
+def test_adjugate_on_and_off_the_locus():
+    """adj(A) A = det(A) I, for regular, nearly singular and singular matrices."""
+    from optsing.retime import _adjugate
+
+    rng = np.random.default_rng(2)
+    A = rng.normal(size=(6, 3, 3))
+    A[3] = np.outer([1.0, 2.0, 3.0], [0.5, -1.0, 2.0]) + np.outer([0.0, 1.0, 0.0], [1.0, 0.0, 1.0])
+    A[4] = A[3] + 1e-9 * rng.normal(size=(3, 3))
+    A[5] = np.zeros((3, 3))
+    adj = _adjugate(A)
+    for k in range(6):
+        np.testing.assert_allclose(adj[k] @ A[k], np.linalg.det(A[k]) * np.eye(3), atol=1e-9)
+    assert np.abs(adj[3]).max() > 0.1  # rank 2: the adjugate is not zero

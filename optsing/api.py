@@ -30,6 +30,8 @@ from .laws import paper_method_law
 from .mechanism import Mechanism, MotionSamples
 from .ocp import OcpResult, OcpStatus, PathOcp
 from .retime import RetimeFailure, RetimeResult, retime as retime_path
+from .simulate import Controller, Perturbation, SimulationFailure, SimulationResult
+from .simulate import simulate as simulate_plant
 from .singularity import WorkspaceMap, workspace_map
 from .trajectory import GeometricPath, PathTrajectory, Trajectory
 from .verify import CertificationSettings, Certificate, Verdict, certify
@@ -44,6 +46,9 @@ __all__ = [
     "PlanReport",
     "solve",
     "retime",
+    "SimulationRun",
+    "SimulationReport",
+    "simulate",
     "versions",
     "motion_table",
 ]
@@ -652,6 +657,127 @@ def _report_plan(mechanism, result, certificate, status, reason, backoffs, summa
                 write_csv(stage / "trajectory.csv", *motion_table(mechanism, certificate.motion))
                 for filename, figure in figures.items():
                     plots.save(figure, stage / filename)
+            write_json(stage / "result.json", summary)
+    return report
+
+
+@dataclass(frozen=True)
+class SimulationRun:
+    """One simulated scenario.
+
+    Attributes
+    ----------
+    name : str
+        Names its CSV file.
+    plan : Trajectory or PaperMethodRequest
+    plant : Mechanism or None
+        The simulated mechanism (perturbed parameters); the model by default.
+    controller : Controller
+    perturbation : Perturbation
+    passive : bool
+    duration : float or None
+    start_time : float
+    """
+
+    name: str
+    plan: Any
+    plant: Mechanism | None = None
+    controller: Controller = Controller()
+    perturbation: Perturbation = Perturbation()
+    passive: bool = False
+    duration: float | None = None
+    start_time: float = 0.0
+
+
+@dataclass(frozen=True)
+class SimulationReport:
+    """Simulated runs and their metrics.
+
+    Attributes
+    ----------
+    results : dict of str to SimulationResult
+    summary : dict
+        What ``result.json`` holds.
+    """
+
+    results: dict[str, SimulationResult]
+    summary: dict[str, Any]
+
+
+def simulate(
+    mechanism: Mechanism,
+    runs: Sequence[SimulationRun],
+    tolerance: float = 1e-3,
+    workspace: WorkspaceSpec | None = None,
+    animate: bool = True,
+    out_dir: str | os.PathLike | None = None,
+    config: Mapping[str, Any] | None = None,
+) -> SimulationReport:
+    """Simulate planned motions on the mechanism (the paper's ADAMS runs and prototype).
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+        The model the plans were made with.
+    runs : sequence of SimulationRun
+    tolerance : float, optional
+        Success: the platform ends in the planned assembly mode and never deviates from
+        the plan by more than this (m).
+    workspace : WorkspaceSpec, optional
+        Map the loci for the plots.
+    animate : bool, optional
+        Write a GIF of each run.
+    out_dir : path, optional
+        ``result.json`` (metrics, verdicts, versions, config), ``<run>.csv``,
+        ``simulation.png``, and ``<run>.gif``.
+    config : mapping, optional
+
+    Returns
+    -------
+    SimulationReport
+    """
+    results, entries = {}, []
+    for run in runs:
+        _file_stem(run.name)
+        plan = run.plan.resolve(mechanism)[0] if isinstance(run.plan, PaperMethodRequest) else run.plan
+        try:
+            result = simulate_plant(
+                run.plant or mechanism, plan, model=mechanism, controller=run.controller,
+                perturbation=run.perturbation, passive=run.passive, duration=run.duration,
+                tolerance=None if run.passive else tolerance, start_time=run.start_time,
+            )
+        except SimulationFailure as exc:
+            raise SimulationFailure(f"{run.name}: {exc}") from None
+        results[run.name] = result
+        entries.append({"name": run.name, "plan": getattr(plan, "name", ""),
+                        "passive": run.passive, "csv": f"{run.name}.csv", **result.metrics()})
+    summary = {
+        "command": "simulate",
+        "tolerance": tolerance,
+        "runs": entries,
+        "mechanism": {"name": mechanism.name, "parameters": mechanism.parameters},
+        "versions": versions(),
+        "config": dict(config or {}),
+    }
+    report = SimulationReport(results, summary)
+    if out_dir is not None:
+        ws = None
+        if workspace is not None:
+            ws = workspace_map(mechanism, workspace.bounds, workspace.resolution, workspace.axes,
+                               workspace.fixed)
+        figure = plots.simulation_figure(mechanism, list(results.items()), ws)
+        with staged_output(out_dir) as stage:
+            for name, result in results.items():
+                names = (["t"] + list(mechanism.platform_coordinates)
+                         + list(mechanism.joint_coordinates)
+                         + [f"{c}_planned" for c in mechanism.platform_coordinates]
+                         + [f"tau_{j}" for j in mechanism.joint_coordinates])
+                tau = np.vstack([result.tau_applied, result.tau_applied[-1:]])
+                write_csv(stage / f"{name}.csv", names,
+                          np.column_stack([result.t, result.x, result.q, result.x_planned, tau]))
+                if animate:
+                    plots.save_animation(mechanism, result, stage / f"{name}.gif", workspace=ws)
+            plots.save(figure, stage / "simulation.png")
             write_json(stage / "result.json", summary)
     return report
 

@@ -17,6 +17,7 @@ from .config import (
     AnalyzeConfig,
     InverseDynamicsConfig,
     RetimeConfig,
+    SimulateConfig,
     SolveConfig,
     load_config,
     registered_mechanisms,
@@ -62,6 +63,13 @@ def _parser() -> argparse.ArgumentParser:
     ret.add_argument("config", help="YAML config (see configs/five_bar_retime.yaml)")
     ret.add_argument("--out", required=True, help="output folder")
     ret.set_defaults(run=_retime)
+
+    sim = sub.add_parser(
+        "simulate", help="forward-simulate planned motions through the singularity (ADAMS' role)"
+    )
+    sim.add_argument("config", help="YAML config (see configs/five_bar_simulate.yaml)")
+    sim.add_argument("--out", required=True, help="output folder")
+    sim.set_defaults(run=_simulate)
 
     inv = sub.add_parser(
         "inverse-dynamics",
@@ -133,6 +141,19 @@ def _retime(args: argparse.Namespace) -> int:
     print(f"{report.reason}: duration {summary['duration']:.6g} s on {summary['grid_points']} "
           f"grid points, peak |tau| [{peaks}], coefficients {summary['coefficient_time'] * 1e3:.1f} ms "
           f"+ toppra {summary['solve_time'] * 1e3:.1f} ms")
+    print(f"wrote {args.out}")
+    return EXIT_OK
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    report = _job(args, SimulateConfig, api.simulate)
+    print(f"{'run':>28}  {'max deviation':>14}  {'final mode':>10}  {'drift':>8}  verdict")
+    for run in report.summary["runs"]:
+        verdict = {True: "success", False: "failure", None: "-"}[run["success"]]
+        if run["energy_error"] is not None:
+            verdict = f"passive, energy error {run['energy_error']:.1e}"
+        print(f"{run['name']:>28}  {run['max_deviation'] * 1e3:11.4g} mm  "
+              f"{run['final_assembly_mode']:>10}  {run['constraint_drift']:8.1e}  {verdict}")
     print(f"wrote {args.out}")
     return EXIT_OK
 

@@ -37,10 +37,11 @@ from pydantic import (
     model_validator,
 )
 
-from .api import PaperMethodRequest, WorkspaceSpec
+from .api import PaperMethodRequest, SimulationRun, WorkspaceSpec
 from .errors import ConfigError, InputError
 from .mechanism import Mechanism
 from .ocp import BoundaryState, ConditionForm, Objective
+from .simulate import Controller, Perturbation
 from .trajectory import GeometricPath, LinePath, PathTrajectory, PolynomialLaw, rest_to_rest_quintic
 
 __all__ = [
@@ -59,6 +60,8 @@ __all__ = [
     "SolveConfig",
     "RetimeSpec",
     "RetimeConfig",
+    "SimulationRunSpec",
+    "SimulateConfig",
     "registered_mechanisms",
     "load_config",
 ]
@@ -114,8 +117,8 @@ class MechanismSpec(_Spec):
             raise ValueError("'factory' goes with 'file', not with 'name'")
         return self
 
-    def build(self, base_dir: Path) -> Mechanism:
-        """Call the factory with the options; errors name the field at fault."""
+    def build(self, base_dir: Path, overrides: Mapping[str, Any] | None = None) -> Mechanism:
+        """Call the factory with the options (and ``overrides``); errors name the field."""
         if self.name is not None:
             factories = registered_mechanisms()
             if self.name not in factories:
@@ -126,12 +129,13 @@ class MechanismSpec(_Spec):
             factory = factories[self.name].load()
         else:
             factory = _load_factory(base_dir / self.file, self.factory)
+        options = {**self.options, **(overrides or {})}
         try:
-            inspect.signature(factory).bind(**self.options)
+            inspect.signature(factory).bind(**options)
         except TypeError as exc:
             raise ConfigError(f"mechanism.options: {exc}") from None
         try:
-            mechanism = factory(**self.options)
+            mechanism = factory(**options)
         except InputError as exc:
             raise ConfigError(f"mechanism.options: {exc}") from None
         except (TypeError, ValueError) as exc:
@@ -517,6 +521,100 @@ class RetimeConfig(_MechanismPathConfig):
             "settings": self.certification.build(),
             "workspace": None if self.workspace is None else self.workspace.build(mechanism),
             "max_backoffs": self.retime.max_backoffs,
+            "config": self.source,
+        }
+
+
+class ControllerSpec(_Spec):
+    """Feed-forward (``kind: feedforward``) or feed-forward plus joint PD (``kind: pd``)."""
+
+    kind: Literal["feedforward", "pd"] = "feedforward"
+    kp: PositiveFloat | list[PositiveFloat] | None = None
+    kd: PositiveFloat | list[PositiveFloat] | None = None
+    torque_limit: _Limit = None
+    dt: PositiveFloat = 1e-3
+
+    @model_validator(mode="after")
+    def _gains(self) -> "ControllerSpec":
+        if self.kind == "pd" and (self.kp is None or self.kd is None):
+            raise ValueError("a pd controller needs kp and kd")
+        if self.kind == "feedforward" and (self.kp is not None or self.kd is not None):
+            raise ValueError("gains kp, kd go with kind: pd")
+        return self
+
+    def build(self, n: int) -> Controller:
+        def per_drive(value):
+            return None if value is None else tuple(np.broadcast_to(np.asarray(value, float), (n,)))
+
+        return Controller(per_drive(self.kp), per_drive(self.kd), per_drive(self.torque_limit),
+                          self.dt)
+
+
+class SimulationRunSpec(_Spec):
+    """One simulated scenario: a plan, a controller, perturbations."""
+
+    name: Name
+    plan: LawSpec
+    controller: ControllerSpec = Field(default_factory=ControllerSpec)
+    #: Relative errors of the plant's parameters (e.g. ``{m2: 0.05}``: 5 % heavier).
+    parameter_errors: dict[str, Number] = Field(default_factory=dict)
+    torque_noise: Number = Field(0.0, ge=0.0)
+    initial_pose_error: list[Number] | None = None
+    seed: Integer = 0
+    passive: bool = False
+    start_time: Number = Field(0.0, ge=0.0)
+    duration: PositiveFloat | None = None
+
+
+class SimulateConfig(_MechanismPathConfig):
+    """Config of ``optsing simulate``: runs of planned motions on the mechanism."""
+
+    runs: list[SimulationRunSpec] = Field(min_length=1)
+    tolerance: PositiveFloat = 1e-3
+    animate: bool = True
+    workspace: WorkspaceMapSpec | None = None
+
+    @model_validator(mode="after")
+    def _unique_runs(self) -> "SimulateConfig":
+        names = [run.name for run in self.runs]
+        if len(set(names)) != len(names):
+            raise ValueError(f"run names must be unique: {names}")
+        return self
+
+    def build(self) -> dict[str, Any]:
+        """The keyword arguments of :func:`optsing.api.simulate`."""
+        mechanism, path = self._build_mechanism_path()
+        runs = []
+        for k, spec in enumerate(self.runs):
+            plan, _ = self._build_law(f"runs.{k}.plan", spec.plan, mechanism, path)
+            if not isinstance(plan, PaperMethodRequest):
+                plan = PathTrajectory(path, plan, spec.plan.name)
+            plant = None
+            if spec.parameter_errors:
+                values = {}
+                for name, error in spec.parameter_errors.items():
+                    value = mechanism.parameters.get(name)
+                    if isinstance(value, bool) or not isinstance(value, (int, float)):
+                        raise ConfigError(f"runs.{k}.parameter_errors.{name}: not a numeric "
+                                          f"parameter of {mechanism.name!r}")
+                    values[name] = value * (1.0 + error)
+                plant = self.mechanism.build(self.base_dir, values)
+            if spec.initial_pose_error is not None and len(spec.initial_pose_error) != mechanism.m:
+                raise ConfigError(f"runs.{k}.initial_pose_error: needs {mechanism.m} values")
+            runs.append(SimulationRun(
+                name=spec.name, plan=plan, plant=plant,
+                controller=spec.controller.build(mechanism.n),
+                perturbation=Perturbation(spec.torque_noise,
+                                          None if spec.initial_pose_error is None
+                                          else tuple(spec.initial_pose_error), spec.seed),
+                passive=spec.passive, duration=spec.duration, start_time=spec.start_time,
+            ))
+        return {
+            "mechanism": mechanism,
+            "runs": runs,
+            "tolerance": self.tolerance,
+            "workspace": None if self.workspace is None else self.workspace.build(mechanism),
+            "animate": self.animate,
             "config": self.source,
         }
 

@@ -15,10 +15,12 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from .mechanism import Mechanism
+from .simulate import SimulationResult
 from .singularity import WorkspaceMap
 from .verify import Certificate
 
-__all__ = ["torque_figure", "workspace_figure", "profile_figure", "save"]
+__all__ = ["torque_figure", "workspace_figure", "profile_figure", "simulation_figure",
+           "save_animation", "save"]
 
 _VERDICT_STYLE = {"passable": "-", "no_crossing": "-", "limits_exceeded": "--", "not_passable": ":"}
 
@@ -149,3 +151,91 @@ def profile_figure(mechanism: Mechanism, trajectory, certificate: Certificate) -
 def _proxy(ax, color, style, label):
     (h,) = ax.plot([], [], color=color, ls=style, label=label)
     return h
+
+
+def simulation_figure(mechanism: Mechanism, runs: Sequence[tuple[str, SimulationResult]],
+                      workspace: WorkspaceMap | None = None) -> Figure:
+    """Planned against simulated paths (over the loci if a map is given), deviation
+    against time, and the torques applied.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    runs : sequence of (label, SimulationResult)
+    workspace : WorkspaceMap, optional
+    """
+    n = mechanism.n
+    fig = Figure(figsize=(12, 3.0 * max(2, n) + 0.6), layout="constrained")
+    grid = fig.add_gridspec(max(2, n), 2)
+    ax_path = fig.add_subplot(grid[:, 0])
+    if workspace is not None:
+        det = np.where(workspace.reachable, workspace.det_A, np.nan)
+        ax_path.contour(workspace.u, workspace.v, det, levels=[0.0], colors="crimson",
+                        linewidths=1.4)
+        ax_path.contour(workspace.u, workspace.v, workspace.reachable.astype(float),
+                        levels=[0.5], colors="k", linewidths=1.0)
+    i, j = workspace.axes if workspace is not None else (0, 1 if mechanism.m > 1 else 0)
+    first = runs[0][1]
+    ax_path.plot(first.x_planned[:, i], first.x_planned[:, j], "k--", lw=1.5, label="planned")
+    for label, run in runs:
+        verdict = {True: "success", False: "failure", None: ""}[run.success]
+        ax_path.plot(run.x[:, i], run.x[:, j], lw=1.4,
+                     label=f"{label}: max dev {run.max_deviation * 1e3:.3g} mm {verdict}")
+    every = np.vstack([first.x_planned] + [run.x for _, run in runs])
+    span = np.ptp(every[:, [i, j]], axis=0).max()
+    centre = 0.5 * (every[:, [i, j]].min(axis=0) + every[:, [i, j]].max(axis=0))
+    ax_path.set_xlim(centre[0] - 0.65 * span, centre[0] + 0.65 * span)
+    ax_path.set_ylim(centre[1] - 0.65 * span, centre[1] + 0.65 * span)
+    ax_path.set_aspect("equal")
+    ax_path.legend(fontsize=7, loc="lower left")
+    ax_path.set_title("planned and simulated paths (red: Type-2 locus)")
+    ax_dev = fig.add_subplot(grid[0, 1])
+    for label, run in runs:
+        ax_dev.semilogy(run.t, np.maximum(np.linalg.norm(run.x - run.x_planned, axis=1), 1e-12),
+                        label=label)
+    ax_dev.set_ylabel("deviation from plan")
+    ax_dev.grid(alpha=0.3)
+    ax_tau = fig.add_subplot(grid[1, 1], sharex=ax_dev)
+    for label, run in runs:
+        for k in range(n):
+            ax_tau.step(run.t[:-1], run.tau_applied[:, k], where="post", lw=1.0,
+                        label=f"{label} {mechanism.joint_coordinates[k]}")
+    ax_tau.set_ylabel("applied torque")
+    ax_tau.set_xlabel("t (s)")
+    ax_tau.grid(alpha=0.3)
+    ax_tau.legend(fontsize=7)
+    return fig
+
+
+def save_animation(mechanism: Mechanism, run: SimulationResult, path: str | Path,
+                   frames: int = 60, workspace: WorkspaceMap | None = None) -> None:
+    """A GIF of the simulated mechanism (drawn by its skeleton) against the planned path."""
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    fig = Figure(figsize=(5.5, 5), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    if workspace is not None:
+        det = np.where(workspace.reachable, workspace.det_A, np.nan)
+        ax.contour(workspace.u, workspace.v, det, levels=[0.0], colors="crimson", linewidths=1.2)
+    ax.plot(run.x_planned[:, 0], run.x_planned[:, 1], "k--", lw=1.0)
+    index = np.linspace(0, run.t.size - 1, frames).astype(int)
+    lines = [ax.plot([], [], "-o", color="tab:blue", lw=2, ms=4)[0]
+             for _ in mechanism.skeleton(run.x[0], run.q[0])]
+    trace, = ax.plot([], [], color="tab:orange", lw=1.2)
+    points = np.vstack([np.vstack(mechanism.skeleton(run.x[k], run.q[k])) for k in index[::6]])
+    ax.set_xlim(points[:, 0].min() - 0.05, points[:, 0].max() + 0.05)
+    ax.set_ylim(points[:, 1].min() - 0.05, points[:, 1].max() + 0.05)
+    ax.set_aspect("equal")
+    title = ax.set_title("")
+
+    def draw(frame):
+        k = index[frame]
+        for line, polyline in zip(lines, mechanism.skeleton(run.x[k], run.q[k])):
+            line.set_data(polyline[:, 0], polyline[:, 1])
+        trace.set_data(run.x[: k + 1, 0], run.x[: k + 1, 1])
+        title.set_text(f"t = {run.t[k]:.2f} s")
+        return [*lines, trace, title]
+
+    animation = FuncAnimation(fig, draw, frames=frames, blit=False)
+    animation.save(str(path), writer=PillowWriter(fps=15))

@@ -323,3 +323,39 @@ def test_retime_infeasible_is_exit_1_with_only_result_json(tmp_path, capsys):
     assert err.count("\n") == 1 and "no parametrization" in err
     assert [p.name for p in out.iterdir()] == ["result.json"]
     assert json.loads((out / "result.json").read_text())["status"] == "infeasible"
+
+SIMULATE_CONFIG = ROOT / "configs" / "five_bar_simulate.yaml"
+
+
+def test_simulate_writes_metrics_and_plots(tmp_path, capsys):
+    data = yaml.safe_load(SIMULATE_CONFIG.read_text())
+    data["runs"] = [data["runs"][0], {**data["runs"][3], "duration": 0.3}]
+    data["animate"] = False  # the GIF is made by the command, not by the test suite
+    data["workspace"]["resolution"] = 40
+    out = tmp_path / "out"
+    assert main(["simulate", str(_write(tmp_path, data)), "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == [
+        "paper_method_feedforward.csv", "passive_through_the_locus.csv", "result.json",
+        "simulation.png"]
+    result = json.loads((out / "result.json").read_text())
+    first, passive = result["runs"]
+    assert first["success"] is True and first["final_assembly_mode"] == "planned"
+    assert first["max_deviation"] < 1e-6
+    assert passive["success"] is None and passive["energy_error"] < 1e-8
+    assert set(result["versions"]) >= {"optsing", "casadi", "ipopt", "toppra"}
+    header = (out / "paper_method_feedforward.csv").read_text().splitlines()[0]
+    assert header == "t,x,y,q1,q2,x_planned,y_planned,tau_q1,tau_q2"
+
+
+SIMULATE_BAD = {
+    "unknown-parameter": ({"runs.0.parameter_errors": {"m9": 0.1}}, r"runs\.0\.parameter_errors\.m9: not a numeric parameter"),
+    "pd-without-gains": ({"runs.0.controller": {"kind": "pd"}}, r"runs\.0\.controller: Value error, a pd controller needs kp and kd"),
+    "bad-controller": ({"runs.0.controller": {"kind": "mpc"}}, r"runs\.0\.controller\.kind: Input should be 'feedforward' or 'pd'"),
+    "no-runs": ({"runs": []}, r"runs: List should have at least 1 item"),
+    "pose-error-length": ({"runs.0.initial_pose_error": [0.001]}, r"runs\.0\.initial_pose_error: needs 2 values"),
+}
+
+
+@pytest.mark.parametrize("changes, message", SIMULATE_BAD.values(), ids=SIMULATE_BAD)
+def test_bad_simulate_config(tmp_path, capsys, changes, message):
+    _run_bad(tmp_path, capsys, "simulate", _config(SIMULATE_CONFIG, **changes), message)

@@ -1,0 +1,333 @@
+"""Forward simulation through Type-2 singularities: the check the paper made with ADAMS.
+
+The mechanism is integrated in its descriptor coordinates ``z = (x, q)`` with the
+closure as a constraint (DESIGN.md §5):
+
+.. math::
+
+    \\begin{bmatrix} M & -G^T \\\\ G & 0 \\end{bmatrix}
+    \\begin{bmatrix} \\ddot z \\\\ \\lambda \\end{bmatrix} =
+    \\begin{bmatrix} [0;\\ \\tau] - h \\\\ -c - 2a\\, G\\dot z - b^2 f \\end{bmatrix},
+
+``G = [A, −B]`` keeps full row rank at Type-2 poses (while ``det B ≠ 0``), so the
+integration runs straight through the locus. The last rows are Baumgarte's stabilised
+constraint acceleration (``f`` the closure, ``c`` its bias); the drift ``max |f|`` is
+reported. This index-1 system is solved for ``(z̈, λ)`` at every evaluation (the KKT
+matrix stays regular on the locus) and integrated by CasADi's CVODES (BDF, a stiff
+integrator), the drive references held over each controller period.
+
+Controllers: the planned torques fed forward, optionally plus joint-space PD, saturated
+at the drives' limits. Perturbations, seeded and reproducible: a plant with other
+parameters than the model the plan was made with, torque noise, an initial pose error.
+Near a crossing, joint feedback cannot act along ``t_s`` (``q̇ = 0`` for that motion):
+there the feed-forward does the work.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import casadi as ca
+import numpy as np
+
+from .errors import InputError, OptsingError
+from .mechanism import Mechanism
+from .trajectory import Trajectory
+
+__all__ = ["Controller", "Perturbation", "SimulationResult", "SimulationFailure", "simulate",
+           "feedforward_torque"]
+
+logger = logging.getLogger(__name__)
+
+
+class SimulationFailure(OptsingError):
+    """The integrator failed (e.g. the plant reached a Type-1 singularity)."""
+
+
+@dataclass(frozen=True)
+class Controller:
+    """Feed-forward of the planned torques, plus joint PD if gains are given.
+
+    Attributes
+    ----------
+    kp, kd : sequence of float or None
+        Joint-space proportional (N·m/rad) and derivative (N·m·s/rad) gains; None for
+        pure feed-forward.
+    torque_limit : sequence of float or None
+        Saturation ``|τ_i| ≤ τ_max,i`` of the applied torque.
+    dt : float
+        Controller period, s: the torque is held over each period.
+    """
+
+    kp: tuple[float, ...] | None = None
+    kd: tuple[float, ...] | None = None
+    torque_limit: tuple[float, ...] | None = None
+    dt: float = 1e-3
+
+    def __post_init__(self) -> None:
+        if not self.dt > 0:
+            raise InputError("the controller period dt must be positive")
+        if (self.kp is None) != (self.kd is None):
+            raise InputError("give both PD gains kp and kd, or neither")
+
+
+@dataclass(frozen=True)
+class Perturbation:
+    """Seeded perturbations of a run.
+
+    Attributes
+    ----------
+    torque_noise : float
+        Standard deviation of white noise added to each applied torque (per controller
+        period), in the drives' units.
+    initial_pose_error : sequence of float or None
+        Offset of the initial platform pose, shape (m,); the joints follow by IK.
+    seed : int
+    """
+
+    torque_noise: float = 0.0
+    initial_pose_error: tuple[float, ...] | None = None
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """A simulated motion and its metrics.
+
+    Attributes
+    ----------
+    t : ndarray
+        Shape (K,).
+    x, q : ndarray
+        Simulated platform pose and joints. Shapes (K, m), (K, n).
+    xd, qd : ndarray
+        Their rates.
+    x_planned : ndarray
+        The plan at the same times. Shape (K, m).
+    tau_applied, tau_planned : ndarray
+        Torques applied (held over each period, after saturation and noise) and planned.
+        Shape (K-1, n).
+    max_deviation, final_deviation : float
+        Cartesian deviation from the plan (norm of ``x − x_plan``; m for lengths).
+    drift : float
+        Largest closure residual ``max |f(x, q)|``.
+    energy_error : float or None
+        For a passive run (no torque), the largest relative change of the mechanical energy.
+    final_mode_planned : bool
+        Whether the platform ends on the planned side of the Type-2 locus (sign of det A).
+    success : bool or None
+        Ends in the planned mode and deviates less than the tolerance (None: no tolerance).
+    wall_time : float
+        Seconds spent.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    q: np.ndarray
+    xd: np.ndarray
+    qd: np.ndarray
+    x_planned: np.ndarray
+    tau_applied: np.ndarray
+    tau_planned: np.ndarray
+    max_deviation: float
+    final_deviation: float
+    drift: float
+    energy_error: float | None
+    final_mode_planned: bool
+    success: bool | None
+    wall_time: float = field(default=0.0)
+
+    def metrics(self) -> dict:
+        return {
+            "max_deviation": self.max_deviation,
+            "final_deviation": self.final_deviation,
+            "constraint_drift": self.drift,
+            "energy_error": self.energy_error,
+            "final_assembly_mode": "planned" if self.final_mode_planned else "other",
+            "success": self.success,
+            "wall_time": self.wall_time,
+        }
+
+
+def feedforward_torque(model: Mechanism, trajectory: Trajectory, t: np.ndarray) -> np.ndarray:
+    """The planned torques at times ``t`` from the model's inverse dynamics.
+
+    Where a time falls (numerically) on the Type-2 locus the inverse dynamics is
+    undefined; the value there is interpolated from the finite neighbours (the plan is
+    meant to be bounded there; an unbounded plan saturates anyway).
+    """
+    motion = model.inverse_dynamics_along(trajectory, t)
+    tau = motion.tau.copy()
+    bad = ~np.all(np.isfinite(tau), axis=1)
+    if bad.any() and (~bad).any():
+        for i in range(tau.shape[1]):
+            tau[bad, i] = np.interp(t[bad], t[~bad], tau[~bad, i])
+    return tau
+
+
+class _Plant:
+    """The closed loop, integrated over the whole controller grid in one call.
+
+    The references ``(τ_ff + noise, q_ref, q̇_ref)`` are piecewise constant over the
+    controller periods (CasADi's integrator controls ``u``); the PD law and the
+    saturation act on the plant's state inside the DAE.
+    """
+
+    def __init__(self, mechanism: Mechanism, grid: np.ndarray, baumgarte: float, tolerance: float):
+        m, n = mechanism.m, mechanism.n
+        F = mechanism.functions
+        z, zd = ca.MX.sym("z", m + n), ca.MX.sym("zd", m + n)
+        u = ca.MX.sym("u", 3 * n)  # τ_ff + noise, q_ref, q̇_ref
+        p = ca.MX.sym("p", 3 * n)  # kp, kd, τ_max
+        x, q, xd, qd = z[:m], z[m:], zd[:m], zd[m:]
+        kp, kd, limit = p[:n], p[n : 2 * n], p[2 * n :]
+        tau = u[:n] + kp * (u[n : 2 * n] - q) + kd * (u[2 * n :] - qd)
+        tau = ca.fmin(limit, ca.fmax(-limit, tau))
+        M = F.mass_matrix(x, q)
+        h = F.dynamic_bias(x, xd, q, qd)
+        G = F.constraint_jacobian(x, q)
+        f = F.closure(x, q)
+        c = F.closure_bias(x, xd, q, qd)
+        a = b = baumgarte
+        # The index-1 system solved for (z̈, λ): a KKT matrix that stays regular on the
+        # Type-2 locus (G keeps full rank there).
+        kkt = ca.blockcat([[M, -G.T], [G, ca.MX.zeros(m, m)]])
+        rhs = ca.vertcat(ca.vertcat(ca.MX.zeros(m), tau) - h,
+                         -c - 2 * a * ca.mtimes(G, zd) - b**2 * f)
+        zdd = ca.solve(kkt, rhs)[: m + n]
+        ode = {"x": ca.vertcat(z, zd), "p": p, "u": u, "ode": ca.vertcat(zd, zdd)}
+        self.run = ca.integrator("plant", "cvodes", ode, float(grid[0]), list(grid[1:]),
+                                 {"abstol": tolerance, "reltol": tolerance,
+                                  "max_num_steps": 200000})
+        self.torque = ca.Function("applied", [ca.vertcat(z, zd), u, p], [tau])
+        self.m, self.n = m, n
+
+
+def simulate(
+    plant: Mechanism,
+    trajectory: Trajectory,
+    model: Mechanism | None = None,
+    controller: Controller | None = None,
+    perturbation: Perturbation | None = None,
+    passive: bool = False,
+    duration: float | None = None,
+    tolerance: float | None = None,
+    baumgarte: float = 20.0,
+    integrator_tolerance: float = 1e-10,
+    start_time: float = 0.0,
+) -> SimulationResult:
+    """Simulate a plant following a planned trajectory (or moving freely).
+
+    Parameters
+    ----------
+    plant : Mechanism
+        The mechanism simulated (perhaps with other parameters than the model).
+    trajectory : Trajectory
+        The plan: the initial state and, through the model, the feed-forward torques.
+    model : Mechanism, optional
+        The mechanism the plan and the controller believe in; the plant by default.
+    controller : Controller, optional
+        Feed-forward only, no saturation, 1 ms period by default.
+    perturbation : Perturbation, optional
+    passive : bool, optional
+        Apply no torque at all (energy is then conserved): the plan gives only the
+        initial state.
+    duration : float, optional
+        Simulated time, s; the plan's duration by default.
+    tolerance : float, optional
+        Largest Cartesian deviation for success (m); success is then also reported.
+    baumgarte : float, optional
+        Baumgarte's constants ``a = b``, 1/s.
+    integrator_tolerance : float, optional
+        CVODES's absolute and relative tolerances.
+    start_time : float, optional
+        Start from the plan's state at this time (e.g. a passive run already moving).
+
+    Returns
+    -------
+    SimulationResult
+    """
+    start = time.perf_counter()
+    model = model or plant
+    controller = controller or Controller()
+    perturbation = perturbation or Perturbation()
+    if plant.m != model.m or trajectory.dof != plant.m:
+        raise InputError("the plant, the model and the trajectory must have the same coordinates")
+    rng = np.random.default_rng(perturbation.seed)
+    t0 = float(start_time)
+    if not 0.0 <= t0 < trajectory.duration:
+        raise InputError(f"start_time must lie in [0, {trajectory.duration}), got {start_time}")
+    T = float(duration if duration is not None else trajectory.duration - t0)
+    steps = max(1, int(round(T / controller.dt)))
+    dt = T / steps
+    t = t0 + np.linspace(0.0, T, steps + 1)
+    t_plan = np.minimum(t, trajectory.duration)
+    x_plan = np.atleast_2d(trajectory(t_plan))
+    q_plan = model.joint_path(x_plan)
+    qd_plan = model.joint_velocity(x_plan, np.atleast_2d(trajectory(t_plan, 1)), q_plan)
+    tau_plan = np.zeros((steps, plant.n))
+    if not passive:
+        # The torque held over a period is the plan's at its middle (past the plan's end:
+        # its final value).
+        mid = np.minimum(t[:-1] + 0.5 * dt, trajectory.duration)
+        tau_plan = feedforward_torque(model, trajectory, mid)
+
+    x0 = np.asarray(trajectory(t0), dtype=float)
+    if perturbation.initial_pose_error is not None:
+        x0 = x0 + np.asarray(perturbation.initial_pose_error, dtype=float)
+    q0 = plant.inverse_kinematics(x0)
+    xd0 = np.asarray(trajectory(t0, 1), dtype=float)
+    qd0 = plant.joint_velocity(x0, xd0, q0)
+    state = np.concatenate([x0, q0, xd0, qd0])
+
+    m, n = plant.m, plant.n
+    big = 1e12  # "no saturation"
+    limit = np.full(n, big) if controller.torque_limit is None else np.broadcast_to(
+        np.asarray(controller.torque_limit, float), (n,))
+    gains = (np.zeros(n), np.zeros(n)) if controller.kp is None else (
+        np.broadcast_to(np.asarray(controller.kp, float), (n,)),
+        np.broadcast_to(np.asarray(controller.kd, float), (n,)))
+    feedforward = tau_plan.copy()
+    if perturbation.torque_noise and not passive:
+        feedforward += rng.normal(0.0, perturbation.torque_noise, feedforward.shape)
+    if passive:
+        gains, limit = (np.zeros(n), np.zeros(n)), np.zeros(n)
+    controls = np.hstack([feedforward, q_plan[:-1], qd_plan[:-1]]).T  # (3n, steps)
+    parameters = np.concatenate([*gains, limit])
+    dae = _Plant(plant, t, baumgarte, integrator_tolerance)
+    try:
+        out = dae.run(x0=state, p=parameters, u=controls)
+    except RuntimeError as exc:
+        raise SimulationFailure(
+            "the integrator failed (the plant may have reached a Type-1 singularity): "
+            f"{str(exc).splitlines()[-1][:160]}"
+        ) from None
+    states = np.vstack([state, np.asarray(out["xf"], dtype=float).T])
+    applied = np.asarray(dae.torque.map(steps)(states[:-1].T, controls, parameters),
+                         dtype=float).T
+
+    x, q = states[:, :m], states[:, m : m + n]
+    xd, qd = states[:, m + n : 2 * m + n], states[:, 2 * m + n :]
+    deviation = np.linalg.norm(x - x_plan, axis=1)
+    drift = float(np.max(np.abs(np.atleast_2d(plant.closure(x, q)))))
+    energy_error = None
+    if passive:
+        E = np.atleast_1d(plant.energy(x, xd, q, qd))
+        energy_error = float(np.max(np.abs(E - E[0])) / max(abs(E[0]), 1e-300))
+    planned_sign = np.sign(model.det_A(x_plan[-1], q_plan[-1]))
+    final_sign = np.sign(plant.det_A(x[-1], q[-1]))
+    final_mode = bool(planned_sign == final_sign)
+    success = None
+    if tolerance is not None:
+        success = bool(final_mode and deviation.max() <= tolerance)
+    logger.info("simulated %.3g s in %d steps: max deviation %.3g", T, steps, deviation.max())
+    return SimulationResult(
+        t=t, x=x, q=q, xd=xd, qd=qd, x_planned=x_plan, tau_applied=applied,
+        tau_planned=tau_plan, max_deviation=float(deviation.max()),
+        final_deviation=float(deviation[-1]), drift=drift, energy_error=energy_error,
+        final_mode_planned=final_mode, success=success,
+        wall_time=time.perf_counter() - start,
+    )

@@ -43,41 +43,23 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    ana = sub.add_parser(
-        "analyze", help="certify time laws on a path: crossings, bounded torques, verdicts"
-    )
-    ana.add_argument("config", help="YAML config (see configs/five_bar_paper.yaml)")
-    ana.add_argument("--out", required=True, help="output folder")
-    ana.set_defaults(run=_analyze)
-
-    sol = sub.add_parser(
-        "solve", help="optimal time law along a path through the singularity, certified"
-    )
-    sol.add_argument("config", help="YAML config (see configs/five_bar_min_time.yaml)")
-    sol.add_argument("--out", required=True, help="output folder")
-    sol.set_defaults(run=_solve)
-
-    ret = sub.add_parser(
-        "retime", help="re-time a path to drive limits with toppra, through the singularity"
-    )
-    ret.add_argument("config", help="YAML config (see configs/five_bar_retime.yaml)")
-    ret.add_argument("--out", required=True, help="output folder")
-    ret.set_defaults(run=_retime)
-
-    sim = sub.add_parser(
-        "simulate", help="forward-simulate planned motions through the singularity (ADAMS' role)"
-    )
-    sim.add_argument("config", help="YAML config (see configs/five_bar_simulate.yaml)")
-    sim.add_argument("--out", required=True, help="output folder")
-    sim.set_defaults(run=_simulate)
-
-    inv = sub.add_parser(
-        "inverse-dynamics",
-        help="joint motion and torques of time laws on a path, sampled (no certificate)",
-    )
-    inv.add_argument("config", help="YAML config (see configs/five_bar_inverse_dynamics.yaml)")
-    inv.add_argument("--out", required=True, help="output folder")
-    inv.set_defaults(run=_inverse_dynamics)
+    jobs = [
+        ("analyze", "certify time laws on a path: crossings, bounded torques, verdicts",
+         "five_bar_paper.yaml", _analyze),
+        ("solve", "optimal time law along a path through the singularity, certified",
+         "five_bar_min_time.yaml", _solve),
+        ("retime", "re-time a path to drive limits with toppra, through the singularity",
+         "five_bar_retime.yaml", _retime),
+        ("simulate", "forward-simulate planned motions through the singularity (ADAMS' role)",
+         "five_bar_simulate.yaml", _simulate),
+        ("inverse-dynamics", "joint motion and torques of time laws on a path (no certificate)",
+         "five_bar_inverse_dynamics.yaml", _inverse_dynamics),
+    ]
+    for name, help_text, example, run in jobs:
+        job = sub.add_parser(name, help=help_text)
+        job.add_argument("config", help=f"YAML config (see configs/{example})")
+        job.add_argument("--out", required=True, help="output folder")
+        job.set_defaults(run=run)
 
     mech = sub.add_parser("mechanisms", help="list the registered mechanisms")
     mech.set_defaults(run=_mechanisms)

@@ -35,7 +35,12 @@ from typing import Callable, Mapping, Sequence, Union
 import casadi as ca
 import numpy as np
 
-from .errors import MechanismDeclarationError, Type1SingularityError, UnreachablePoseError
+from .errors import (
+    InputError,
+    MechanismDeclarationError,
+    Type1SingularityError,
+    UnreachablePoseError,
+)
 from .trajectory import Trajectory
 
 __all__ = [
@@ -816,6 +821,21 @@ class Mechanism:
                 f"{_fmt(xs[k])} and {_fmt(xs[k + 1])}"
             )
         return qs
+
+    def per_drive(self, value, name: str) -> np.ndarray | None:
+        """A limit for every drive: a scalar or a sequence of n positive numbers.
+
+        Returns None for None; raises :class:`InputError` naming ``name`` otherwise.
+        """
+        if value is None:
+            return None
+        try:
+            array = np.broadcast_to(np.asarray(value, dtype=float), (self.n,)).copy()
+        except ValueError:
+            raise InputError(f"{name}: {np.size(value)} values for {self.n} drives") from None
+        if np.any(array <= 0) or not np.all(np.isfinite(array)):
+            raise InputError(f"{name} must be positive numbers")
+        return array
 
     def type1_measure(self, x, q):
         """Distance-like measure to the Type-1 locus: 0 there, at most 1. Float or (N,).

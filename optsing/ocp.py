@@ -284,10 +284,10 @@ class PathOcp:
         self.nodes = int(nodes)
         self.condition_form = ConditionForm(condition_form)
         n = mechanism.n
-        self.torque_limit = self._per_drive(torque_limit, "torque_limit")
-        self.torque_rate_limit = self._per_drive(torque_rate_limit, "torque_rate_limit")
-        self.joint_velocity_limit = self._per_drive(joint_velocity_limit, "joint_velocity_limit")
-        self.joint_acceleration_limit = self._per_drive(
+        self.torque_limit = mechanism.per_drive(torque_limit, "torque_limit")
+        self.torque_rate_limit = mechanism.per_drive(torque_rate_limit, "torque_rate_limit")
+        self.joint_velocity_limit = mechanism.per_drive(joint_velocity_limit, "joint_velocity_limit")
+        self.joint_acceleration_limit = mechanism.per_drive(
             joint_acceleration_limit, "joint_acceleration_limit"
         )
         self.start, self.end = start, end
@@ -322,14 +322,6 @@ class PathOcp:
             raise InputError(f"nodes must be at least {4 * self.phases} for {self.phases} phase(s)")
         self._model = self._symbolic_model()
         self._built: dict[tuple[int, ...], dict[str, Any]] = {}
-
-    def _per_drive(self, value, name):
-        if value is None:
-            return None
-        array = np.broadcast_to(np.asarray(value, dtype=float), (self.mechanism.n,)).copy()
-        if np.any(array <= 0) or not np.all(np.isfinite(array)):
-            raise InputError(f"{name} must be positive numbers")
-        return array
 
     # ------------------------------------------------------------------ symbolic model
 

@@ -387,18 +387,10 @@ def retime(
     1.6
     """
 
-    def per_drive(value, name):
-        if value is None:
-            return None
-        array = np.broadcast_to(np.asarray(value, dtype=float), (mechanism.n,)).copy()
-        if np.any(array <= 0) or not np.all(np.isfinite(array)):
-            raise InputError(f"{name} must be positive numbers")
-        return array
-
-    tau_max = per_drive(torque_limit, "torque_limit")
-    vel = per_drive(velocity_limit, "velocity_limit")
-    acc = per_drive(acceleration_limit, "acceleration_limit")
-    dec = per_drive(deceleration_limit, "deceleration_limit")
+    tau_max = mechanism.per_drive(torque_limit, "torque_limit")
+    vel = mechanism.per_drive(velocity_limit, "velocity_limit")
+    acc = mechanism.per_drive(acceleration_limit, "acceleration_limit")
+    dec = mechanism.per_drive(deceleration_limit, "deceleration_limit")
     if dec is not None and acc is None:
         raise InputError("deceleration_limit needs an acceleration_limit")
     if dec is None:

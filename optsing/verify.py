@@ -287,20 +287,13 @@ def certify(
     name = name or getattr(trajectory, "name", "trajectory")
     T = float(trajectory.duration)
 
-    def per_drive(value, what):
-        if value is None:
-            return None
-        array = np.broadcast_to(np.asarray(value, dtype=float), (mechanism.n,)).copy()
-        if np.any(array <= 0) or not np.all(np.isfinite(array)):
-            raise InputError(f"{what} limits must be positive numbers")
-        return array
-
-    limit = per_drive(torque_limit, "torque")
+    limit = mechanism.per_drive(torque_limit, "torque_limit")
     drive_limits = {
         key: value for key, value in (
-            ("joint_velocity", per_drive(joint_velocity_limit, "joint velocity")),
-            ("joint_acceleration", per_drive(joint_acceleration_limit, "joint acceleration")),
-            ("torque_rate", per_drive(torque_rate_limit, "torque rate")),
+            ("joint_velocity", mechanism.per_drive(joint_velocity_limit, "joint_velocity_limit")),
+            ("joint_acceleration",
+             mechanism.per_drive(joint_acceleration_limit, "joint_acceleration_limit")),
+            ("torque_rate", mechanism.per_drive(torque_rate_limit, "torque_rate_limit")),
         ) if value is not None
     }
 

@@ -578,7 +578,8 @@ def retime(
             certificate = certify(
                 mechanism, result.trajectory, torque_limit, settings, name="retimed",
                 joint_velocity_limit=velocity_limit,
-                joint_acceleration_limit=_larger(acceleration_limit, deceleration_limit),
+                joint_acceleration_limit=acceleration_limit,
+                joint_deceleration_limit=deceleration_limit,
             )
             if certificate.verdict is not Verdict.LIMITS_EXCEEDED or backoffs >= max_backoffs:
                 break
@@ -610,13 +611,6 @@ def retime(
     }
     return _report_plan(mechanism, result, certificate, status, reason, backoffs, summary,
                         workspace, out_dir, config)
-
-
-def _larger(a, b):
-    """The acceleration bound the certificate checks: |q̈| ≤ max(a, d) per drive."""
-    if a is None:
-        return None
-    return np.maximum(np.asarray(a, float), np.asarray(b if b is not None else a, float))
 
 
 def _judge(certificate: Certificate, backoffs: int) -> tuple[str, str]:

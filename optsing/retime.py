@@ -167,6 +167,11 @@ def path_coefficients(
     s = np.unique(np.concatenate([s, [0.0, 1.0], [c.u for c in crossings]]))
     a_N, b_N, c_N, D, dq, ddq = _N_coefficients(model, s)
     index = [int(np.argmin(np.abs(s - c.u))) for c in crossings]
+    # Each crossing needs its own two neighbouring segments, away from the path's ends
+    # (their ṡ² is fixed): the condition is restored on them after toppra.
+    if any(k < 2 or k > s.size - 3 for k in index) or np.any(np.diff(index) < 3):
+        raise InputError("the grid is too coarse around a crossing (it needs two grid "
+                         "points on each side, not shared with another crossing)")
     rows = []
     for k, c in zip(index, crossings):
         cond = model.condition(c.u)
@@ -434,19 +439,16 @@ def _restore_conditions(coeff: PathCoefficients, sd: np.ndarray) -> tuple[np.nda
     relative residual of ~1e-6, which leaves a small 1/δ torque). With ``x_k = ṡ²`` at
     the crossing kept, ``u* = −(β x_k + γ)/α`` on both segments fixes the neighbours:
     ``x_{k∓1} = x_k ∓ 2Δ u*``. Returns the new ``ṡ`` and the largest relative change
-    of ``ṡ²`` (reported; limits are then certified on the result as always).
+    of ``ṡ²`` (reported). The neighbours' other constraints are not re-solved: the
+    change is of toppra's tolerance, and the result is certified against every limit.
     """
     x = sd**2
     new = x.copy()
     ds = np.diff(coeff.s)
-    for k, row in zip(coeff.crossing_index, coeff.crossing_rows):
-        if k == 0 or k == x.size - 1:
-            continue
+    for k, row in zip(coeff.crossing_index, coeff.crossing_rows):  # 2 ≤ k ≤ K − 3
         u = -(row["beta"] * x[k] + row["gamma"]) / row["alpha"]
-        if k - 1 > 0:
-            new[k - 1] = x[k] - 2 * ds[k - 1] * u
-        if k + 1 < x.size - 1:
-            new[k + 1] = x[k] + 2 * ds[k] * u
+        new[k - 1] = x[k] - 2 * ds[k - 1] * u
+        new[k + 1] = x[k] + 2 * ds[k] * u
     if np.any(new < 0):
         raise RetimeFailure("restoring the condition at a crossing would need ṡ² < 0")
     change = float(np.max(np.abs(new - x) / np.maximum(x, 1e-300), initial=0.0))

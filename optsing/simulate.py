@@ -108,18 +108,22 @@ class SimulationResult:
     x_planned : ndarray
         The plan at the same times. Shape (K, m).
     tau_applied, tau_planned : ndarray
-        Torques applied (held over each period, after saturation and noise) and planned.
-        Shape (K-1, n).
+        Torque applied at the start of each period (after PD, saturation and noise; with
+        PD it varies within the period) and the planned feed-forward. Shape (K-1, n).
     max_deviation, final_deviation : float
         Cartesian deviation from the plan (norm of ``x − x_plan``; m for lengths).
     drift : float
         Largest closure residual ``max |f(x, q)|``.
     energy_error : float or None
-        For a passive run (no torque), the largest relative change of the mechanical energy.
+        For a passive run (no torque), the largest change of the mechanical energy
+        relative to the largest kinetic energy of the run (a potential's offset is
+        arbitrary).
     final_mode_planned : bool
         Whether the platform ends on the planned side of the Type-2 locus (sign of det A).
     success : bool or None
         Ends in the planned mode and deviates less than the tolerance (None: no tolerance).
+    integrator_tolerance : float
+        The CVODES tolerance used.
     wall_time : float
         Seconds spent.
     """
@@ -138,6 +142,7 @@ class SimulationResult:
     energy_error: float | None
     final_mode_planned: bool
     success: bool | None
+    integrator_tolerance: float = 0.0
     wall_time: float = field(default=0.0)
 
     def metrics(self) -> dict:
@@ -148,6 +153,7 @@ class SimulationResult:
             "energy_error": self.energy_error,
             "final_assembly_mode": "planned" if self.final_mode_planned else "other",
             "success": self.success,
+            "integrator_tolerance": self.integrator_tolerance,
             "wall_time": self.wall_time,
         }
 
@@ -180,11 +186,18 @@ class _Plant:
         m, n = mechanism.m, mechanism.n
         F = mechanism.functions
         z, zd = ca.MX.sym("z", m + n), ca.MX.sym("zd", m + n)
-        u = ca.MX.sym("u", 3 * n)  # τ_ff + noise, q_ref, q̇_ref
+        # Per period: τ_ff + noise, and the reference's q, q̇, q̈ and time at its start.
+        u = ca.MX.sym("u", 4 * n + 1)
         p = ca.MX.sym("p", 3 * n)  # kp, kd, τ_max
+        t = ca.MX.sym("t")
         x, q, xd, qd = z[:m], z[m:], zd[:m], zd[m:]
         kp, kd, limit = p[:n], p[n : 2 * n], p[2 * n :]
-        tau = u[:n] + kp * (u[n : 2 * n] - q) + kd * (u[2 * n :] - qd)
+        # The reference moves within the period (2nd order from its start), so that the
+        # PD acts on the tracking error, not on the time since the last sample.
+        elapsed = t - u[4 * n]
+        q_ref = u[n : 2 * n] + u[2 * n : 3 * n] * elapsed + 0.5 * u[3 * n : 4 * n] * elapsed**2
+        qd_ref = u[2 * n : 3 * n] + u[3 * n : 4 * n] * elapsed
+        tau = u[:n] + kp * (q_ref - q) + kd * (qd_ref - qd)
         tau = ca.fmin(limit, ca.fmax(-limit, tau))
         M = F.mass_matrix(x, q)
         h = F.dynamic_bias(x, xd, q, qd)
@@ -198,11 +211,11 @@ class _Plant:
         rhs = ca.vertcat(ca.vertcat(ca.MX.zeros(m), tau) - h,
                          -c - 2 * a * ca.mtimes(G, zd) - b**2 * f)
         zdd = ca.solve(kkt, rhs)[: m + n]
-        ode = {"x": ca.vertcat(z, zd), "p": p, "u": u, "ode": ca.vertcat(zd, zdd)}
+        ode = {"t": t, "x": ca.vertcat(z, zd), "p": p, "u": u, "ode": ca.vertcat(zd, zdd)}
         self.run = ca.integrator("plant", "cvodes", ode, float(grid[0]), list(grid[1:]),
                                  {"abstol": tolerance, "reltol": tolerance,
-                                  "max_num_steps": 200000})
-        self.torque = ca.Function("applied", [ca.vertcat(z, zd), u, p], [tau])
+                                  "max_num_steps": 200000, "disable_internal_warnings": True})
+        self.torque = ca.Function("applied", [t, ca.vertcat(z, zd), u, p], [tau])
         self.m, self.n = m, n
 
 
@@ -267,7 +280,9 @@ def simulate(
     t_plan = np.minimum(t, trajectory.duration)
     x_plan = np.atleast_2d(trajectory(t_plan))
     q_plan = model.joint_path(x_plan)
-    qd_plan = model.joint_velocity(x_plan, np.atleast_2d(trajectory(t_plan, 1)), q_plan)
+    xd_plan, xdd_plan = (np.atleast_2d(trajectory(t_plan, k)) for k in (1, 2))
+    qd_plan = model.joint_velocity(x_plan, xd_plan, q_plan)
+    qdd_plan = model.joint_acceleration(x_plan, xd_plan, xdd_plan, q_plan)
     tau_plan = np.zeros((steps, plant.n))
     if not passive:
         # The torque held over a period is the plan's at its middle (past the plan's end:
@@ -295,19 +310,28 @@ def simulate(
         feedforward += rng.normal(0.0, perturbation.torque_noise, feedforward.shape)
     if passive:
         gains, limit = (np.zeros(n), np.zeros(n)), np.zeros(n)
-    controls = np.hstack([feedforward, q_plan[:-1], qd_plan[:-1]]).T  # (3n, steps)
+    controls = np.hstack([feedforward, q_plan[:-1], qd_plan[:-1], qdd_plan[:-1],
+                          t[:-1, None]]).T  # (4n + 1, steps)
     parameters = np.concatenate([*gains, limit])
-    dae = _Plant(plant, t, baumgarte, integrator_tolerance)
-    try:
-        out = dae.run(x0=state, p=parameters, u=controls)
-    except RuntimeError as exc:
+    # The torque jumps at period boundaries; should CVODES's error test fail there at the
+    # requested tolerance, retry looser (the tolerance used is reported).
+    for used_tolerance in (integrator_tolerance, 100 * integrator_tolerance,
+                           1e4 * integrator_tolerance):
+        dae = _Plant(plant, t, baumgarte, used_tolerance)
+        try:
+            out = dae.run(x0=state, p=parameters, u=controls)
+            break
+        except RuntimeError as exc:
+            failure = str(exc).splitlines()[-1][:160]
+            logger.info("CVODES failed at tolerance %g: %s", used_tolerance, failure)
+    else:
         raise SimulationFailure(
-            "the integrator failed (the plant may have reached a Type-1 singularity): "
-            f"{str(exc).splitlines()[-1][:160]}"
-        ) from None
+            f"the integrator failed down to tolerance {used_tolerance:g} (a torque jump it "
+            f"cannot step over, or a Type-1 singularity of the plant): {failure}"
+        )
     states = np.vstack([state, np.asarray(out["xf"], dtype=float).T])
-    applied = np.asarray(dae.torque.map(steps)(states[:-1].T, controls, parameters),
-                         dtype=float).T
+    applied = np.asarray(dae.torque.map(steps)(t[:-1].reshape(1, -1), states[:-1].T, controls,
+                                               parameters), dtype=float).T
 
     x, q = states[:, :m], states[:, m : m + n]
     xd, qd = states[:, m + n : 2 * m + n], states[:, 2 * m + n :]
@@ -316,7 +340,9 @@ def simulate(
     energy_error = None
     if passive:
         E = np.atleast_1d(plant.energy(x, xd, q, qd))
-        energy_error = float(np.max(np.abs(E - E[0])) / max(abs(E[0]), 1e-300))
+        zd = np.hstack([xd, qd])
+        kinetic = 0.5 * np.einsum("ni,nij,nj->n", zd, np.asarray(plant.mass_matrix(x, q)), zd)
+        energy_error = float(np.max(np.abs(E - E[0])) / max(kinetic.max(), 1e-300))
     planned_sign = np.sign(model.det_A(x_plan[-1], q_plan[-1]))
     final_sign = np.sign(plant.det_A(x[-1], q[-1]))
     final_mode = bool(planned_sign == final_sign)
@@ -329,5 +355,5 @@ def simulate(
         tau_planned=tau_plan, max_deviation=float(deviation.max()),
         final_deviation=float(deviation[-1]), drift=drift, energy_error=energy_error,
         final_mode_planned=final_mode, success=success,
-        wall_time=time.perf_counter() - start,
+        integrator_tolerance=used_tolerance, wall_time=time.perf_counter() - start,
     )

@@ -197,7 +197,9 @@ class Certificate:
         The fine-grid motion the figures come from (crossing instants excluded).
     drive_peaks : dict of str to ndarray
         Peak ``|q̇_i|`` and ``|q̈_i|`` on the fine grid (``"joint_velocity"``,
-        ``"joint_acceleration"``), and peak ``|τ̇_i|`` (``"torque_rate"``, exact, from
+        ``"joint_acceleration"``; with a deceleration limit, the peaks of
+        ``± sign(q̇_i) q̈_i``: ``"joint_acceleration"`` and ``"joint_deceleration"``),
+        and peak ``|τ̇_i|`` (``"torque_rate"``, exact, from
         the trajectory's jerk; left out within ``fit_range[1]`` of a crossing) when a
         torque-rate limit is given.
     drive_limits : dict of str to ndarray
@@ -253,6 +255,7 @@ def certify(
     joint_velocity_limit: Sequence[float] | float | None = None,
     joint_acceleration_limit: Sequence[float] | float | None = None,
     torque_rate_limit: Sequence[float] | float | None = None,
+    joint_deceleration_limit: Sequence[float] | float | None = None,
 ) -> Certificate:
     """Certify a trajectory: crossings, their boundedness, peaks, limits, a verdict.
 
@@ -269,6 +272,9 @@ def certify(
     joint_velocity_limit, joint_acceleration_limit, torque_rate_limit : float or sequence, optional
         Further drive limits the plan was made under; exceeding one by more than the
         limit tolerance anywhere on the fine grid is ``limits_exceeded`` too.
+    joint_deceleration_limit : float or sequence, optional
+        With it, the acceleration limit applies while ``|q̇_i|`` grows and this one while
+        it shrinks: ``−d_i ≤ sign(q̇_i) q̈_i ≤ a_i`` (DESIGN.md §3).
 
     Returns
     -------
@@ -294,8 +300,12 @@ def certify(
             ("joint_acceleration",
              mechanism.per_drive(joint_acceleration_limit, "joint_acceleration_limit")),
             ("torque_rate", mechanism.per_drive(torque_rate_limit, "torque_rate_limit")),
+            ("joint_deceleration",
+             mechanism.per_drive(joint_deceleration_limit, "joint_deceleration_limit")),
         ) if value is not None
     }
+    if "joint_deceleration" in drive_limits and "joint_acceleration" not in drive_limits:
+        raise InputError("joint_deceleration_limit needs joint_acceleration_limit")
 
     uniform = np.linspace(0.0, T, settings.samples)
     x_uniform = np.atleast_2d(trajectory(uniform))
@@ -343,6 +353,10 @@ def certify(
         "joint_velocity": np.abs(motion.qd).max(axis=0),
         "joint_acceleration": np.abs(motion.qdd).max(axis=0),
     }
+    if "joint_deceleration" in drive_limits:  # signed: speeding up / slowing down
+        along = np.sign(motion.qd) * motion.qdd
+        drive_peaks["joint_acceleration"] = np.maximum(along.max(axis=0), 0.0)
+        drive_peaks["joint_deceleration"] = np.maximum(-along.min(axis=0), 0.0)
     if "torque_rate" in drive_limits:
         away = np.ones(grid.size, dtype=bool)
         for c in detected:

@@ -48,24 +48,20 @@ def test_output_is_toppras_constant_acceleration_parametrization(retimed):
     np.testing.assert_allclose(retimed.trajectory(t), reference(t), atol=1e-9)
 
 
-def test_crossing_is_a_grid_point_with_equal_accelerations_around_it(retimed):
+def test_toppra_holds_the_condition_to_its_tolerance(retimed):
+    """Before the exact restoration, toppra's own solution met the condition on both
+    segments to its LP tolerance: the restoration moves ṡ² by less than 1e-6."""
+    assert 0.0 < retimed.condition_correction < 1e-6
     k = retimed.coefficients.crossing_index[0]
-    s, sd = retimed.grid, retimed.sd
-    u = (sd[1:] ** 2 - sd[:-1] ** 2) / (2 * np.diff(s))
-    assert u[k - 1] == pytest.approx(u[k], rel=1e-9)
-    row = retimed.coefficients.crossing_rows[0]
-    assert row["alpha"] * u[k] + row["beta"] * sd[k] ** 2 + row["gamma"] == pytest.approx(0.0, abs=1e-12)
+    assert retimed.grid[k] == pytest.approx(0.5002551560732234, abs=1e-12)  # on the grid
 
 
 def test_stock_toppra_torque_constraint_fails_the_certificate(five_bar_rigid):
-    """Inverse dynamics divides by det A: next to the crossing the stock coefficients are
-    ~1/(s − s*), and the re-timed motion leaves the condition unmet."""
-    try:
-        stock = retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, grid=400, stock_torque=True)
-    except RetimeFailure:
-        return  # no parametrization at all: a failure too
+    """Inverse dynamics divides by det A: on a grid that ignores the crossing, toppra's
+    stock torque constraint gives a plan (1.598 s) whose torque is unbounded there."""
+    stock = retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, grid=400, stock_torque=True)
     cert = certify(five_bar_rigid, stock.trajectory, torque_limit=TAU_MAX)
-    assert not cert.passable
+    assert cert.verdict is Verdict.NOT_PASSABLE
 
 
 def test_deceleration_limit_tighter_than_acceleration(five_bar_rigid):
@@ -75,8 +71,10 @@ def test_deceleration_limit_tighter_than_acceleration(five_bar_rigid):
     symmetric = retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, acceleration_limit=accel,
                        grid=400)
     assert both.duration > symmetric.duration
-    cert = certify(five_bar_rigid, both.trajectory, torque_limit=TAU_MAX)
+    cert = certify(five_bar_rigid, both.trajectory, torque_limit=TAU_MAX,
+                   joint_acceleration_limit=accel, joint_deceleration_limit=decel)
     assert cert.verdict is Verdict.PASSABLE
+    assert cert.drive_peaks["joint_deceleration"].max() == pytest.approx(decel, rel=1e-3)
     qd, qdd = cert.motion.qd, cert.motion.qdd
     along = np.sign(qd) * qdd  # > 0 speeding up, < 0 slowing down
     assert along.max() <= accel * (1 + 1e-3)
@@ -90,6 +88,13 @@ def test_velocity_limit(five_bar_rigid):
                    joint_velocity_limit=0.6)
     assert cert.verdict is Verdict.PASSABLE
     assert cert.drive_peaks["joint_velocity"].max() == pytest.approx(0.6, rel=1e-3)
+
+
+def test_a_grid_too_coarse_at_the_crossing_is_refused(five_bar_rigid):
+    from optsing import InputError
+
+    with pytest.raises(InputError, match="too coarse around a crossing"):
+        retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, grid=[0.0, 0.3, 1.0])  # s* next to the end
 
 
 def test_unreachable_limits_fail_cleanly():

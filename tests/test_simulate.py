@@ -49,6 +49,20 @@ def test_saturated_quintic_leaves_the_path(five_bar_rigid):
     assert np.linalg.norm(run.x[before] - run.x_planned[before], axis=1).max() < 1e-5
 
 
+def test_pd_on_a_perfect_model_leaves_the_plan_alone(five_bar_rigid, planned):
+    """With no error to correct the feedback must add (almost) nothing: the reference
+    moves within each period, so the PD does not drag the plant back to its samples."""
+    pd = Controller(kp=(50.0, 50.0), kd=(5.0, 5.0))
+    run = simulate(five_bar_rigid, planned, controller=pd)
+    assert run.max_deviation < 1e-6
+    assert np.abs(run.tau_applied - run.tau_planned).max() < 1e-4 * TAU_MAX
+
+
+def test_coarse_controller_periods_still_integrate(five_bar_rigid, planned):
+    run = simulate(five_bar_rigid, planned, controller=Controller(dt=1e-2), tolerance=1e-3)
+    assert run.success and run.integrator_tolerance >= 1e-10
+
+
 def test_mass_errors_with_pd_feedback_still_cross(five_bar_rigid, planned):
     p = FiveBarParameters()
     plant = five_bar(m1=p.m1 * 1.05, m2=p.m2 * 0.95, m3=p.m3 * 1.05, m4=p.m4 * 0.95)

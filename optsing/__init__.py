@@ -29,6 +29,7 @@ from .mechanism import (
 )
 from .ocp import (
     BoundaryState,
+    FreePathOcp,
     ConditionForm,
     Objective,
     OcpResult,
@@ -49,12 +50,15 @@ from .singularity import (
     path_condition,
     workspace_map,
 )
+from . import api
 from .verify import CertificationSettings, Certificate, CrossingReport, Verdict, certify
 from .trajectory import (
+    BowedPath,
     GeometricPath,
     LinePath,
     PathTrajectory,
     PiecewisePolynomialLaw,
+    PiecewisePolynomialTrajectory,
     PolynomialLaw,
     Trajectory,
     rest_to_rest_quintic,
@@ -81,14 +85,17 @@ __all__ = [
     "PointMass",
     "RigidBody",
     "WorkingMode",
+    "BowedPath",
     "GeometricPath",
     "LinePath",
     "PathTrajectory",
     "PiecewisePolynomialLaw",
+    "PiecewisePolynomialTrajectory",
     "PolynomialLaw",
     "Trajectory",
     "rest_to_rest_quintic",
     "BoundaryState",
+    "FreePathOcp",
     "ConditionForm",
     "Objective",
     "OcpResult",

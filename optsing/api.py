@@ -28,12 +28,12 @@ from . import plots
 from .errors import InputError
 from .laws import paper_method_law
 from .mechanism import Mechanism, MotionSamples
-from .ocp import OcpResult, OcpStatus, PathOcp
+from .ocp import FreePathOcp, OcpResult, OcpStatus, PathOcp
 from .retime import RetimeFailure, RetimeResult, retime as retime_path
 from .simulate import Controller, Perturbation, SimulationFailure, SimulationResult
 from .simulate import simulate as simulate_plant
 from .singularity import WorkspaceMap, workspace_map
-from .trajectory import GeometricPath, PathTrajectory, Trajectory
+from .trajectory import BowedPath, GeometricPath, LinePath, PathTrajectory, Trajectory
 from .verify import CertificationSettings, Certificate, Verdict, certify
 
 __all__ = [
@@ -46,6 +46,7 @@ __all__ = [
     "PlanReport",
     "solve",
     "retime",
+    "solve_free_path",
     "SimulationRun",
     "SimulationReport",
     "simulate",
@@ -525,6 +526,158 @@ def solve(
                         workspace, out_dir, config)
 
 
+def solve_free_path(
+    mechanism: Mechanism,
+    start: Sequence[float],
+    goal: Sequence[float],
+    torque_limit: Sequence[float] | float,
+    initial_guess: Trajectory | PaperMethodRequest,
+    ocp_options: Mapping[str, Any] | None = None,
+    bows: Sequence[float] = (0.0, 0.25, -0.25),
+    settings: CertificationSettings | Mapping[str, Any] | None = None,
+    workspace: WorkspaceSpec | None = None,
+    max_backoffs: int = 4,
+    out_dir: str | os.PathLike | None = None,
+    config: Mapping[str, Any] | None = None,
+) -> PlanReport:
+    """The best certified motion between two poses, the path chosen by the optimiser.
+
+    Solves :class:`~optsing.ocp.FreePathOcp` from several initial paths — the straight
+    line and paths bowed to both sides, each timed by the guess's law — certifies each
+    local optimum (backing the limits off if it overshoots between nodes), reports them
+    all and returns the best certified one.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    start, goal : sequence of float
+    torque_limit : float or sequence of float
+    initial_guess : Trajectory or PaperMethodRequest
+        A time law ``s(t)`` (or a law built on the straight line) that times the guesses.
+    ocp_options : mapping, optional
+        Keyword arguments of :class:`~optsing.ocp.FreePathOcp`.
+    bows : sequence of float, optional
+        Sideways excursions of the guesses, fractions of the line's length.
+    settings : CertificationSettings or mapping, optional
+    workspace : WorkspaceSpec, optional
+        Map the loci: the result then says whether start and goal could be joined
+        without crossing (same connected region of one sign of det A), and the plot
+        shows the straight line and the optimal path over the loci.
+    max_backoffs : int, optional
+    out_dir : path, optional
+    config : mapping, optional
+
+    Returns
+    -------
+    PlanReport
+    """
+    options = dict(ocp_options or {})
+    settings = _settings(settings)
+    if isinstance(initial_guess, PaperMethodRequest):
+        initial_guess = initial_guess.resolve(mechanism)[0].law
+    law = getattr(initial_guess, "law", initial_guess)
+    limit = mechanism.per_drive(torque_limit, "torque_limit")
+    optima, best = [], None
+    for bow in bows:
+        path = LinePath(tuple(start), tuple(goal)) if bow == 0 else BowedPath(tuple(start), tuple(goal), bow)
+        guess = PathTrajectory(path, law, f"bow {bow:+g}")
+        planned = limit
+        try:
+            problem = FreePathOcp(mechanism, start, goal, planned, **options)
+            result = problem.solve(guess)
+        except InputError as exc:  # e.g. the guess crosses the locus a wrong number of times
+            optima.append({"bow": bow, "status": "skipped", "reason": str(exc)})
+            continue
+        certificate, backoffs = None, 0
+        while result.success:
+            certificate = certify(mechanism, result.trajectory, limit, settings, name="free_path")
+            if certificate.verdict is not Verdict.LIMITS_EXCEEDED or backoffs >= max_backoffs:
+                break
+            planned = planned / np.maximum(certificate.peak_torque / limit, 1.0) * (1 - 1e-4)
+            backoffs += 1
+            result = FreePathOcp(mechanism, start, goal, planned, **options).solve(result.trajectory)
+        entry = {"bow": bow, "status": result.status.value, "ipopt_status": result.ipopt_status,
+                 "iterations": result.iterations, "duration": result.duration if result.success else None,
+                 "objective": result.objective if result.success else None, "backoffs": backoffs,
+                 "verdict": certificate.verdict.value if result.success else None,
+                 "crossing_poses": result.nodes["crossing_poses"].tolist() if result.success else None}
+        optima.append(entry)
+        if result.success and certificate.passable and (best is None or result.objective < best[0].objective):
+            best = (result, certificate, backoffs)
+    distinct = _distinct_optima([o for o in optima if o.get("verdict") in ("passable", "no_crossing")],
+                                float(np.linalg.norm(np.subtract(goal, start))))
+    joinable = None
+    if workspace is not None:
+        joinable = _joinable_without_crossing(mechanism, workspace, start, goal)
+    if best is None:
+        failed = [o for o in optima if o["status"] != "skipped"]
+        result = None
+        status, reason = "failed", "no initial path led to a certified motion"
+        if failed and all(o["status"] == "infeasible" for o in failed):
+            status, reason = "infeasible", "the problem is infeasible from every initial path"
+        certificate, backoffs = None, 0
+    else:
+        result, certificate, backoffs = best
+        status, reason = _judge(certificate, backoffs)
+    summary = {
+        "command": "solve",
+        "mode": "free_path",
+        "status": status,
+        "reason": reason,
+        "duration": result.duration if certificate is not None else None,
+        "objective": result.objective if certificate is not None else None,
+        "ipopt_status": result.ipopt_status if result is not None else None,
+        "iterations": result.iterations if result is not None else None,
+        "build_time": result.build_time if result is not None else None,
+        "solve_time": result.solve_time if result is not None else None,
+        "local_optima": optima,
+        "distinct_optima": distinct,
+        "joinable_without_crossing": joinable,
+        "torque_limit": limit.tolist(),
+        "backoffs": backoffs,
+    }
+    line = np.atleast_2d(LinePath(tuple(start), tuple(goal))(np.linspace(0.0, 1.0, 100)))
+    return _report_plan(mechanism, result, certificate, status, reason, backoffs, summary,
+                        workspace, out_dir, config, extra_paths=[("straight line", line)])
+
+
+def _distinct_optima(optima: list[dict], scale: float) -> int:
+    """Local optima that cross the locus elsewhere (by more than 1 % of ``scale``, the
+    line's length) or take more than 1 % longer than each other. Back-offs with other
+    limits make the same optimum's duration vary by a few 1e-3."""
+    kept: list[dict] = []
+    for o in sorted(optima, key=lambda o: o["duration"]):
+        poses = np.asarray(o["crossing_poses"] or np.zeros((0, 1)))
+        same = any(
+            np.asarray(k["crossing_poses"] or np.zeros((0, 1))).shape == poses.shape
+            and np.all(np.abs(np.asarray(k["crossing_poses"] or np.zeros((0, 1))) - poses) <= 0.01 * scale)
+            and o["duration"] <= k["duration"] * 1.01
+            for k in kept
+        )
+        if not same:
+            kept.append(o)
+    return len(kept)
+
+
+def _joinable_without_crossing(mechanism, workspace, start, goal) -> bool | None:
+    """Whether start and goal lie in one connected region of one sign of det A."""
+    from scipy import ndimage
+
+    ws = workspace_map(mechanism, workspace.bounds, workspace.resolution, workspace.axes,
+                       workspace.fixed)
+    i, j = ws.axes
+
+    def cell(x):
+        return (int(np.argmin(np.abs(ws.v - x[j]))), int(np.argmin(np.abs(ws.u - x[i]))))
+
+    sign = np.sign(np.nan_to_num(ws.det_A)) * ws.reachable
+    a, b = cell(start), cell(goal)
+    if sign[a] == 0 or sign[a] != sign[b]:
+        return False
+    labels, _ = ndimage.label(sign == sign[a])
+    return bool(labels[a] == labels[b])
+
+
 def retime(
     mechanism: Mechanism,
     path: GeometricPath,
@@ -622,15 +775,18 @@ def _judge(certificate: Certificate, backoffs: int) -> tuple[str, str]:
 
 
 def _report_plan(mechanism, result, certificate, status, reason, backoffs, summary, workspace,
-                 out_dir, config) -> PlanReport:
+                 out_dir, config, extra_paths=()) -> PlanReport:
     """The shared tail of solve and retime: the summary, and the files on success."""
     success = status == "solved"
     summary = {**summary, "mechanism": {"name": mechanism.name, "parameters": mechanism.parameters},
                "versions": versions(), "config": dict(config or {})}
     if success:
         entry = certificate.to_dict()
-        entry["breaks"] = list(result.law.breaks)
-        entry["coefficients"] = [list(row) for row in result.law.coefficients]
+        entry["breaks"] = list(result.trajectory.law.breaks)
+        if result.law is not None:
+            entry["coefficients"] = [list(row) for row in result.law.coefficients]
+        else:
+            entry["coefficients"] = np.asarray(result.trajectory.coefficients).tolist()
         entry["csv"] = "trajectory.csv"
         summary["certificate"] = entry
     report = PlanReport(success, status, reason, result, certificate if success else None,
@@ -639,12 +795,15 @@ def _report_plan(mechanism, result, certificate, status, reason, backoffs, summa
         figures = {}
         if success:
             figures["torques.png"] = plots.torque_figure(mechanism, [certificate])
-            figures["profiles.png"] = plots.profile_figure(mechanism, result.trajectory, certificate)
+            if hasattr(result.trajectory, "path_parameter"):
+                figures["profiles.png"] = plots.profile_figure(mechanism, result.trajectory,
+                                                               certificate)
             if workspace is not None:
                 ws = workspace_map(mechanism, workspace.bounds, workspace.resolution,
                                    workspace.axes, workspace.fixed)
                 figures["workspace.png"] = plots.workspace_figure(
-                    mechanism, ws, _sampled_paths([result.trajectory]), _key_poses(certificate)
+                    mechanism, ws, [*extra_paths, *_sampled_paths([result.trajectory])],
+                    _key_poses(certificate)
                 )
         with staged_output(out_dir) as stage:
             if success:

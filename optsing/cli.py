@@ -98,7 +98,9 @@ def _analyze(args: argparse.Namespace) -> int:
 
 
 def _solve(args: argparse.Namespace) -> int:
-    report = _job(args, SolveConfig, api.solve)
+    api.check_output_folder(args.out)
+    config = load_config(args.config, SolveConfig)
+    report = config.job()(**config.build(), out_dir=args.out)
     summary = report.summary
     if not report.success:
         print(f"optsing: failed: {report.reason}", file=sys.stderr)

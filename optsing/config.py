@@ -37,7 +37,7 @@ from pydantic import (
     model_validator,
 )
 
-from .api import PaperMethodRequest, SimulationRun, WorkspaceSpec
+from .api import PaperMethodRequest, SimulationRun, WorkspaceSpec, solve, solve_free_path
 from .errors import ConfigError, InputError
 from .mechanism import Mechanism
 from .ocp import BoundaryState, ConditionForm, Objective
@@ -452,18 +452,58 @@ class OcpSpec(_Spec):
         }
 
 
+class FreePathSpec(_Spec):
+    """Free-path mode: the path between the line's start and goal is the optimiser's."""
+
+    crossings: Integer | None = Field(None, ge=0, le=4)
+    bows: list[Number] = Field(default_factory=lambda: [0.0, 0.25, -0.25], min_length=1)
+
+
 class SolveConfig(_MechanismPathConfig):
-    """Config of ``optsing solve``: the optimal time law along a path, certified."""
+    """Config of ``optsing solve``: the optimal time law along a path (or, with
+    ``free_path``, the optimal motion between its ends), certified."""
 
     initial_guess: LawSpec
     ocp: OcpSpec
+    free_path: FreePathSpec | None = None
     certification: CertificationSpec = Field(default_factory=CertificationSpec)
     workspace: WorkspaceMapSpec | None = None
 
+    def job(self):
+        """The API call this config asks for: solve along the path, or the free path."""
+        return solve if self.free_path is None else solve_free_path
+
     def build(self) -> dict[str, Any]:
-        """The keyword arguments of :func:`optsing.api.solve`."""
+        """The keyword arguments of :func:`optsing.api.solve` (or ``solve_free_path``)."""
         mechanism, path = self._build_mechanism_path()
         guess, _ = self._build_law("initial_guess", self.initial_guess, mechanism, path)
+        if self.free_path is not None:
+            options = self.ocp.options(mechanism)
+            unsupported = [k for k in ("torque_rate_limit", "type1_margin", "interior_points",
+                                       "condition_form")
+                           if getattr(self.ocp, k) != OcpSpec.model_fields[k].default]
+            if unsupported:
+                raise ConfigError(f"ocp.{unsupported[0]}: not available in free-path mode")
+            if (self.ocp.start.sd, self.ocp.start.sdd, self.ocp.end.sd, self.ocp.end.sdd) != (0, 0, 0, 0):
+                raise ConfigError("ocp.start: free-path mode is rest to rest")
+            keep = ("objective", "final_time", "nodes", "joint_velocity_limit",
+                    "joint_acceleration_limit", "jerk_regularization")
+            free = {k: options[k] for k in keep}
+            free["ipopt_options"] = options["ipopt_options"]
+            free["crossings"] = self.free_path.crossings
+            return {
+                "mechanism": mechanism,
+                "start": list(path.start),
+                "goal": list(path.goal),
+                "torque_limit": self.ocp.torque_limit,
+                "initial_guess": guess,
+                "ocp_options": free,
+                "bows": list(self.free_path.bows),
+                "settings": self.certification.build(),
+                "workspace": None if self.workspace is None else self.workspace.build(mechanism),
+                "max_backoffs": self.ocp.max_backoffs,
+                "config": self.source,
+            }
         return {
             "mechanism": mechanism,
             "path": path,

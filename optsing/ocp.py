@@ -53,7 +53,13 @@ from scipy.optimize import brentq
 from .errors import InputError, OptsingError
 from .mechanism import Mechanism
 from .singularity import PathModel, find_crossings
-from .trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw, Trajectory
+from .trajectory import (
+    GeometricPath,
+    PathTrajectory,
+    PiecewisePolynomialLaw,
+    PiecewisePolynomialTrajectory,
+    Trajectory,
+)
 
 __all__ = [
     "ConditionForm",
@@ -62,6 +68,7 @@ __all__ = [
     "OcpStatus",
     "OcpResult",
     "PathOcp",
+    "FreePathOcp",
     "solve_path_ocp",
     "OcpFailure",
 ]
@@ -752,3 +759,302 @@ def solve_path_ocp(
     OcpResult
     """
     return PathOcp(mechanism, path, torque_limit, **options).solve(initial_guess)
+
+
+class FreePathOcp:
+    """The best motion between two poses, the path and its crossing chosen by the optimiser.
+
+    States ``(x, ẋ, ẍ)``, control the jerk ``x⃛`` (piecewise constant, integrated
+    exactly). Phases split at the crossings; the sign of ``det A`` is constrained per
+    phase (alternating), so that no crossing hides between nodes. At each phase
+    boundary the pose is on the locus, chosen by the optimiser, with decision vectors
+    ``t_s`` (``A t_s = 0``, ``‖t_s‖ = 1``) and ``λ_c``: ``Aᵀλ_c = W_p`` (which holds only
+    if ``t_sᵀW_p = 0``, the condition) and ``t_sᵀ(Ȧᵀλ_c − Ẇ_p) = 0`` (its time
+    derivative, which fixes ``λ_c`` along the left null vector), so that
+    ``τ_c = W_b + Bᵀλ_c`` is the torque's limit there, bounded like every node's. The
+    jerk is continuous across it. Every node stays on its inverse-kinematics branch
+    and away from Type-1 (``det B`` keeps its sign, which also keeps it in reach).
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+        With a closed-form inverse kinematics.
+    start, goal : sequence of float
+        Poses, shape (m,).
+    torque_limit : float or sequence of float
+    crossings : int, optional
+        Number of crossings; by default the fewest that the signs of ``det A`` at
+        start and goal allow (0 or 1).
+    objective : Objective, optional
+    final_time : float, optional
+    nodes : int, optional
+        Total intervals over all phases.
+    joint_velocity_limit, joint_acceleration_limit : float or sequence, optional
+    start_state, end_state : tuple of (ẋ, ẍ) arrays, optional
+        Rest by default.
+    fixed_line : bool, optional
+        Keep every node on the straight line from start to goal (to compare with the
+        path-constrained problem).
+    jerk_regularization : float, optional
+    ipopt_options : dict, optional
+    """
+
+    def __init__(self, mechanism: Mechanism, start, goal, torque_limit,
+                 crossings: int | None = None, objective: Objective | None = None,
+                 final_time: float | None = None, nodes: int = 100,
+                 joint_velocity_limit=None, joint_acceleration_limit=None,
+                 start_state=None, end_state=None, fixed_line: bool = False,
+                 jerk_regularization: float = 1e-7, ipopt_options: dict | None = None) -> None:
+        if mechanism.functions.closed_form_ik is None:
+            raise InputError(f"free-path optimal control needs a closed-form inverse kinematics; "
+                             f"{mechanism.name!r} declares none")
+        m = mechanism.m
+        self.mechanism = mechanism
+        self.start = np.asarray(start, dtype=float).ravel()
+        self.goal = np.asarray(goal, dtype=float).ravel()
+        if self.start.size != m or self.goal.size != m:
+            raise InputError(f"start and goal need {m} coordinates")
+        q0, qf = mechanism.inverse_kinematics(self.start), mechanism.inverse_kinematics(self.goal)
+        self.sign_start = float(np.sign(mechanism.det_A(self.start, q0)))
+        sign_goal = float(np.sign(mechanism.det_A(self.goal, qf)))
+        self.sign_B = float(np.sign(mechanism.det_B(self.start, q0)))
+        if self.sign_start == 0 or sign_goal == 0:
+            raise InputError("start and goal must not lie on the Type-2 locus")
+        fewest = 0 if self.sign_start == sign_goal else 1
+        self.crossings = fewest if crossings is None else int(crossings)
+        if self.crossings < 0 or (self.crossings - fewest) % 2:
+            raise InputError(f"with these signs of det A the number of crossings must be "
+                             f"{fewest} plus an even number, got {self.crossings}")
+        self.phases = self.crossings + 1
+        self.objective = objective or Objective(time=1.0)
+        self.final_time = None if final_time is None else float(final_time)
+        if self.final_time is None and self.objective.time == 0.0:
+            raise InputError("with a free final time the objective needs a positive time weight")
+        self.nodes = int(nodes)
+        if self.nodes < 4 * self.phases:
+            raise InputError(f"nodes must be at least {4 * self.phases}")
+        self.torque_limit = mechanism.per_drive(torque_limit, "torque_limit")
+        self.joint_velocity_limit = mechanism.per_drive(joint_velocity_limit, "joint_velocity_limit")
+        self.joint_acceleration_limit = mechanism.per_drive(joint_acceleration_limit,
+                                                            "joint_acceleration_limit")
+        zero = np.zeros(m)
+        self.start_state = tuple(np.asarray(v, float) for v in (start_state or (zero, zero)))
+        self.end_state = tuple(np.asarray(v, float) for v in (end_state or (zero, zero)))
+        self.fixed_line = bool(fixed_line)
+        self.jerk_regularization = float(jerk_regularization)
+        self.ipopt_options = dict(ipopt_options or {})
+        self.det_B_scale = abs(float(mechanism.det_B(self.start, q0)))
+        self._model = self._symbolic_model()
+        self._built: dict[tuple[int, ...], dict[str, Any]] = {}
+
+    def _symbolic_model(self) -> dict[str, ca.Function]:
+        mech, F = self.mechanism, self.mechanism.functions
+        m, n = mech.m, mech.n
+        x, xd, xdd, jerk = (ca.SX.sym(k, m) for k in ("x", "xd", "xdd", "jerk"))
+        h = ca.SX.sym("h")
+        ts, lam = ca.SX.sym("ts", m), ca.SX.sym("lam", m)
+        q = F.closed_form_ik(x)
+        dq = ca.jacobian(q, x)
+        qd = ca.mtimes(dq, xd)
+        qdd = ca.jtimes(qd, x, xd) + ca.mtimes(dq, xdd)
+        W_p = F.platform_wrench(x, xd, xdd, q, qd, qdd)
+        W_b = F.joint_wrench(x, xd, xdd, q, qd, qdd)
+        A, B = F.A(x, q), F.B(x, q)
+        tau = W_b + ca.mtimes(B.T, ca.solve(A.T, W_p))
+        state, direction = ca.vertcat(x, xd, xdd), ca.vertcat(xd, xdd, jerk)
+        W_p_dot = ca.jtimes(W_p, state, direction)
+        A_dot = ca.reshape(ca.jtimes(ca.vec(A), x, xd), m, m)
+        closure = F.closure(x, q)
+        common = ca.vertcat(ca.det(A), ca.det(B), closure, qd, qdd)
+        advance = ca.vertcat(x + h * xd + h**2 / 2 * xdd + h**3 / 6 * jerk,
+                             xd + h * xdd + h**2 / 2 * jerk, xdd + h * jerk)
+        return {
+            "node": ca.Function("free_node", [x, xd, xdd], [ca.cse(ca.vertcat(tau, common))]),
+            "interval": ca.Function("free_interval", [x, xd, xdd, jerk, h], [advance]),
+            "crossing": ca.Function(
+                "free_crossing", [x, xd, xdd, jerk, ts, lam],
+                [ca.cse(ca.vertcat(
+                    ca.mtimes(A, ts), ca.dot(ts, ts) - 1.0,
+                    ca.mtimes(A.T, lam) - W_p,
+                    ca.dot(ts, ca.mtimes(A_dot.T, lam) - W_p_dot),
+                    W_b + ca.mtimes(B.T, lam), ca.det(B), closure, qd, qdd,
+                ))],
+            ),
+        }
+
+    def _build(self, split: tuple[int, ...]) -> dict[str, Any]:
+        if split in self._built:
+            return self._built[split]
+        t0 = time.perf_counter()
+        mech, model = self.mechanism, self._model
+        m, n, P = mech.m, mech.n, self.phases
+        layout = _Layout()
+        for p, N in enumerate(split):
+            for name in ("x", "xd", "xdd"):
+                layout.add(f"{name}{p}", m, N + 1)
+            layout.add(f"jerk{p}", m, N)
+            layout.add(f"h{p}", 1, N)
+            if p < P - 1:
+                layout.add(f"ts{p}", m, 1)
+                layout.add(f"lam{p}", m, 1)
+        w = ca.MX.sym("w", layout.size)
+        lbw, ubw = np.full(layout.size, -np.inf), np.full(layout.size, np.inf)
+        g, lbg, ubg = [], [], []
+
+        def constrain(expr, lo, hi):
+            expr = ca.vec(expr)
+            g.append(expr)
+            lbg.append(np.broadcast_to(lo, (expr.numel(),)).astype(float))
+            ubg.append(np.broadcast_to(hi, (expr.numel(),)).astype(float))
+
+        tau_max = self.torque_limit
+        if self.fixed_line:
+            direction = (self.goal - self.start) / np.linalg.norm(self.goal - self.start)
+            normal = np.linalg.svd(direction[None, :])[2][1:]  # (m-1, m), orthonormal
+        objective = 0
+        for p, N in enumerate(split):
+            X, Xd, Xdd = (layout.get(w, f"{k}{p}") for k in ("x", "xd", "xdd"))
+            J, H = layout.get(w, f"jerk{p}"), layout.get(w, f"h{p}")
+            start, _ = layout.blocks[f"h{p}"]
+            lbw[start : start + N] = 1e-3 / N
+            constrain(H[:, 1:] - H[:, :-1], 0, 0)
+            nxt = model["interval"].map(N)(X[:, :-1], Xd[:, :-1], Xdd[:, :-1], J, H)
+            constrain(ca.vertcat(X[:, 1:], Xd[:, 1:], Xdd[:, 1:]) - nxt, 0, 0)
+            first = 1 if p > 0 else 0
+            last = N if p < P - 1 else N + 1
+            out = model["node"].map(last - first)(X[:, first:last], Xd[:, first:last],
+                                                  Xdd[:, first:last])
+            tau, det_A, det_B = out[:n, :], out[n, :], out[n + 1, :]
+            qd, qdd = out[n + 2 + m : 2 * n + 2 + m, :], out[2 * n + 2 + m :, :]
+            constrain(tau / tau_max[:, None], -1, 1)
+            phase_sign = self.sign_start * (-1) ** p
+            constrain(phase_sign * det_A, 0, np.inf)
+            # det B keeps its sign: away from Type-1, hence inside the working mode's
+            # reachable set (its boundary is the Type-1 locus; the closed-form IK is exact
+            # inside it, so no closure constraint is needed).
+            constrain(self.sign_B * det_B / self.det_B_scale, 1e-3, np.inf)
+            if self.joint_velocity_limit is not None:
+                constrain(qd / self.joint_velocity_limit[:, None], -1, 1)
+            if self.joint_acceleration_limit is not None:
+                constrain(qdd / self.joint_acceleration_limit[:, None], -1, 1)
+            if self.fixed_line:
+                constrain(ca.mtimes(ca.DM(normal), X - ca.repmat(ca.DM(self.start), 1, N + 1)), 0, 0)
+            tau_full = tau
+            if p < P - 1:
+                ts, lam = layout.get(w, f"ts{p}"), layout.get(w, f"lam{p}")
+                c = model["crossing"](X[:, N], Xd[:, N], Xdd[:, N], J[:, N - 1], ts, lam)
+                constrain(c[: 2 * m + 2], 0, 0)  # A t_s, ‖t_s‖, Aᵀλ − W_p, d/dt projection
+                tau_c = c[2 * m + 2 : 2 * m + 2 + n]
+                constrain(tau_c / tau_max, -1, 1)
+                constrain(self.sign_B * c[2 * m + 2 + n] / self.det_B_scale, 1e-3, np.inf)
+                J_next = layout.get(w, f"jerk{p + 1}")
+                constrain(J[:, N - 1] - J_next[:, 0], 0, 0)
+                for name in ("x", "xd", "xdd"):
+                    constrain(layout.get(w, f"{name}{p + 1}")[:, 0] - layout.get(w, f"{name}{p}")[:, N], 0, 0)
+                tau_full = ca.horzcat(tau, tau_c)
+            if p > 0:
+                tau_full = ca.horzcat(self._previous_crossing_tau, tau_full)
+            if p < P - 1:
+                self._previous_crossing_tau = tau_c
+            objective += self.objective.effort * ca.sum2(
+                ca.sum1(tau_full**2) * ca.DM(_trapezoid_weights(N))) * H[:, 0]
+            objective += (self.objective.jerk + self.jerk_regularization) * ca.sum1(ca.sum2(
+                ca.repmat(H, m, 1) * J**2))
+            objective += self.objective.time * N * H[:, 0]
+        X0, Xd0, Xdd0 = (layout.get(w, f"{k}0")[:, 0] for k in ("x", "xd", "xdd"))
+        Xf, Xdf, Xddf = (layout.get(w, f"{k}{P - 1}")[:, -1] for k in ("x", "xd", "xdd"))
+        constrain(X0 - self.start, 0, 0)
+        constrain(Xf - self.goal, 0, 0)
+        constrain(Xd0 - self.start_state[0], 0, 0)
+        constrain(Xdd0 - self.start_state[1], 0, 0)
+        constrain(Xdf - self.end_state[0], 0, 0)
+        constrain(Xddf - self.end_state[1], 0, 0)
+        if self.final_time is not None:
+            total = sum(N * layout.get(w, f"h{p}")[:, 0] for p, N in enumerate(split))
+            constrain(total, self.final_time, self.final_time)
+        options = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                   "ipopt.mu_strategy": "adaptive", "ipopt.tol": 1e-9, "ipopt.max_iter": 3000}
+        options.update({f"ipopt.{k}": v for k, v in self.ipopt_options.items()})
+        solver = ca.nlpsol("free_path_ocp", "ipopt", {"x": w, "f": objective, "g": ca.vertcat(*g)},
+                           options)
+        built = {"layout": layout, "solver": solver, "lbw": lbw, "ubw": ubw,
+                 "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg),
+                 "build_time": time.perf_counter() - t0}
+        self._built[split] = built
+        return built
+
+    def solve(self, guess: Trajectory) -> OcpResult:
+        """Solve from an initial guess: any platform trajectory from start to goal whose
+        crossings of the locus match the problem's number (e.g. a path with a quintic).
+
+        Returns
+        -------
+        OcpResult
+            ``law`` is None; ``trajectory`` the optimal motion (cubic pieces).
+        """
+        mech, m = self.mechanism, self.mechanism.m
+        grid = np.linspace(0.0, guess.duration, 801)
+        found = [c for c in find_crossings(mech, guess, grid) if c.kind == "transversal"]
+        if len(found) != self.crossings:
+            raise InputError(f"the initial guess crosses the locus {len(found)} time(s), the "
+                             f"problem asks {self.crossings}")
+        breaks = [0.0, *[c.u for c in found], guess.duration]
+        d = np.diff(breaks)
+        raw = np.maximum(4, np.round(self.nodes * d / d.sum())).astype(int)
+        raw[np.argmax(raw)] += self.nodes - raw.sum()
+        split = tuple(int(v) for v in raw)
+        built = self._build(split)
+        layout = built["layout"]
+        w0 = np.zeros(layout.size)
+        for p, N in enumerate(split):
+            t = np.linspace(breaks[p], breaks[p + 1], N + 1)
+            X, Xd, Xdd = (np.atleast_2d(guess(t, k)) for k in range(3))
+            layout.put(w0, f"x{p}", X.T)
+            layout.put(w0, f"xd{p}", Xd.T)
+            layout.put(w0, f"xdd{p}", Xdd.T)
+            layout.put(w0, f"jerk{p}", (np.diff(Xdd, axis=0) / np.diff(t)[:, None]).T)
+            layout.put(w0, f"h{p}", np.full(N, (breaks[p + 1] - breaks[p]) / N))
+            if p < self.phases - 1:
+                xc, xdc, xddc = (np.asarray(guess(breaks[p + 1], k), float) for k in range(3))
+                qc = mech.inverse_kinematics(xc)
+                U, S, Vt = np.linalg.svd(np.asarray(mech.A(xc, qc)))
+                layout.put(w0, f"ts{p}", Vt[-1])
+                qdc = mech.joint_velocity(xc, xdc, qc)
+                qddc = mech.joint_acceleration(xc, xdc, xddc, qc)
+                W_p = mech.platform_wrench(xc, xdc, xddc, qc, qdc, qddc)
+                layout.put(w0, f"lam{p}", np.linalg.lstsq(np.asarray(mech.A(xc, qc)).T, W_p, rcond=None)[0])
+        t0 = time.perf_counter()
+        solution = built["solver"](x0=w0, lbx=built["lbw"], ubx=built["ubw"], lbg=built["lbg"],
+                                   ubg=built["ubg"])
+        solve_time = time.perf_counter() - t0
+        stats = built["solver"].stats()
+        text = stats.get("return_status", "unknown")
+        status = (OcpStatus.SOLVED if text == "Solve_Succeeded" else
+                  OcpStatus.INFEASIBLE if text == "Infeasible_Problem_Detected" else OcpStatus.FAILED)
+        w = np.asarray(solution["x"]).ravel()
+        T = np.array([N * layout.read(w, f"h{p}")[0, 0] for p, N in enumerate(split)])
+        pieces, cuts, offset = [], [0.0], 0.0
+        for p, N in enumerate(split):
+            X, Xd, Xdd = (layout.read(w, f"{k}{p}") for k in ("x", "xd", "xdd"))
+            J = layout.read(w, f"jerk{p}")
+            h = T[p] / N
+            pieces.append(np.stack([X[:, :-1].T, Xd[:, :-1].T, Xdd[:, :-1].T / 2, J.T / 6], axis=1))
+            cuts.extend(offset + h * np.arange(1, N + 1))
+            offset += T[p]
+        trajectory = None
+        if status is OcpStatus.SOLVED:
+            trajectory = PiecewisePolynomialTrajectory(tuple(cuts), np.concatenate(pieces),
+                                                       "free_path")
+        crossing_poses = [layout.read(w, f"x{p}")[:, -1] for p in range(self.phases - 1)]
+        return OcpResult(
+            status=status, success=status is OcpStatus.SOLVED,
+            message={OcpStatus.SOLVED: f"IPOPT: {text}",
+                     OcpStatus.INFEASIBLE: f"the problem is infeasible (IPOPT: {text})",
+                     OcpStatus.FAILED: f"the solver failed (IPOPT: {text})"}[status],
+            ipopt_status=text, iterations=int(stats.get("iter_count", -1)),
+            build_time=built["build_time"], solve_time=solve_time,
+            objective=float(solution["f"]), duration=float(T.sum()), phase_durations=T,
+            law=None, trajectory=trajectory,
+            nodes={"crossing_poses": np.array(crossing_poses).reshape(-1, m)},
+            problem=self, warm_start={"split": split, "x": w},
+        )

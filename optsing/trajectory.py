@@ -24,7 +24,9 @@ __all__ = [
     "GeometricPath",
     "PolynomialLaw",
     "PiecewisePolynomialLaw",
+    "PiecewisePolynomialTrajectory",
     "LinePath",
+    "BowedPath",
     "PathTrajectory",
     "rest_to_rest_quintic",
 ]
@@ -190,6 +192,52 @@ class PiecewisePolynomialLaw:
         return _shape_like(t, values[:, None])
 
 
+@dataclass(frozen=True)
+class PiecewisePolynomialTrajectory:
+    """A platform motion made of polynomial pieces in every coordinate.
+
+    Parameters
+    ----------
+    breaks : sequence of float
+        Increasing times from 0, s. Shape (J+1,).
+    coefficients : array_like
+        Per piece, ascending powers of the local time, per coordinate. Shape (J, K+1, m).
+    name : str, optional
+    """
+
+    breaks: tuple[float, ...]
+    coefficients: np.ndarray = field(repr=False)
+    name: str = "piecewise_trajectory"
+    _laws: tuple[PiecewisePolynomialLaw, ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        coefficients = np.asarray(self.coefficients, dtype=float)
+        if coefficients.ndim != 3:
+            raise InputError("coefficients must have shape (pieces, order + 1, coordinates)")
+        laws = tuple(PiecewisePolynomialLaw(self.breaks, coefficients[:, :, i])
+                     for i in range(coefficients.shape[2]))
+        object.__setattr__(self, "breaks", laws[0].breaks)
+        object.__setattr__(self, "coefficients", coefficients)
+        object.__setattr__(self, "_laws", laws)
+
+    @property
+    def duration(self) -> float:
+        return self.breaks[-1]
+
+    @property
+    def dof(self) -> int:
+        return len(self._laws)
+
+    @property
+    def law(self) -> PiecewisePolynomialLaw:
+        """The first coordinate's law (its breaks are the trajectory's)."""
+        return self._laws[0]
+
+    def __call__(self, t, order: int = 0) -> np.ndarray:
+        values = np.column_stack([law(np.atleast_1d(t), order)[:, 0] for law in self._laws])
+        return _shape_like(t, values)
+
+
 def rest_to_rest_quintic(duration: float, name: str = "quintic") -> PolynomialLaw:
     """The rest-to-rest quintic ``s = 10τ³ − 15τ⁴ + 6τ⁵``, ``τ = t / duration``.
 
@@ -265,6 +313,50 @@ class LinePath:
         else:
             values = np.zeros((ss.size, delta.size))
         return _shape_like(s, values)
+
+
+@dataclass(frozen=True)
+class BowedPath:
+    """The line from ``start`` to ``goal`` bent sideways by a half sine (an initial guess).
+
+    ``x(s) = start + s d + bow |d| sin(π s) n``, with ``d = goal − start`` and ``n`` the
+    unit normal to ``d`` in the plane of the first two coordinates.
+
+    Parameters
+    ----------
+    start, goal : sequence of float
+        Shape (m,), m ≥ 2.
+    bow : float
+        Sideways excursion at mid-path, as a fraction of the line's length (either sign).
+    """
+
+    start: tuple[float, ...]
+    goal: tuple[float, ...]
+    bow: float
+
+    def __post_init__(self) -> None:
+        line = LinePath(self.start, self.goal)
+        if line.dof < 2:
+            raise InputError("a bowed path needs at least two coordinates")
+        object.__setattr__(self, "start", line.start)
+        object.__setattr__(self, "goal", line.goal)
+
+    @property
+    def dof(self) -> int:
+        return len(self.start)
+
+    def __call__(self, s, order: int = 0) -> np.ndarray:
+        _check_order(order)
+        ss = np.atleast_1d(np.asarray(s, dtype=float))
+        line = LinePath(self.start, self.goal)(ss, order)
+        d = np.subtract(self.goal, self.start)
+        normal = np.zeros_like(d)
+        normal[:2] = np.array([-d[1], d[0]]) / np.hypot(d[0], d[1])
+        amplitude = self.bow * np.linalg.norm(d)
+        phase = np.pi * ss
+        wave = [np.sin(phase), np.pi * np.cos(phase), -np.pi**2 * np.sin(phase),
+                -np.pi**3 * np.cos(phase)][order]
+        return _shape_like(s, line + amplitude * wave[:, None] * normal)
 
 
 @dataclass(frozen=True)

@@ -359,3 +359,24 @@ SIMULATE_BAD = {
 @pytest.mark.parametrize("changes, message", SIMULATE_BAD.values(), ids=SIMULATE_BAD)
 def test_bad_simulate_config(tmp_path, capsys, changes, message):
     _run_bad(tmp_path, capsys, "simulate", _config(SIMULATE_CONFIG, **changes), message)
+
+FREE_PATH_CONFIG = ROOT / "configs" / "five_bar_free_path.yaml"
+
+
+def test_solve_free_path_writes_both_paths(tmp_path, capsys):
+    config = _config(FREE_PATH_CONFIG, **{"ocp.nodes": 40, "free_path.bows": [0.0],
+                                          "workspace.resolution": 60})
+    out = tmp_path / "out"
+    assert main(["solve", str(_write(tmp_path, config)), "--out", str(out)]) == 0
+    result = json.loads((out / "result.json").read_text())
+    assert result["mode"] == "free_path" and result["status"] == "solved"
+    assert result["joinable_without_crossing"] is False
+    assert result["certificate"]["verdict"] == "passable"
+    assert len(result["local_optima"]) == 1 and result["distinct_optima"] == 1
+    assert sorted(p.name for p in out.iterdir()) == ["result.json", "torques.png",
+                                                     "trajectory.csv", "workspace.png"]
+
+
+def test_free_path_refuses_path_only_options(tmp_path, capsys):
+    config = _config(FREE_PATH_CONFIG, **{"ocp.torque_rate_limit": 1.0})
+    _run_bad(tmp_path, capsys, "solve", config, r"ocp\.torque_rate_limit: not available in free-path mode")

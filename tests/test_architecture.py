@@ -64,3 +64,11 @@ def test_heavy_dependencies_have_one_home(module):
         assert module == "plots"
     if "toppra" in external:
         assert module == "retime"
+
+
+@pytest.mark.parametrize("module", MODULES)
+def test_no_concrete_mechanism_in_the_library(module):
+    """optsing knows mechanisms only through the declaration API (docstring examples
+    may use the shipped ones; code may not)."""
+    _, external = _imports(module)
+    assert "optsing_problems" not in external

@@ -1,0 +1,24 @@
+# The planar 3-RPR (actuated prismatic legs): the paper's kind of laws on a line through
+# its Type-2 locus, the plane phi = 0 (base and platform triangles homothetic). `optsing analyze` certifies each.
+schema_version: 1
+mechanism:
+  name: three_rpr
+path:                 # (x, y, phi): m, m, rad; the line crosses its Type-2 locus, the plane phi = 0 (base and platform triangles homothetic)
+  kind: line
+  start: [0.03, 0.02, -0.35]
+  goal: [-0.03, -0.01, 0.3]
+laws:
+  - name: quintic
+    kind: quintic
+    duration: 2.0
+  - name: paper_method
+    kind: paper_method
+    source: "the paper's eqs. (29)-(37) applied to this path, with the derived condition"
+    duration: 2.0
+    crossing_time: 1.0
+    crossing_rate: 1.0
+workspace:
+  bounds: [[-0.3, 0.3], [-0.3, 0.3]]
+  axes: [0, 1]
+  fixed: [0.0, 0.0, 0.0]
+  resolution: 150

@@ -1,0 +1,208 @@
+"""Two planar 3-DOF parallel robots: the 3-RPR and the 3-RRR, declared through optsing's API.
+
+Both move a triangular platform, pose ``(x, y, φ)`` (m, m, rad), in a horizontal plane
+(no gravity). Base joints ``A_i`` lie on a circle of radius ``R_b`` at 90°, 210°, 330°;
+platform joints ``B_i = p + R(φ) b_i`` on a circle of radius ``R_p``.
+
+``three_rpr``: three legs A_i–B_i of actuated length ``q_i`` (prismatic). Each leg is a
+cylinder turning about ``A_i`` (centre of mass at ``c_cyl`` from A_i) and a piston rod
+turning with it (centre of mass at ``c_rod`` from B_i). Type-2: the three leg lines
+concurrent or parallel. With the platform's joints at the base joints' angles, every
+pose with ``φ = 0`` is singular: the two triangles are then homothetic, and the lines
+through corresponding vertices meet at the centre of homothety. Its forward kinematics has several assembly modes; sign(det A)
+alone does not tell them apart, which is why optsing works in the platform coordinates.
+
+``three_rrr``: three legs A_i–C_i–B_i with actuated base revolutes ``q_i`` (proximal links
+of length ``l1``, distal links ``l2``). Type-2: the three distal links' lines concurrent.
+
+Parameters are plausible for a desktop robot (stated in the dataclasses). The
+characteristic length for the rotational coordinate is the platform radius.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import casadi as ca
+import numpy as np
+
+from optsing import InputError, Mechanism, PlanarRigidBody, WorkingMode
+
+__all__ = ["ThreeRPRParameters", "ThreeRRRParameters", "three_rpr", "three_rrr",
+           "base_points", "platform_points", "leg_lines"]
+
+ANGLES = np.radians([90.0, 210.0, 330.0])
+
+
+@dataclass(frozen=True)
+class ThreeRPRParameters:
+    """3-RPR: lengths in m, masses in kg, inertias about the centres of mass in kg·m²."""
+
+    R_b: float = 0.5
+    R_p: float = 0.15
+    m_platform: float = 2.0
+    I_platform: float = 0.02
+    m_cylinder: float = 0.8
+    I_cylinder: float = 0.006
+    c_cylinder: float = 0.12
+    m_rod: float = 0.4
+    I_rod: float = 0.003
+    c_rod: float = 0.10
+
+
+@dataclass(frozen=True)
+class ThreeRRRParameters:
+    """3-RRR: lengths in m, masses in kg, inertias about the centres of mass in kg·m²."""
+
+    R_b: float = 0.5
+    R_p: float = 0.15
+    l1: float = 0.3
+    l2: float = 0.3
+    m_platform: float = 1.5
+    I_platform: float = 0.012
+    m_proximal: float = 0.6
+    I_proximal: float = 0.005
+    m_distal: float = 0.4
+    I_distal: float = 0.003
+
+
+def _check(parameters) -> None:
+    for name, value in asdict(parameters).items():
+        if isinstance(value, bool) or not np.isfinite(value) or value <= 0:
+            raise InputError(f"{type(parameters).__name__}: {name} must be a positive number")
+
+
+def base_points(R_b: float) -> list[np.ndarray]:
+    """The base joints A_i, m."""
+    return [R_b * np.array([np.cos(a), np.sin(a)]) for a in ANGLES]
+
+
+def platform_points(x, R_p: float) -> list:
+    """The platform joints B_i at pose x = (x, y, φ), as CasADi expressions or arrays."""
+    c, s = ca.cos(x[2]), ca.sin(x[2])
+    points = []
+    for a in ANGLES:
+        b = R_p * np.array([np.cos(a), np.sin(a)])
+        points.append(ca.vertcat(x[0] + c * b[0] - s * b[1], x[1] + s * b[0] + c * b[1]))
+    return points
+
+
+def leg_lines(mechanism: Mechanism, x, q) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(point, direction) of each leg's line at a pose — the lines whose concurrency is
+    the Type-2 condition (the RPR legs; the RRR distal links). From the skeleton."""
+    lines = []
+    for polyline in mechanism.skeleton(x, q)[:3]:  # the legs (the fourth is the platform)
+        lines.append((polyline[-1], polyline[-1] - polyline[-2]))
+    return lines
+
+
+def _angle(v):
+    return ca.atan2(v[1], v[0])
+
+
+def three_rpr(**parameters: float) -> Mechanism:
+    """The 3-RPR as a :class:`optsing.Mechanism` (see the module docstring).
+
+    Parameters
+    ----------
+    **parameters : float
+        Overrides of :class:`ThreeRPRParameters`.
+    """
+    unknown = set(parameters) - set(ThreeRPRParameters.__dataclass_fields__)
+    if unknown:
+        raise TypeError(f"three_rpr: unknown parameter(s) {sorted(unknown)}")
+    p = ThreeRPRParameters(**parameters)
+    _check(p)
+    A = [ca.DM(a) for a in base_points(p.R_b)]
+
+    def closure(x, q):
+        B = platform_points(x, p.R_p)
+        return ca.vertcat(*[ca.sumsqr(B[i] - A[i]) - q[i] ** 2 for i in range(3)])
+
+    def bodies(x, q):
+        B = platform_points(x, p.R_p)
+        parts = [PlanarRigidBody(p.m_platform, p.I_platform, x[:2], x[2], "platform")]
+        for i in range(3):
+            direction = (B[i] - A[i]) / q[i]
+            angle = _angle(B[i] - A[i])
+            parts.append(PlanarRigidBody(p.m_cylinder, p.I_cylinder, A[i] + p.c_cylinder * direction,
+                                         angle, f"cylinder{i + 1}"))
+            parts.append(PlanarRigidBody(p.m_rod, p.I_rod, B[i] - p.c_rod * direction, angle,
+                                         f"rod{i + 1}"))
+        return parts
+
+    def inverse_kinematics(x):
+        B = platform_points(x, p.R_p)
+        return ca.vertcat(*[ca.norm_2(B[i] - A[i]) for i in range(3)])
+
+    return Mechanism(
+        "three_rpr", ["x", "y", "phi"], ["q1", "q2", "q3"], closure, bodies=bodies,
+        working_mode=WorkingMode("extended", lambda x, q: [q[0], q[1], q[2]], (1, 1, 1)),
+        inverse_kinematics=inverse_kinematics,
+        characteristic_length=p.R_p, angular_coordinates=["phi"],
+        parameters=asdict(p),
+        skeleton=lambda x, q: [[A[i], B] for i, B in enumerate(platform_points(x, p.R_p))]
+        + [[*platform_points(x, p.R_p), platform_points(x, p.R_p)[0]]],
+    )
+
+
+def three_rrr(**parameters: float) -> Mechanism:
+    """The 3-RRR as a :class:`optsing.Mechanism` (see the module docstring).
+
+    Working mode: every elbow ``(C_i − A_i) × (B_i − C_i)`` positive.
+
+    Parameters
+    ----------
+    **parameters : float
+        Overrides of :class:`ThreeRRRParameters`.
+    """
+    unknown = set(parameters) - set(ThreeRRRParameters.__dataclass_fields__)
+    if unknown:
+        raise TypeError(f"three_rrr: unknown parameter(s) {sorted(unknown)}")
+    p = ThreeRRRParameters(**parameters)
+    _check(p)
+    A = [ca.DM(a) for a in base_points(p.R_b)]
+
+    def elbows(q):
+        return [A[i] + p.l1 * ca.vertcat(ca.cos(q[i]), ca.sin(q[i])) for i in range(3)]
+
+    def closure(x, q):
+        B, C = platform_points(x, p.R_p), elbows(q)
+        return ca.vertcat(*[ca.sumsqr(B[i] - C[i]) - p.l2**2 for i in range(3)])
+
+    def bodies(x, q):
+        B, C = platform_points(x, p.R_p), elbows(q)
+        parts = [PlanarRigidBody(p.m_platform, p.I_platform, x[:2], x[2], "platform")]
+        for i in range(3):
+            parts.append(PlanarRigidBody(p.m_proximal, p.I_proximal, 0.5 * (A[i] + C[i]), q[i],
+                                         f"proximal{i + 1}"))
+            parts.append(PlanarRigidBody(p.m_distal, p.I_distal, 0.5 * (C[i] + B[i]),
+                                         _angle(B[i] - C[i]), f"distal{i + 1}"))
+        return parts
+
+    def cross(u, v):
+        return u[0] * v[1] - u[1] * v[0]
+
+    def working_mode(x, q):
+        B, C = platform_points(x, p.R_p), elbows(q)
+        return [cross(C[i] - A[i], B[i] - C[i]) for i in range(3)]
+
+    def inverse_kinematics(x):
+        # As the 5R's legs: q = φ_AB − σ acos(...), σ = +1 (elbow cross product positive).
+        B, joints = platform_points(x, p.R_p), []
+        for i in range(3):
+            v = B[i] - A[i]
+            d2 = ca.sumsqr(v)
+            cos_angle = (p.l1**2 + d2 - p.l2**2) / (2 * p.l1 * ca.sqrt(d2))
+            joints.append(_angle(v) - ca.acos(ca.fmin(1.0, ca.fmax(-1.0, cos_angle))))
+        return ca.vertcat(*joints)
+
+    return Mechanism(
+        "three_rrr", ["x", "y", "phi"], ["q1", "q2", "q3"], closure, bodies=bodies,
+        working_mode=WorkingMode("elbows_positive", working_mode, (1, 1, 1)),
+        inverse_kinematics=inverse_kinematics,
+        characteristic_length=p.R_p, angular_coordinates=["phi"],
+        parameters=asdict(p),
+        skeleton=lambda x, q: [[A[i], elbows(q)[i], B] for i, B in enumerate(platform_points(x, p.R_p))]
+        + [[*platform_points(x, p.R_p), platform_points(x, p.R_p)[0]]],
+    )

@@ -1,0 +1,92 @@
+"""The 6-UPS Gough–Stewart platform: 6-DOF dynamics, the singular orientation, the laws."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from support import five_point_derivative
+from optsing import LinePath, PathTrajectory, api, certify, find_crossings, paper_method_law
+from optsing import rest_to_rest_quintic
+from optsing.verify import CertificationSettings, Verdict
+from optsing_problems.gough_stewart import GoughStewartParameters, gough_stewart, plucker_lines
+
+YAW_TURN = LinePath((0.0, 0.0, 0.5, 0.0, 0.0, 1.2), (0.0, 0.0, 0.5, 0.0, 0.0, 1.9))
+HOME = np.array([0.01, -0.02, 0.5, 0.05, -0.04, 0.3])
+
+
+@pytest.fixture(scope="module")
+def platform():
+    return gough_stewart()
+
+
+def test_power_balance_along_a_smooth_6dof_motion(platform):
+    """Σ τ_i q̇_i = dE/dt with gravity, orientation and all six legs moving."""
+    amp = np.array([0.02, 0.015, 0.03, 0.08, 0.06, 0.2])
+    freq = np.array([1.1, 1.7, 2.3, 1.3, 1.9, 0.7])
+
+    def motion(t, order=0):
+        t = np.asarray(t, dtype=float)[:, None]
+        wave = amp * freq**order * np.sin(freq * t + order * np.pi / 2)
+        return wave + (HOME if order == 0 else 0)
+
+    def energy(times):
+        x, xd = motion(times), motion(times, 1)
+        q = platform.joint_path(x)
+        return platform.energy(x, xd, q, platform.joint_velocity(x, xd, q))
+
+    t = np.linspace(0.0, 2.0, 21)
+    x, xd, xdd = motion(t), motion(t, 1), motion(t, 2)
+    q = platform.joint_path(x)
+    power = np.sum(platform.torque(x, xd, xdd, q) * platform.joint_velocity(x, xd, q), axis=1)
+    np.testing.assert_allclose(power, five_point_derivative(energy, t, 1e-3), rtol=0,
+                               atol=1e-7 * np.abs(power).max())
+
+
+def test_A_and_B_match_finite_differences(platform):
+    q, h = platform.inverse_kinematics(HOME), 1e-6
+    A_fd = np.column_stack([(platform.closure(HOME + h * e, q) - platform.closure(HOME - h * e, q))
+                            / (2 * h) for e in np.eye(6)])
+    B_fd = -np.column_stack([(platform.closure(HOME, q + h * e) - platform.closure(HOME, q - h * e))
+                             / (2 * h) for e in np.eye(6)])
+    np.testing.assert_allclose(platform.A(HOME, q), A_fd, atol=1e-8)
+    np.testing.assert_allclose(platform.B(HOME, q), B_fd, atol=1e-8)
+
+
+def test_singular_orientation_confirmed_by_the_plucker_lines(platform):
+    """optsing's search on A_t finds yaw = π/2; the rank of the six legs' Plücker lines,
+    computed from the geometry alone, drops there and only there."""
+    (crossing,) = find_crossings(platform, YAW_TURN, np.linspace(0.0, 1.0, 101))
+    x = YAW_TURN(crossing.u)
+    assert x[5] == pytest.approx(np.pi / 2, abs=1e-9)
+    sigma = np.linalg.svd(plucker_lines(GoughStewartParameters(), x), compute_uv=False)
+    assert sigma[-1] / sigma[0] < 1e-12
+    sigma_home = np.linalg.svd(plucker_lines(GoughStewartParameters(), HOME), compute_uv=False)
+    assert sigma_home[-1] / sigma_home[0] > 1e-2
+
+
+def test_the_parametrisation_singularity_is_not_a_type2_singularity(platform):
+    """det A = det A_t · det E with det E = cos(pitch): det A vanishes at pitch ±90° where
+    the mechanism is regular; optsing judges Type-2 on A_t."""
+    for pitch in (0.3, 1.2, 1.5):
+        x = np.array([0.0, 0.0, 0.55, 0.0, pitch, 0.4])
+        q = platform.inverse_kinematics(x)
+        A_t = platform.twist_jacobian(x, q)
+        assert platform.det_A(x, q) == pytest.approx(np.linalg.det(A_t) * np.cos(pitch), rel=1e-9)
+    ratio_t = [np.linalg.svd(platform.twist_jacobian(x, platform.inverse_kinematics(x)), compute_uv=False)
+               for x in (np.array([0.0, 0.0, 0.55, 0.0, 1.5, 0.4]),)]
+    assert ratio_t[0][-1] / ratio_t[0][0] > 1e-3  # regular, though cos(pitch) = 0.07
+
+
+def test_laws_and_minimum_time_plan(platform):
+    quick = CertificationSettings(samples=1001)
+    quintic = certify(platform, PathTrajectory(YAW_TURN, rest_to_rest_quintic(0.8)), settings=quick)
+    assert quintic.verdict is Verdict.NOT_PASSABLE
+    method = paper_method_law(platform, YAW_TURN, 0.8, 0.3, 3.0)
+    assert method.crossing_acceleration == pytest.approx(63.75, rel=1e-3)  # the weight's due
+    planned = certify(platform, PathTrajectory(YAW_TURN, method.law), settings=quick)
+    assert planned.verdict is Verdict.PASSABLE
+    report = api.solve(platform, YAW_TURN, 863.2, method.law,
+                       {"nodes": 30, "jerk_regularization": 1e-12}, settings={"samples": 1001})
+    assert report.success and report.certificate.verdict is Verdict.PASSABLE
+    assert report.result.duration < 0.5 * 0.8

@@ -26,7 +26,9 @@ from dataclasses import asdict, dataclass
 import casadi as ca
 import numpy as np
 
-from optsing import InputError, Mechanism, RigidBody, WorkingMode
+from optsing import Mechanism, RigidBody, WorkingMode
+
+from ._parameters import checked_parameters
 
 __all__ = ["GoughStewartParameters", "gough_stewart", "joint_points", "plucker_lines"]
 
@@ -111,13 +113,8 @@ def gough_stewart(**parameters: float) -> Mechanism:
     **parameters : float
         Overrides of :class:`GoughStewartParameters`.
     """
-    unknown = set(parameters) - set(GoughStewartParameters.__dataclass_fields__)
-    if unknown:
-        raise TypeError(f"gough_stewart: unknown parameter(s) {sorted(unknown)}")
-    p = GoughStewartParameters(**parameters)
-    for name, value in asdict(p).items():
-        if isinstance(value, bool) or not np.isfinite(value) or (value <= 0 and name != "gravity"):
-            raise InputError(f"gough_stewart: {name} must be a positive number")
+    p = checked_parameters(GoughStewartParameters, "gough_stewart", parameters,
+                           may_be_zero=("gravity",))
     a, b = joint_points(p)
     A = [ca.DM(v) for v in a]
 

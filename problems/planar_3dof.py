@@ -26,7 +26,9 @@ from dataclasses import asdict, dataclass
 import casadi as ca
 import numpy as np
 
-from optsing import InputError, Mechanism, PlanarRigidBody, WorkingMode
+from optsing import Mechanism, PlanarRigidBody, WorkingMode
+
+from ._parameters import checked_parameters
 
 __all__ = ["ThreeRPRParameters", "ThreeRRRParameters", "three_rpr", "three_rrr",
            "base_points", "platform_points", "leg_lines"]
@@ -66,12 +68,6 @@ class ThreeRRRParameters:
     I_distal: float = 0.003
 
 
-def _check(parameters) -> None:
-    for name, value in asdict(parameters).items():
-        if isinstance(value, bool) or not np.isfinite(value) or value <= 0:
-            raise InputError(f"{type(parameters).__name__}: {name} must be a positive number")
-
-
 def base_points(R_b: float) -> list[np.ndarray]:
     """The base joints A_i, m."""
     return [R_b * np.array([np.cos(a), np.sin(a)]) for a in ANGLES]
@@ -108,11 +104,7 @@ def three_rpr(**parameters: float) -> Mechanism:
     **parameters : float
         Overrides of :class:`ThreeRPRParameters`.
     """
-    unknown = set(parameters) - set(ThreeRPRParameters.__dataclass_fields__)
-    if unknown:
-        raise TypeError(f"three_rpr: unknown parameter(s) {sorted(unknown)}")
-    p = ThreeRPRParameters(**parameters)
-    _check(p)
+    p = checked_parameters(ThreeRPRParameters, "three_rpr", parameters)
     A = [ca.DM(a) for a in base_points(p.R_b)]
 
     def closure(x, q):
@@ -156,11 +148,7 @@ def three_rrr(**parameters: float) -> Mechanism:
     **parameters : float
         Overrides of :class:`ThreeRRRParameters`.
     """
-    unknown = set(parameters) - set(ThreeRRRParameters.__dataclass_fields__)
-    if unknown:
-        raise TypeError(f"three_rrr: unknown parameter(s) {sorted(unknown)}")
-    p = ThreeRRRParameters(**parameters)
-    _check(p)
+    p = checked_parameters(ThreeRRRParameters, "three_rrr", parameters)
     A = [ca.DM(a) for a in base_points(p.R_b)]
 
     def elbows(q):

@@ -540,15 +540,7 @@ class PathOcp:
             total = sum(N * layout.get(w, f"h{p}")[:, 0] for p, N in enumerate(split))
             constrain(total, self.final_time, self.final_time, "final_time")
         nlp = {"x": w, "f": objective, "g": ca.vertcat(*g)}
-        options = {
-            "print_time": False,
-            "ipopt.print_level": 0,
-            "ipopt.sb": "yes",
-            "ipopt.mu_strategy": "adaptive",
-            "ipopt.tol": 1e-9,
-            "ipopt.max_iter": 3000,
-        }
-        options.update({f"ipopt.{k}": v for k, v in self.ipopt_options.items()})
+        options = _ipopt_options(self.ipopt_options)
         solver = ca.nlpsol("path_ocp", "ipopt", nlp, options)
         warm_options = dict(options)
         warm_options.update({
@@ -727,6 +719,20 @@ class PathOcp:
                 "lam_g": np.asarray(solution["lam_g"]).ravel(),
             },
         )
+
+
+def _ipopt_options(extra: dict[str, Any]) -> dict[str, Any]:
+    """IPOPT's options for both transcriptions, with the user's on top (``max_iter`` …)."""
+    options = {
+        "print_time": False,
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "ipopt.mu_strategy": "adaptive",
+        "ipopt.tol": 1e-9,
+        "ipopt.max_iter": 3000,
+    }
+    options.update({f"ipopt.{k}": v for k, v in extra.items()})
+    return options
 
 
 def _trapezoid_weights(N: int) -> np.ndarray:
@@ -972,9 +978,7 @@ class FreePathOcp:
         if self.final_time is not None:
             total = sum(N * layout.get(w, f"h{p}")[:, 0] for p, N in enumerate(split))
             constrain(total, self.final_time, self.final_time)
-        options = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
-                   "ipopt.mu_strategy": "adaptive", "ipopt.tol": 1e-9, "ipopt.max_iter": 3000}
-        options.update({f"ipopt.{k}": v for k, v in self.ipopt_options.items()})
+        options = _ipopt_options(self.ipopt_options)
         solver = ca.nlpsol("free_path_ocp", "ipopt", {"x": w, "f": objective, "g": ca.vertcat(*g)},
                            options)
         built = {"layout": layout, "solver": solver, "lbw": lbw, "ubw": ubw,

@@ -9,15 +9,17 @@ import numpy as np
 from optsing import InputError
 
 
-def checked_parameters(cls, factory: str, overrides: dict, may_be_zero: tuple[str, ...] = ()):
-    """``cls(**overrides)`` with unknown names refused and every value a positive number.
+def checked_parameters(cls, factory: str, overrides: dict, may_be_zero: tuple[str, ...] = (),
+                       signed: tuple[str, ...] = ()):
+    """``cls(**overrides)`` with unknown names refused and every value a positive number
+    (zero allowed for ``may_be_zero``, any finite number for ``signed``).
 
     Raises
     ------
     TypeError
         An unknown parameter name (as a wrong keyword argument would).
     InputError
-        A value that is not a finite positive number (zero allowed for ``may_be_zero``).
+        A value that is not finite, or not positive where it must be.
     """
     unknown = set(overrides) - {f.name for f in fields(cls)}
     if unknown:
@@ -25,6 +27,8 @@ def checked_parameters(cls, factory: str, overrides: dict, may_be_zero: tuple[st
     parameters = cls(**overrides)
     for name, value in asdict(parameters).items():
         allowed_zero = name in may_be_zero and value == 0
-        if isinstance(value, bool) or not np.isfinite(value) or (value <= 0 and not allowed_zero):
+        if isinstance(value, bool) or not np.isfinite(value):
+            raise InputError(f"{factory}: {name} must be a finite number, got {value!r}")
+        if value <= 0 and not allowed_zero and name not in signed:
             raise InputError(f"{factory}: {name} must be a positive number, got {value!r}")
     return parameters

@@ -1,0 +1,218 @@
+"""PAMINSA (the paper's Section 3.2, appendices A–D): the model, its loci, its condition."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from support import five_point_derivative
+from optsing import LinePath, find_crossings, null_direction, workspace_map
+from optsing_problems.paminsa import (GAMMA, PaminsaParameters, _legs, leg_lines, paminsa,
+                                      singular_circle_radius)
+
+PARAMS = PaminsaParameters()
+HOME = np.array([0.04, -0.03, -0.45, 0.12])
+P_S = np.array([0.25, 0.0, -0.45, 0.0])
+#: Case (b): every position is singular at this orientation.
+PHI_B = float(np.arccos(PARAMS.R_pl / PARAMS.R_b))
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return paminsa()
+
+
+def _motion(t, order=0):
+    """A smooth motion of all four coordinates around HOME, inside one Type-2-free region."""
+    amp = np.array([0.04, 0.03, 0.05, 0.15])
+    freq = np.array([1.3, 1.9, 2.3, 1.1])
+    t = np.asarray(t, dtype=float)[:, None]
+    wave = amp * freq**order * np.sin(freq * t + 0.4 + order * np.pi / 2)
+    return wave + (HOME if order == 0 else 0)
+
+
+def test_power_balance_with_gravity_along_a_4dof_motion(robot):
+    """Σ τ_i q̇_i = dE/dt, E the bodies' kinetic plus potential energy."""
+
+    def energy(times):
+        x, xd = _motion(times), _motion(times, 1)
+        q = robot.joint_path(x)
+        return robot.energy(x, xd, q, robot.joint_velocity(x, xd, q))
+
+    t = np.linspace(0.0, 2.5, 26)
+    x, xd, xdd = _motion(t), _motion(t, 1), _motion(t, 2)
+    q = robot.joint_path(x)
+    power = np.sum(robot.torque(x, xd, xdd, q) * robot.joint_velocity(x, xd, q), axis=1)
+    np.testing.assert_allclose(power, five_point_derivative(energy, t, 1e-3), rtol=0,
+                               atol=1e-8 * np.abs(power).max())
+    assert np.abs(power).max() > 1.0  # the test moves the robot against gravity
+
+
+def test_A_and_B_match_finite_differences_of_the_closure(robot):
+    q, h = robot.inverse_kinematics(HOME), 1e-6
+    A_fd = np.column_stack([(robot.closure(HOME + h * e, q) - robot.closure(HOME - h * e, q))
+                            / (2 * h) for e in np.eye(4)])
+    B_fd = -np.column_stack([(robot.closure(HOME, q + h * e) - robot.closure(HOME, q - h * e))
+                             / (2 * h) for e in np.eye(4)])
+    np.testing.assert_allclose(robot.A(HOME, q), A_fd, atol=1e-9)
+    np.testing.assert_allclose(robot.B(HOME, q), B_fd, atol=1e-9)
+
+
+def _appendix_d(x, q):
+    """Appendix D's 6 × 6 A and 6 × 4 B as printed, twist ``(v_x, v_y, v_z, ω_x, ω_y, ω_z)``."""
+    A, rho = np.zeros((6, 6)), []
+    for i, g in enumerate(GAMMA):
+        PC = np.array([PARAMS.R_pl * np.cos(x[3] + g), PARAMS.R_pl * np.sin(x[3] + g),
+                       PARAMS.L_c])
+        d = np.array([np.cos(q[i]), np.sin(q[i]), 0.0])
+        A[i] = [np.sin(q[i]), -np.cos(q[i]), 0.0, -PC[2] * d[0], -PC[2] * d[1], -PC @ d]
+        A[3 + i] = [0.0, 0.0, -1.0, PC[1], -PC[0], 0.0]
+        C = x[:3] + PC
+        rho.append(np.hypot(C[0] - PARAMS.R_b * np.cos(g), C[1] - PARAMS.R_b * np.sin(g)))
+    B = np.zeros((6, 4))
+    B[:3, :3] = np.diag(rho)
+    B[3:, 3] = PARAMS.k
+    return A, B
+
+
+@pytest.mark.parametrize("x", [HOME, P_S, np.array([0.3, 0.0, -0.45, 0.0]),
+                               np.array([-0.06, 0.08, -0.38, -0.3])])
+def test_appendix_d_matrices_are_recovered(robot, x):
+    """optsing's A and B are appendix D's, rows 1–4 and columns (v_x, v_y, v_z, ω_z), with
+    B's sign flipped (the appendix writes A v + B q̇ = 0); its rows 5–6 repeat row 4."""
+    q = robot.inverse_kinematics(x)
+    A_d, B_d = _appendix_d(x, q)
+    np.testing.assert_allclose(robot.A(x, q), A_d[:4][:, [0, 1, 2, 5]], atol=1e-12)
+    np.testing.assert_allclose(robot.B(x, q), -B_d[:4], atol=1e-12)
+    np.testing.assert_allclose(A_d[4:, [0, 1, 2, 5]], A_d[[3, 3], :][:, [0, 1, 2, 5]])
+
+
+def _velocity(expr, X, Q, XD, QD):
+    return ca.jtimes(expr, ca.vertcat(X, Q), ca.vertcat(XD, QD))
+
+
+def test_kinetic_and_potential_energy_match_appendices_b_and_c(robot):
+    """The bodies' T and V against eqs. (42)–(49) with appendix B's C_v and appendix C's
+    C_c, corrected as DESIGN.md §7 says (C_c6 on q̇_v², C_c11 on ε̇², 2 m_7 in C_c4).
+    The paper's formulas only see points 5 and 9 and the angles: an independent sum."""
+    p, k = PARAMS, PARAMS.k
+    X, Q, XD, QD = (ca.SX.sym(n, 4) for n in ("x", "q", "xd", "qd"))
+    legs = _legs(p, X, Q)
+    Cc1 = 0.5 * (p.m_4 / k**2 + p.m_5 + p.m_7 / (k * (k - 1)) ** 2 + p.m_8 / (k - 1) ** 2
+                 + p.m_B3 * (k - 2) ** 2 / (2 * k * (k - 1)) ** 2 + p.m_B4 / 4
+                 + p.m_B7 * (k + 1) ** 2 / (2 * k * (k - 1)) ** 2 + p.m_B8 / (2 * (k - 1)) ** 2)
+    Cc2 = 0.5 * ((p.m_2 + p.m_3 + p.m_4 + p.m_7) / k**2 + p.m_5 + (p.m_B1 + p.m_B7) / (4 * k**2)
+                 + (p.m_B2 + p.m_B3) / k**2 + p.m_B4 / 4)
+    Cc3 = 0.5 * ((k - 1) ** 2 * p.m_4 / k**2 + p.m_7 / k**2 + p.m_9
+                 + p.m_B3 * (k - 2) ** 2 / (4 * k**2) + p.m_B4 / 4 + p.m_B7 / (4 * k**2)
+                 + p.m_B8 / 4)
+    Cc4 = 0.5 * (2 * (k - 1) * p.m_4 / k**2 + 2 * p.m_7 / (k**2 * (k - 1))  # printed: m_7
+                 + p.m_B3 * (k - 2) ** 2 / (2 * k**2 * (k - 1)) + p.m_B4 / 2
+                 + p.m_B7 * (k + 1) / (2 * k**2 * (k - 1)) - p.m_B8 / (2 * (k - 1)))
+    Cc5 = 0.5 * ((4 * ((k - 1) * p.m_4 - p.m_7) - p.m_B7 + 2 * p.m_B3 * (k - 2)) / (2 * k**2)
+                 + p.m_B4 / 2)
+    Cc6, Cc7, Cc8 = p.m_B1 / 8, p.m_B1 / (4 * k), p.m_B10 * p.L_B10**2 / 8
+    Cc9, Cc10 = (p.I_YY_B4 + p.I_YY_B7) / 2, (p.I_XX_B4 + p.I_XX_B7) / 2
+    Cc11, Cc12 = (p.I_YY_B3 + p.I_YY_B8) / 2, (p.I_XX_B3 + p.I_XX_B8) / 2
+    Cc13 = (p.I_B2 + p.I_B10) / 2
+    Cv1 = p.gravity * (p.m_5 + (p.m_2 + p.m_3 + p.m_4 + p.m_7) / k + p.m_B4 / 2
+                       + (p.m_B1 + p.m_B7) / (2 * k) + (p.m_B2 + p.m_B3) / k)
+    Cv2 = p.gravity * (((k - 1) * p.m_4 - p.m_7 + k * p.m_9) / k
+                       + ((k - 2) * p.m_B3 - p.m_B7) / (2 * k) + (p.m_B4 + p.m_B8) / 2)
+    Cv3 = p.gravity * p.m_B1 / 2
+    T = 0.5 * (p.m_pl * ca.sumsqr(XD[:3]) + p.I_pl * XD[3] ** 2)
+    V = p.m_pl * p.gravity * X[2] + 3 * Cv3 * Q[3]
+    for i, leg in enumerate(legs):
+        v5, v9 = (_velocity(leg[n], X, Q, XD, QD) for n in ("5", "9"))
+        in_plane = lambda a, b: ca.atan2(-(b - a)[2], ca.dot(b - a, leg["d"]))  # noqa: E731
+        eps, zeta = in_plane(leg["8"], leg["9"]), in_plane(leg["9"], leg["5"])
+        eps_d, zeta_d = (_velocity(a, X, Q, XD, QD) for a in (eps, zeta))
+        qd = QD[i]
+        T += (Cc1 * ca.sumsqr(v5[:2]) + Cc2 * v5[2] ** 2 + Cc3 * ca.sumsqr(v9)
+              + Cc4 * ca.dot(v5[:2], v9[:2]) + Cc5 * v5[2] * v9[2] + Cc6 * QD[3] ** 2
+              + Cc7 * v5[2] * QD[3] + Cc8 * qd**2
+              + Cc9 * zeta_d**2 + Cc11 * eps_d**2
+              + qd**2 * (Cc13 + Cc10 * ca.sin(zeta) ** 2 + Cc9 * ca.cos(zeta) ** 2
+                         + Cc12 * ca.sin(eps) ** 2 + Cc11 * ca.cos(eps) ** 2))
+        V += Cv1 * leg["5"][2] + Cv2 * leg["9"][2]
+    paper = ca.Function("paper", [X, XD, Q, QD], [T - V])
+    rng = np.random.default_rng(7)
+    lagrangian = robot.functions.lagrangian
+    for x in (HOME, P_S, np.array([-0.05, 0.1, -0.5, -0.2])):
+        q = robot.inverse_kinematics(x)
+        xd = rng.normal(size=4) * [0.3, 0.3, 0.2, 1.0]
+        qd = robot.joint_velocity(x, xd, q)
+        kinetic = float(lagrangian(x, xd, q, qd) - lagrangian(x, 0 * xd, q, 0 * qd))
+        expected = float(paper(x, xd, q, qd) - paper(x, 0 * xd, q, 0 * qd))
+        assert kinetic == pytest.approx(expected, rel=1e-12)
+        # V up to appendix B's constant C_v4: compare differences between poses.
+        potential = -float(lagrangian(x, 0 * xd, q, 0 * qd) - lagrangian(HOME, 0 * xd,
+                           robot.inverse_kinematics(HOME), 0 * qd))
+        expected_v = -float(paper(x, 0 * xd, q, 0 * qd) - paper(HOME, 0 * xd,
+                            robot.inverse_kinematics(HOME), 0 * qd))
+        assert potential == pytest.approx(expected_v, rel=1e-12, abs=1e-12)
+
+
+@pytest.mark.parametrize("phi", [0.0, 0.4, -0.7, 0.9])
+def test_the_circle_of_eq_40_is_found_by_the_locus_search(robot, phi):
+    """Along rays from the base centre, optsing's crossing search (det A sign changes,
+    Brent) lands on x² + y² = R_pl² + R_b² − 2 R_pl R_b cos φ, and nowhere else."""
+    radius = singular_circle_radius(PARAMS, phi)
+    for theta in np.linspace(0.0, 2 * np.pi, 5, endpoint=False) + 0.3:
+        ray = np.array([np.cos(theta), np.sin(theta), 0.0, 0.0])
+        start = np.array([0.0, 0.0, -0.45, phi]) + 0.7 * radius * ray
+        path = LinePath(tuple(start), tuple(start + 0.38 * radius * ray))
+        crossings = find_crossings(robot, path, np.linspace(0.0, 1.0, 41))
+        assert len(crossings) == 1
+        x = path(crossings[0].u)
+        assert np.hypot(x[0], x[1]) == pytest.approx(radius, abs=1e-9)
+
+
+def test_case_b_every_position_is_singular_at_phi_acos_rpl_over_rb(robot):
+    """At φ = acos(R_pl/R_b) A is singular wherever the platform is; a degree away, not."""
+    rng = np.random.default_rng(3)
+    for xy in rng.uniform(-0.12, 0.12, size=(6, 2)):
+        for phi, singular in ((PHI_B, True), (PHI_B - np.radians(1.0), False)):
+            x = np.array([xy[0], xy[1], -0.45, phi])
+            sigma = np.linalg.svd(robot.twist_jacobian(x, robot.inverse_kinematics(x)),
+                                  compute_uv=False)
+            assert (sigma[-1] / sigma[0] < 1e-12) == singular
+
+
+def test_the_uncontrollable_motion_at_ps_is_a_rotation_about_the_wrenches_meeting_point(robot):
+    """t_s at P_s = (0.25, 0) is a rotation about the vertical axis through the point
+    where the legs' wrench lines meet, computed from the geometry alone (leg_lines)."""
+    q = robot.inverse_kinematics(P_S)
+    t_s, sigma = null_direction(robot, P_S, q)
+    assert sigma[-1] / sigma[0] < 1e-14
+    assert t_s[2] == pytest.approx(0.0, abs=1e-14)
+    # Lines through 5_i along n_i: W × n_i = 5_i × n_i (planar cross products).
+    lines = leg_lines(PARAMS, P_S)
+    W, *_ = np.linalg.lstsq(np.column_stack([lines[:, 1], -lines[:, 0]]),
+                            lines[:, 2] + P_S[0] * lines[:, 1] - P_S[1] * lines[:, 0],
+                            rcond=None)
+    np.testing.assert_allclose(W, [0.15, 0.0], atol=1e-12)
+    # The platform point's velocity is ω e_z × (P − W): the paper's (v_y, ω_z) = (0.1, 1).
+    omega = t_s[3]
+    np.testing.assert_allclose(t_s[:2], omega * np.array([-(P_S[1] - W[1]), P_S[0] - W[0]]),
+                               atol=1e-12)
+    np.testing.assert_allclose(t_s / omega, [0.0, 0.1, 0.0, 1.0], atol=1e-12)
+
+
+def test_locus_map_in_the_plane_phi_0_shows_the_circle(robot):
+    """The workspace map at φ = 0 (the paper's Fig. 8–9 plane): det A changes sign on
+    the circle of radius R_b − R_pl = 0.25 m and only there."""
+    ws = workspace_map(robot, ((-0.3, 0.3), (-0.3, 0.3)), 61, (0, 1), [0.0, 0.0, -0.45, 0.0])
+    U, V = np.meshgrid(ws.u, ws.v)
+    r = np.hypot(U, V)
+    inside, outside = ws.reachable & (r < 0.23), ws.reachable & (r > 0.27)
+    assert inside.sum() > 100 and outside.sum() > 100
+    assert np.all(np.sign(ws.det_A[inside]) == np.sign(ws.det_A[inside][0]))
+    assert np.all(np.sign(ws.det_A[outside]) == -np.sign(ws.det_A[inside][0]))
+
+
+def test_an_out_of_reach_pose_is_reported(robot):
+    """Beyond the pantograph's reach (|9 − 8| + |9 − 5| < |8 − 5|) the pose is unreachable."""
+    _, ok = robot.reachable(np.array([[0.0, 0.0, -0.45, 0.0], [0.0, 0.0, -1.2, 0.0]]))
+    assert ok.tolist() == [True, False]

@@ -48,6 +48,8 @@ from .singularity import (
     find_crossings,
     null_direction,
     path_condition,
+    PointCondition,
+    point_condition,
     workspace_map,
 )
 from . import api
@@ -117,6 +119,8 @@ __all__ = [
     "find_crossings",
     "null_direction",
     "path_condition",
+    "PointCondition",
+    "point_condition",
     "workspace_map",
     "CertificationSettings",
     "Certificate",

@@ -25,7 +25,7 @@ import casadi as ca
 import numpy as np
 
 from . import plots
-from .errors import InputError
+from .errors import InputError, Type1SingularityError, UnreachablePoseError
 from .laws import paper_method_law
 from .mechanism import Mechanism, MotionSamples
 from .ocp import FreePathOcp, OcpResult, OcpStatus, PathOcp
@@ -83,6 +83,10 @@ class PaperMethodRequest:
     crossing_rate : float
         ``ṡ`` at the crossing, 1/s.
     name : str
+    pieces : {1, 2}
+        One degree-8 polynomial, or two degree-6 pieces (:func:`paper_method_law`).
+    crossing_jerk : float
+        ``s⃛`` at the crossing, 1/s³ (two pieces only).
     """
 
     path: GeometricPath
@@ -90,11 +94,14 @@ class PaperMethodRequest:
     crossing_time: float
     crossing_rate: float
     name: str = "paper_method"
+    pieces: int = 1
+    crossing_jerk: float = 0.0
 
     def resolve(self, mechanism: Mechanism) -> tuple[PathTrajectory, dict[str, Any]]:
         try:
             built = paper_method_law(mechanism, self.path, self.duration, self.crossing_time,
-                                     self.crossing_rate, self.name)
+                                     self.crossing_rate, self.name, pieces=self.pieces,
+                                     crossing_jerk=self.crossing_jerk)
         except InputError as exc:
             raise InputError(f"{self.name}: {exc}") from None
         notes = {
@@ -279,15 +286,20 @@ class AnalysisReport:
     ----------
     mechanism : Mechanism
     certificates : list of Certificate
+        Of the trajectories the robot can follow.
     workspace : WorkspaceMap or None
     summary : dict
         What ``summary.json`` holds (JSON-ready).
+    out_of_reach : dict of str to str
+        The trajectories that leave the reachable set (verdict ``out_of_reach``), by
+        name, with the reason.
     """
 
     mechanism: Mechanism
     certificates: list[Certificate]
     workspace: WorkspaceMap | None
     summary: dict[str, Any]
+    out_of_reach: dict[str, str]
 
 
 def analyze(
@@ -330,16 +342,28 @@ def analyze(
     annotations = {name: {**notes.get(name, {}), **(annotations or {}).get(name, {})}
                    for name in {*notes, *(annotations or {})}}
     settings = _settings(settings)
-    certificates = [certify(mechanism, traj, torque_limit, settings) for traj in trajectories]
-    entries = []
-    for traj, cert in zip(trajectories, certificates):
-        entry = cert.to_dict()
+    certificates, out_of_reach, entries = [], {}, []
+    for traj in trajectories:
+        try:
+            cert = certify(mechanism, traj, torque_limit, settings)
+        except (UnreachablePoseError, Type1SingularityError) as exc:
+            # A law that leaves the workspace is a finding, not a failed analysis.
+            out_of_reach[traj.name] = str(exc)
+            entry = _out_of_reach_entry(mechanism, traj, str(exc))
+        else:
+            certificates.append(cert)
+            entry = cert.to_dict()
+            entry["csv"] = f"{cert.name}.csv"
         law = getattr(traj, "law", None)
         if law is not None and hasattr(law, "coefficients"):
-            entry["coefficients"] = list(law.coefficients)
-        entry.update(annotations.get(cert.name, {}))
-        entry["csv"] = f"{cert.name}.csv"
+            entry["coefficients"] = [list(c) if isinstance(c, tuple) else c
+                                     for c in law.coefficients]
+            if hasattr(law, "breaks"):
+                entry["breaks"] = list(law.breaks)
+        entry.update(annotations.get(traj.name, {}))
         entries.append(entry)
+    if not certificates:
+        raise InputError(f"no trajectory stays in reach: {next(iter(out_of_reach.values()))}")
     ws = None
     if workspace is not None:
         ws = workspace_map(mechanism, workspace.bounds, workspace.resolution, workspace.axes,
@@ -351,7 +375,7 @@ def analyze(
         "versions": versions(),
         "config": dict(config or {}),
     }
-    report = AnalysisReport(mechanism, certificates, ws, summary)
+    report = AnalysisReport(mechanism, certificates, ws, summary, out_of_reach)
     if out_dir is not None:
         figures = {"torques.png": plots.torque_figure(mechanism, certificates)}
         if ws is not None:
@@ -365,6 +389,19 @@ def analyze(
                 plots.save(figure, stage / filename)
             write_json(stage / "summary.json", summary)
     return report
+
+
+def _out_of_reach_entry(mechanism: Mechanism, trajectory: Trajectory, reason: str) -> dict:
+    """The summary entry of a trajectory the robot cannot follow: why, and how far it goes."""
+    x = np.atleast_2d(trajectory(np.linspace(0.0, trajectory.duration, 2001)))
+    return {
+        "name": trajectory.name,
+        "duration": float(trajectory.duration),
+        "verdict": Verdict.OUT_OF_REACH.value,
+        "reason": reason,
+        "coordinate_range": {name: [float(x[:, j].min()), float(x[:, j].max())]
+                             for j, name in enumerate(mechanism.platform_coordinates)},
+    }
 
 
 def _sampled_paths(trajectories: Sequence[Trajectory]) -> list[tuple[str, np.ndarray]]:

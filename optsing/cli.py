@@ -84,14 +84,18 @@ def _inverse_dynamics(args: argparse.Namespace) -> int:
 
 def _analyze(args: argparse.Namespace) -> int:
     report = _job(args, AnalyzeConfig, api.analyze)
-    print(f"{'law':>16}  {'duration':>8}  {'verdict':<15}  {'peak |tau|':<22}  {'k (max)':>9}  residual")
+    print(f"{'law':>24}  {'duration':>8}  {'verdict':<15}  {'peak |tau|':<22}  {'k (max)':>9}  residual")
     for entry in report.summary["trajectories"]:
+        if entry["verdict"] == "out_of_reach":
+            print(f"{entry['name']:>24}  {entry['duration']:8.3g}  out_of_reach     "
+                  f"{entry['reason']}")
+            continue
         peaks = ", ".join(f"{p:.4g}" for p in entry["peak_torque"])
         ks = [max(c["singular_coefficient"]) for c in entry["crossings"]]
         residuals = [c["residual"] for c in entry["crossings"]]
         k = f"{max(ks):.2e}" if ks else "-"
         r = ", ".join(f"{v:.2e}" for v in residuals) or "-"
-        print(f"{entry['name']:>16}  {entry['duration']:8.3g}  {entry['verdict']:<15}  "
+        print(f"{entry['name']:>24}  {entry['duration']:8.3g}  {entry['verdict']:<15}  "
               f"[{peaks}]{'':<{max(0, 20 - len(peaks))}}  {k:>9}  {r}")
     print(f"wrote {args.out}")
     return EXIT_OK

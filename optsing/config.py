@@ -42,7 +42,8 @@ from .errors import ConfigError, InputError
 from .mechanism import Mechanism
 from .ocp import BoundaryState, ConditionForm, Objective
 from .simulate import Controller, Perturbation
-from .trajectory import GeometricPath, LinePath, PathTrajectory, PolynomialLaw, rest_to_rest_quintic
+from .trajectory import (GeometricPath, LinePath, PathTrajectory, PiecewisePolynomialLaw,
+                         PolynomialLaw, rest_to_rest_quintic)
 
 __all__ = [
     "MECHANISM_ENTRY_POINT_GROUP",
@@ -51,6 +52,7 @@ __all__ = [
     "LinePathSpec",
     "QuinticLawSpec",
     "PolynomialLawSpec",
+    "PiecewisePolynomialLawSpec",
     "PaperMethodLawSpec",
     "CertificationSpec",
     "WorkspaceMapSpec",
@@ -191,38 +193,113 @@ class QuinticLawSpec(_Spec):
         return rest_to_rest_quintic(self.duration, self.name), {}
 
 
+def _coordinate_to_path(mechanism: Mechanism, path: GeometricPath, variable: str | None
+                        ) -> tuple[float, float]:
+    """``(offset, span)`` with ``s = (x_j − offset) / span`` for the platform coordinate
+    named ``variable`` on a line path (``(0, 1)`` for ``s`` itself)."""
+    if variable is None:
+        return 0.0, 1.0
+    names = list(mechanism.platform_coordinates)
+    if variable not in names:
+        raise InputError(f"variable: {variable!r} is not a platform coordinate of "
+                          f"{mechanism.name!r} ({', '.join(names)})")
+    j = names.index(variable)
+    start, goal = float(path(0.0)[j]), float(path(1.0)[j])
+    if not isinstance(path, LinePath) or start == goal:
+        raise InputError(f"variable: {variable!r} does not change along the path, so a law "
+                          "in it does not give s")
+    return start, goal - start
+
+
+def _as_path_law(coefficients, offset: float, span: float) -> list[float]:
+    """Coefficients of ``x_j(t)`` (ascending powers) as coefficients of ``s(t)``."""
+    return [(c - (offset if k == 0 else 0.0)) / span for k, c in enumerate(coefficients)]
+
+
 class PolynomialLawSpec(_Spec):
-    """A polynomial ``s(t)``, coefficients in ascending powers of ``t`` (s)."""
+    """A polynomial ``s(t)``, coefficients in ascending powers of ``t`` (s); or, with
+    ``variable``, a polynomial in that platform coordinate (e.g. the paper's ``x(t)`` in m
+    along a line)."""
 
     kind: Literal["polynomial"]
     name: Name
     duration: PositiveFloat
     coefficients: list[Number] = Field(min_length=1)
+    variable: str | None = None
     source: str | None = None
 
     def build(self, mechanism: Mechanism, path: GeometricPath) -> tuple[PolynomialLaw, dict]:
-        return PolynomialLaw(tuple(self.coefficients), self.duration, self.name), {}
+        offset, span = _coordinate_to_path(mechanism, path, self.variable)
+        return PolynomialLaw(tuple(_as_path_law(self.coefficients, offset, span)),
+                             self.duration, self.name), {}
+
+
+class PiecewisePolynomialLawSpec(_Spec):
+    """Polynomial pieces between ``breaks`` (``0 = t_0 < ... < t_J``, the last is the
+    duration), each in ascending powers of its local time ``t − t_j``; in ``s`` or, with
+    ``variable``, in that platform coordinate."""
+
+    kind: Literal["piecewise_polynomial"]
+    name: Name
+    breaks: list[Number] = Field(min_length=2)
+    pieces: list[list[Number]] = Field(min_length=1)
+    variable: str | None = None
+    source: str | None = None
+
+    @model_validator(mode="after")
+    def _one_piece_per_interval(self) -> "PiecewisePolynomialLawSpec":
+        if len(self.pieces) != len(self.breaks) - 1:
+            raise ValueError(f"{len(self.breaks)} breaks need {len(self.breaks) - 1} pieces, "
+                             f"got {len(self.pieces)}")
+        if self.breaks[0] != 0 or any(b <= a for a, b in zip(self.breaks, self.breaks[1:])):
+            raise ValueError("breaks must increase strictly from 0")
+        if any(not piece for piece in self.pieces):
+            raise ValueError("every piece needs at least one coefficient")
+        return self
+
+    def build(self, mechanism: Mechanism, path: GeometricPath
+              ) -> tuple[PiecewisePolynomialLaw, dict]:
+        offset, span = _coordinate_to_path(mechanism, path, self.variable)
+        width = max(len(piece) for piece in self.pieces)
+        rows = [_as_path_law(piece + [0.0] * (width - len(piece)), offset, span)
+                for piece in self.pieces]
+        return PiecewisePolynomialLaw(tuple(self.breaks), rows, self.name), {}
 
 
 class PaperMethodLawSpec(_Spec):
-    """The paper's method (eqs. 29–37) with the condition optsing derives on the path."""
+    """The paper's method (eqs. 29–37; 52–63) with the condition optsing derives on the
+    path: one degree-8 polynomial, or (``pieces: 2``) two degree-6 pieces joined at the
+    crossing. With ``variable``, ``crossing_rate`` and ``crossing_jerk`` are in that
+    platform coordinate's units per s (per s³), else in ``s``."""
 
     kind: Literal["paper_method"]
     name: Name
     duration: PositiveFloat
     crossing_time: PositiveFloat
     crossing_rate: Number
+    pieces: Literal[1, 2] = 1
+    crossing_jerk: Number = 0.0
+    variable: str | None = None
     source: str | None = None
+
+    @model_validator(mode="after")
+    def _jerk_with_two_pieces(self) -> "PaperMethodLawSpec":
+        if self.pieces == 1 and self.crossing_jerk != 0.0:
+            raise ValueError("crossing_jerk goes with pieces: 2 (one polynomial has no free jerk)")
+        return self
 
     def build(self, mechanism: Mechanism, path: GeometricPath) -> tuple[PaperMethodRequest, dict]:
         # Built by the API when used: the config only describes it.
+        _, span = _coordinate_to_path(mechanism, path, self.variable)
         return PaperMethodRequest(
-            path, self.duration, self.crossing_time, self.crossing_rate, self.name
+            path, self.duration, self.crossing_time, self.crossing_rate / span, self.name,
+            self.pieces, self.crossing_jerk / span,
         ), {}
 
 
 LawSpec = Annotated[
-    Union[QuinticLawSpec, PolynomialLawSpec, PaperMethodLawSpec], Field(discriminator="kind")
+    Union[QuinticLawSpec, PolynomialLawSpec, PiecewisePolynomialLawSpec, PaperMethodLawSpec],
+    Field(discriminator="kind"),
 ]
 
 

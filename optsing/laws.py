@@ -19,7 +19,7 @@ import numpy as np
 from .errors import InputError
 from .mechanism import Mechanism
 from .singularity import PathCondition, find_crossings, path_condition
-from .trajectory import GeometricPath, PolynomialLaw
+from .trajectory import GeometricPath, PiecewisePolynomialLaw, PolynomialLaw
 
 __all__ = ["DerivativeCondition", "polynomial_through", "PaperMethodLaw", "paper_method_law"]
 
@@ -101,7 +101,8 @@ class PaperMethodLaw:
 
     Attributes
     ----------
-    law : PolynomialLaw
+    law : PolynomialLaw or PiecewisePolynomialLaw
+        One degree-8 polynomial, or two degree-6 pieces joined at the crossing.
     condition : PathCondition
         The condition at the crossing, as optsing derives it.
     crossing_time : float
@@ -112,7 +113,7 @@ class PaperMethodLaw:
         ``s̈`` at the crossing that the condition demands, 1/s².
     """
 
-    law: PolynomialLaw
+    law: PolynomialLaw | PiecewisePolynomialLaw
     condition: PathCondition
     crossing_time: float
     crossing_rate: float
@@ -127,13 +128,20 @@ def paper_method_law(
     crossing_rate: float,
     name: str = "paper_method",
     grid: int = 401,
+    pieces: int = 1,
+    crossing_jerk: float = 0.0,
 ) -> PaperMethodLaw:
-    """The paper's eqs. (29)–(37) for a path with one Type-2 crossing.
+    """The paper's eqs. (29)–(37) (5R) and (52)–(63) (PAMINSA) for a path with one
+    Type-2 crossing.
 
     Rest-to-rest (``s, ṡ, s̈ = 0, 0, 0`` at 0 and ``1, 0, 0`` at ``duration``), and at
     ``crossing_time``: ``s = s*`` (the crossing that :func:`find_crossings` finds on
     the path), ``ṡ = crossing_rate``, and ``s̈`` from the derived condition
-    ``α s̈ + β ṡ² + γ = 0``. Nine conditions, so a degree-8 polynomial.
+    ``α s̈ + β ṡ² + γ = 0``. Nine conditions, so a degree-8 polynomial; or, with
+    ``pieces=2`` (the paper's eqs. 62–63), a degree-6 polynomial on each side of the
+    crossing, each with the rest conditions at its end and, at the crossing, the same
+    ``s*, ṡ, s̈`` and jerk ``crossing_jerk`` (the paper's printed pieces have zero jerk
+    there): so the law is C³ at the crossing.
 
     Parameters
     ----------
@@ -148,6 +156,10 @@ def paper_method_law(
     name : str, optional
     grid : int, optional
         Samples of ``s`` for the crossing search.
+    pieces : {1, 2}, optional
+        One polynomial, or two joined at the crossing.
+    crossing_jerk : float, optional
+        ``s⃛`` at the crossing, 1/s³, for ``pieces=2``.
 
     Raises
     ------
@@ -167,6 +179,23 @@ def paper_method_law(
     if abs(condition.alpha) <= 1e-12 * max(abs(condition.beta), abs(condition.gamma), 1e-300):
         raise InputError("the condition does not involve s̈ at the crossing (alpha = 0)")
     sdd = condition.acceleration_for(crossing_rate)
+    if pieces == 2:
+        crossing = [DerivativeCondition(0.0, k, v) for k, v in
+                    enumerate((condition.s, crossing_rate, sdd, crossing_jerk))]
+        first = polynomial_through(
+            [DerivativeCondition(0.0, k, 0.0) for k in range(3)]
+            + [DerivativeCondition(crossing_time, c.order, c.value) for c in crossing],
+            crossing_time)
+        rest = duration - crossing_time
+        second = polynomial_through(
+            crossing + [DerivativeCondition(rest, k, v) for k, v in enumerate((1.0, 0.0, 0.0))],
+            rest)
+        law = PiecewisePolynomialLaw((0.0, float(crossing_time), float(duration)),
+                                     (first.coefficients, second.coefficients), name)
+        return PaperMethodLaw(law, condition, float(crossing_time), float(crossing_rate),
+                              float(sdd))
+    if pieces != 1:
+        raise InputError(f"pieces must be 1 or 2, got {pieces!r}")
     conditions = [
         DerivativeCondition(0.0, 0, 0.0),
         DerivativeCondition(duration, 0, 1.0),

@@ -810,7 +810,7 @@ class Mechanism:
             raise Type1SingularityError(
                 f"the path of {self.name!r} leaves the reachable set{self._in_mode()} "
                 f"between {_fmt(xs[k - 1])} and {_fmt(xs[k])}: it reaches a Type-1 "
-                "singularity (det B = 0) there"
+                "singularity (a leg at the end of its reach) there"
             )
         det_B = np.atleast_1d(self.det_B(xs, qs))
         flips = np.nonzero(np.sign(det_B[1:]) != np.sign(det_B[:-1]))[0]

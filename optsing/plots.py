@@ -34,7 +34,7 @@ def save(figure: Figure, path: str | Path, dpi: int = 130) -> None:
 def torque_figure(mechanism: Mechanism, certificates: Sequence[Certificate]) -> Figure:
     """Input efforts against time, one panel per drive, one line per trajectory.
 
-    The vertical range is set by the certified peaks (which leave out the window of
+    Each panel's vertical range is set by the certified peaks (which leave out the window of
     an unbounded crossing), so that a law whose torque grows without bound near the
     crossing shows as a spike leaving the panel (the paper's Fig. 5) while the
     bounded laws stay readable (Fig. 4). Crossings are marked; limits drawn.
@@ -42,11 +42,14 @@ def torque_figure(mechanism: Mechanism, certificates: Sequence[Certificate]) -> 
     n = mechanism.n
     fig = Figure(figsize=(9, 2.6 * n + 0.6), layout="constrained")
     axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
-    top = max((float(np.max(c.peak_torque)) for c in certificates), default=1.0)
+    # Per drive: a robot's drives may differ in kind and size (N·m and N).
+    tops = np.max([c.peak_torque for c in certificates], axis=0) if certificates else np.ones(n)
     for c in certificates:
-        top = max(top, float(np.max(c.torque_limit)) if c.torque_limit is not None else 0.0)
-    top = 1.25 * top if top > 0 else 1.0
+        if c.torque_limit is not None:
+            tops = np.maximum(tops, c.torque_limit)
+    tops = np.where(tops > 0, 1.25 * tops, 1.0)
     for i, ax in enumerate(axes):
+        top = float(tops[i])
         for c in certificates:
             style = _VERDICT_STYLE.get(c.verdict.value, "-")
             (line,) = ax.plot(c.motion.t, c.motion.tau[:, i], style, lw=1.4,

@@ -43,6 +43,8 @@ __all__ = [
     "path_sample",
     "path_wrench_coefficients",
     "path_condition",
+    "PointCondition",
+    "point_condition",
     "type2_measures",
     "find_crossings",
     "workspace_map",
@@ -229,6 +231,99 @@ def path_condition(mechanism: Mechanism, path: GeometricPath, s: float, t_s=None
     return PathCondition(
         float(s), sample.x, sample.q, t_s, float(t_s @ a), float(t_s @ b), float(t_s @ c)
     )
+
+
+@dataclass(frozen=True)
+class PointCondition:
+    """The condition at one Type-2 pose for any motion through it (the paper's eqs. 28, 51):
+
+    .. math::  t_s^T W_p = c + a^T \\ddot x + \\dot x^T Q \\dot x = 0.
+
+    Attributes
+    ----------
+    x, q : ndarray
+        Pose and joints.
+    t_s : ndarray
+        The direction the coefficients are for. Shape (m,).
+    acceleration : ndarray
+        ``a``, the coefficients of ``ẍ``. Shape (m,).
+    velocity : ndarray
+        ``Q``, symmetric: ``ẋ_j²`` has coefficient ``Q_jj`` and ``ẋ_j ẋ_k`` (j < k)
+        ``2 Q_jk``. Shape (m, m).
+    constant : float
+        ``c``: gravity and other forces at rest.
+    """
+
+    x: np.ndarray
+    q: np.ndarray
+    t_s: np.ndarray
+    acceleration: np.ndarray
+    velocity: np.ndarray
+    constant: float
+
+    def residual(self, xd, xdd) -> float:
+        xd, xdd = np.asarray(xd, dtype=float), np.asarray(xdd, dtype=float)
+        return float(self.constant + self.acceleration @ xdd + xd @ self.velocity @ xd)
+
+    def terms(self, names: Sequence[str]) -> dict[str, float]:
+        """The coefficients by monomial, named from the platform coordinates: ``"xdd"``,
+        ``"xd^2"``, ``"xd*yd"``, ``"1"`` (the paper's way of printing them)."""
+        m = len(names)
+        terms = {f"{n}dd": float(a) for n, a in zip(names, self.acceleration)}
+        terms["1"] = float(self.constant)
+        for j in range(m):
+            terms[f"{names[j]}d^2"] = float(self.velocity[j, j])
+            for k in range(j + 1, m):
+                terms[f"{names[j]}d*{names[k]}d"] = float(2.0 * self.velocity[j, k])
+        return terms
+
+
+def point_condition(mechanism: Mechanism, x, q=None, t_s=None) -> PointCondition:
+    """The coefficients of ``t_sᵀ W_p`` at a pose as a polynomial in ``ẋ`` and ``ẍ``.
+
+    ``W_p`` is linear in ``(ẍ, q̈)`` and quadratic in ``(ẋ, q̇)``, and the closure gives
+    ``q̇`` linear in ``ẋ`` and ``q̈`` affine in ``ẍ`` and quadratic in ``ẋ``; so the
+    scalar is ``c + aᵀẍ + ẋᵀQẋ`` exactly, read off from evaluations at unit rates.
+    Where ``A`` is singular the joint rates are still defined (``B`` is regular).
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    x : array_like
+        A pose, normally Type-2 singular. Shape (m,).
+    q : array_like, optional
+        Its joints; default from the inverse kinematics.
+    t_s : array_like, optional
+        Direction; default :func:`null_direction`.
+
+    Raises
+    ------
+    InputError
+        The Lagrangian has terms linear in the velocities.
+    """
+    x = np.asarray(x, dtype=float)
+    q = mechanism.inverse_kinematics(x) if q is None else np.asarray(q, dtype=float)
+    if t_s is None:
+        t_s, _ = null_direction(mechanism, x, q)
+    t_s = np.asarray(t_s, dtype=float)
+    m = mechanism.m
+
+    def g(xd, xdd) -> float:
+        return condition_residual(mechanism, x, xd, xdd, q, t_s)
+
+    zero, unit = np.zeros(m), np.eye(m)
+    c = g(zero, zero)
+    a = np.array([g(zero, e) - c for e in unit])
+    diagonal = np.array([g(e, zero) - c for e in unit])
+    if not np.allclose(diagonal, [g(-e, zero) - c for e in unit], rtol=1e-9,
+                       atol=1e-12 * (1.0 + np.abs(diagonal).max())):
+        raise InputError("the platform wrench is not even in the velocities: the condition "
+                         "is not a quadratic form in them")
+    Q = np.diag(diagonal)
+    for j in range(m):
+        for k in range(j + 1, m):
+            Q[j, k] = Q[k, j] = 0.5 * (g(unit[j] + unit[k], zero) - c - diagonal[j] - diagonal[k])
+    return PointCondition(x, q, t_s, a, Q, float(c))
 
 
 def type2_measures(mechanism: Mechanism, x, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

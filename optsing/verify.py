@@ -51,6 +51,7 @@ class Verdict(str, Enum):
     NOT_PASSABLE = "not_passable"  #: some crossing needs unbounded efforts
     LIMITS_EXCEEDED = "limits_exceeded"  #: bounded, but some effort exceeds its limit
     NO_CROSSING = "no_crossing"  #: never meets the Type-2 locus, within limits
+    OUT_OF_REACH = "out_of_reach"  #: leaves the reachable set: not a motion of the robot
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "five_bar_inverse_dynamics.yaml"
 ANALYZE_CONFIG = ROOT / "configs" / "five_bar_paper.yaml"
 SOLVE_CONFIG = ROOT / "configs" / "five_bar_min_time.yaml"
+PAMINSA_CONFIG = ROOT / "configs" / "paminsa_paper.yaml"
 COMMAND_CONFIGS = {"inverse-dynamics": CONFIG, "analyze": ANALYZE_CONFIG}
 
 
@@ -93,6 +94,11 @@ ANALYZE_ONLY = {
     "certification-key": ({"certification.sample": 10}, r"certification\.sample: unknown key"),
     "workspace-bounds": ({"workspace.bounds": [[0.5, -0.5], [0, 1]]}, r"workspace\.bounds: Value error, bounds must be increasing"),
     "paper-method-no-crossing": ({"path.goal": [0.05, 0.40]}, r"paper_method: .*one Type-2 crossing, this one has 0"),
+    "law-variable-unknown": ({"laws.0.variable": "w"}, r"laws\.0 \(paper_eq38\): variable: 'w' is not a platform coordinate of 'five_bar\[rigid_bodies\]' \(x, y\)"),
+    "jerk-with-one-piece": ({"laws.2.crossing_jerk": 1.0}, r"laws\.2\.paper_method: Value error, crossing_jerk goes with pieces: 2"),
+    "pieces-three": ({"laws.2.pieces": 3}, r"laws\.2\.paper_method\.pieces: Input should be 1 or 2"),
+    "piecewise-pieces-vs-breaks": ({"laws.0": {"name": "pw", "kind": "piecewise_polynomial", "breaks": [0, 1, 2], "pieces": [[0, 1]]}},
+                                   r"laws\.0\.piecewise_polynomial: Value error, 3 breaks need 2 pieces, got 1"),
     "window-below-fit": ({"certification.window": 1e-7}, r"certification: Value error, fit_range .* below window"),
     "too-few-samples": ({"certification.samples": 3}, r"certification\.samples: Input should be greater than or equal to 101"),
 }
@@ -203,6 +209,33 @@ def test_analyze_writes_summary_csvs_and_plots(analysis):
     assert set(summary["versions"]) >= {"optsing", "casadi", "ipopt", "toppra"}
     header = (out / "paper_method.csv").read_text().splitlines()[0]
     assert header == "t,x,y,q1,q2,tau_q1,tau_q2,det_A"
+
+
+def test_analyze_paminsa_writes_the_same_kinds_of_files_and_the_paper_verdicts(tmp_path, capsys):
+    """The paper's PAMINSA laws: the quintics and the printed (62)-(63) are not passable,
+    the rebuilt two-piece law is, the rebuilt degree-8 law leaves the workspace."""
+    out = tmp_path / "out"
+    assert main(["analyze", str(PAMINSA_CONFIG), "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    verdicts = {e["name"]: e["verdict"] for e in summary["trajectories"]}
+    assert verdicts == {"paper_eq66": "not_passable", "quintic": "not_passable",
+                        "paper_method_degree8": "out_of_reach",
+                        "paper_method_two_piece": "passable", "paper_eq62_63": "not_passable"}
+    assert sorted(p.name for p in out.iterdir()) == sorted(
+        [f"{name}.csv" for name, v in verdicts.items() if v != "out_of_reach"]
+        + ["summary.json", "torques.png", "workspace.png"])
+    entries = {e["name"]: e for e in summary["trajectories"]}
+    assert entries["paper_method_degree8"]["coordinate_range"]["x"][0] < -6.0
+    assert "leaves the reachable set" in entries["paper_method_degree8"]["reason"]
+    two_piece = entries["paper_method_two_piece"]
+    assert two_piece["breaks"] == [0.0, 2.0, 2.3] and len(two_piece["coefficients"]) == 2
+    (crossing,) = two_piece["crossings"]
+    assert crossing["t"] == pytest.approx(2.0, abs=1e-9) and crossing["bounded"]
+    # x(t) in the config is s(t) on the 0.3 m line: the paper's x_s = 0.25 m is s = 5/6.
+    assert crossing["s"] == pytest.approx(0.25 / 0.3, abs=1e-9)
+    header = (out / "quintic.csv").read_text().splitlines()[0]
+    assert header == "t,x,y,z,phi,q1,q2,q3,qv,tau_q1,tau_q2,tau_q3,tau_qv,det_A"
+    assert "out_of_reach" in capsys.readouterr().out
 
 
 def test_analyze_prints_a_table(tmp_path, capsys):

@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from support import five_point_derivative
-from optsing import LinePath, find_crossings, null_direction, workspace_map
+from optsing import (DerivativeCondition, LinePath, condition_residual, find_crossings,
+                     null_direction, paper_method_law, path_condition, point_condition,
+                     polynomial_through, workspace_map)
 from optsing_problems.paminsa import (GAMMA, PaminsaParameters, _legs, leg_lines, paminsa,
                                       singular_circle_radius)
 
@@ -216,3 +218,117 @@ def test_an_out_of_reach_pose_is_reported(robot):
     """Beyond the pantograph's reach (|9 − 8| + |9 − 5| < |8 − 5|) the pose is unreachable."""
     _, ok = robot.reachable(np.array([[0.0, 0.0, -0.45, 0.0], [0.0, 0.0, -1.2, 0.0]]))
     assert ok.tolist() == [True, False]
+
+
+# --------------------------------------------------------------------------------------
+# The condition at P_s beside the paper's eq. (51), and the laws (52)-(66)
+# --------------------------------------------------------------------------------------
+
+#: Eq. (51) as printed, with the "0.06827 ψ̈" read as the constant (DESIGN.md §7).
+PAPER_EQ51 = {"xdd": 0.06441, "ydd": 1.2115, "zdd": -0.14649, "phidd": 0.04425, "1": 0.06827,
+              "xd^2": 6.85084, "yd^2": 0.11720, "zd^2": -0.18482, "phid^2": 0.02947,
+              "xd*phid": -0.85175, "yd*phid": 0.05643, "zd*phid": 0.19423,
+              "xd*yd": -5.17625, "xd*zd": 0.46477, "yd*zd": 2.94694}
+PAPER_LINE = LinePath((0.0, 0.0, -0.45, 0.0), (0.3, 0.0, -0.45, 0.0))
+
+
+@pytest.fixture(scope="module")
+def condition_at_ps(robot):
+    return point_condition(robot, P_S)
+
+
+def test_point_condition_agrees_with_the_path_condition(robot, condition_at_ps):
+    """Two formulations: the quadratic form in (ẋ, ẍ) restricted to the line
+    (α = a·x', β = x'ᵀQx', γ = c) and path_condition's three evaluations along it."""
+    (crossing,) = find_crossings(robot, PAPER_LINE, np.linspace(0.0, 1.0, 61))
+    along = path_condition(robot, PAPER_LINE, crossing.u, t_s=condition_at_ps.t_s)
+    tangent = PAPER_LINE(crossing.u, 1)
+    assert along.alpha == pytest.approx(condition_at_ps.acceleration @ tangent, rel=1e-9)
+    assert along.beta == pytest.approx(tangent @ condition_at_ps.velocity @ tangent, rel=1e-9)
+    assert along.gamma == pytest.approx(condition_at_ps.constant, rel=1e-9)
+    xd, xdd = np.array([0.1, -0.2, 0.05, 0.7]), np.array([0.3, 0.1, -0.2, 2.0])
+    assert condition_at_ps.residual(xd, xdd) == pytest.approx(
+        condition_residual(robot, P_S, xd, xdd, condition_at_ps.q, condition_at_ps.t_s),
+        rel=1e-9)
+
+
+def test_condition_beside_eq_51(condition_at_ps):
+    """What agrees with eq. (51) and what does not (the table in docs/paminsa.md).
+
+    Scaled to the paper's t_s (φ̇ component 1), optsing's coefficients are ~1.15 times the
+    paper's throughout the translational terms; normalised by the ÿ coefficient,
+    ẋ², z̈ and ẋẏ agree to 2 %. The φ terms and the gravity constant do not."""
+    terms = condition_at_ps.terms(["x", "y", "z", "phi"])
+    ours = {k: v / terms["ydd"] for k, v in terms.items()}
+    paper = {k: v / PAPER_EQ51["ydd"] for k, v in PAPER_EQ51.items()}
+    for key, tolerance in (("xd^2", 0.005), ("zdd", 0.01), ("xd*yd", 0.02)):
+        assert ours[key] == pytest.approx(paper[key], rel=tolerance), key
+    assert ours["phidd"] / paper["phidd"] > 2.0  # 2.58: the rotational terms differ
+    assert ours["1"] / paper["1"] < 0.2  # 0.17: the gravity term, see the next test
+
+
+def test_the_gravity_term_at_ps_is_a_near_cancellation(condition_at_ps):
+    """PAMINSA is nearly statically balanced (m_7 = 3.08 kg acts as a counterweight): the
+    constant of the condition is a ~1 % residue of its mass-by-mass parts, which is why
+    it is the least robust coefficient of eq. (51)."""
+    without_m7 = point_condition(paminsa(m_7=1e-12), P_S)
+    scale = 1.0 / condition_at_ps.t_s[3]
+    part_m7 = (condition_at_ps.constant - without_m7.constant) * scale
+    assert abs(condition_at_ps.constant * scale) < 0.01 * abs(part_m7)
+
+
+def test_eq_60_is_eq_51_on_the_line():
+    """The paper's ẍ_s = −1.32583 is −(c + 6.85084 ẋ_s²)/0.06441 with ẋ_s = 0.05."""
+    sdd = -(PAPER_EQ51["1"] + PAPER_EQ51["xd^2"] * 0.05**2) / PAPER_EQ51["xdd"]
+    assert sdd == pytest.approx(-1.32583, abs=1e-5)
+
+
+def _paper_conditions(xdd_s):
+    """(52)-(60) in x (m): rest at 0 and 2.4 s, x_s = 0.25 at t_s = 2 s."""
+    return [DerivativeCondition(t, k, v) for t, k, v in (
+        (0, 0, 0.0), (2.4, 0, 0.3), (2, 0, 0.25), (0, 1, 0.0), (2.4, 1, 0.0), (2, 1, 0.05),
+        (0, 2, 0.0), (2.4, 2, 0.0), (2, 2, xdd_s))]
+
+
+def test_the_method_rebuilds_the_printed_degree8_law_which_leaves_the_workspace(robot):
+    """(52)-(60) with the printed ẍ_s give (61) to its printed digits; that law swings to
+    x = −9.1 m before it reaches P_s (its printed, rounded coefficients give x(2) = 1.52)."""
+    law = polynomial_through(_paper_conditions(-1.32583), 2.4)
+    printed = [0, 0, 0, -175.27, 400.63, -365.23, 166.05, -37.65, 3.41]
+    np.testing.assert_allclose(law.coefficients, printed, atol=0.006)
+    x = law(np.linspace(0.0, 2.4, 2401))
+    assert x.min() < -9.0
+    assert not robot.reachable(np.array([[x.min(), 0.0, -0.45, 0.0]]))[1][0]
+
+
+def test_the_method_rebuilds_the_printed_two_piece_law():
+    """(62)-(63): degree 6 each side, zero jerk at t_s, t_f = 2.3 s, printed ẍ_s."""
+    cross = [(0, 0.25), (1, 0.05), (2, -1.32583), (3, 0.0)]
+    first = polynomial_through([DerivativeCondition(0, k, 0.0) for k in range(3)]
+                               + [DerivativeCondition(2.0, k, v) for k, v in cross], 2.0)
+    second = polynomial_through([DerivativeCondition(0, k, v) for k, v in cross]
+                                + [DerivativeCondition(0.3, k, v) for k, v in
+                                   ((0, 0.3), (1, 0.0), (2, 0.0))], 0.3)
+    b = np.array(first.coefficients[3:]) / 0.25
+    c = (np.array(second.coefficients) - [0.25, 0, 0, 0, 0, 0, 0]) / 0.05
+    np.testing.assert_allclose(b, [-3.3033, 5.10456, -2.45207, 0.37844], rtol=1e-4)
+    np.testing.assert_allclose(c[[1, 2, 4, 5, 6]],
+                               [1, -13.25829, 2365.3672, -11953.07236, 16158.76157], rtol=1e-4)
+    assert c[3] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_two_piece_paper_method_meets_its_conditions(robot):
+    """The two-piece law from the derived condition is C³ at the crossing, rests at both
+    ends, and has the s̈ that the derived condition asks for."""
+    built = paper_method_law(robot, PAPER_LINE, 2.3, 2.0, 0.05 / 0.3, pieces=2)
+    law = built.law
+    for order in range(4):
+        left, right = law(2.0 - 1e-12, order)[0], law(2.0, order)[0]
+        assert left == pytest.approx(right, abs=1e-7 * max(1.0, abs(right)))
+    assert law(2.0)[0] == pytest.approx(0.25 / 0.3, abs=1e-9)
+    assert built.condition.residual(law(2.0, 1)[0], law(2.0, 2)[0]) == pytest.approx(
+        0.0, abs=1e-12 * abs(built.condition.alpha))
+    np.testing.assert_allclose([law(t, k)[0] for t in (0.0, 2.3) for k in range(3)],
+                               [0, 0, 0, 1, 0, 0], atol=1e-9)
+    # What it asks for, in the paper's units: ẍ_s = 0.3 s̈ (m/s²), cf. the printed −1.32583.
+    assert 0.3 * built.crossing_acceleration == pytest.approx(-0.3952, abs=1e-4)

@@ -413,3 +413,33 @@ def test_solve_free_path_writes_both_paths(tmp_path, capsys):
 def test_free_path_refuses_path_only_options(tmp_path, capsys):
     config = _config(FREE_PATH_CONFIG, **{"ocp.torque_rate_limit": 1.0})
     _run_bad(tmp_path, capsys, "solve", config, r"ocp\.torque_rate_limit: not available in free-path mode")
+
+
+PAMINSA_RETIME = ROOT / "configs" / "paminsa_retime.yaml"
+PAMINSA_MIN_TIME = ROOT / "configs" / "paminsa_min_time.yaml"
+
+
+def test_retime_paminsa_through_its_singular_circle(tmp_path):
+    """toppra on PAMINSA's line: certified passable, every drive within its limit and
+    some drive on it (a time-optimal re-timing saturates)."""
+    config = _config(PAMINSA_RETIME, **{"retime.grid": 200, "workspace.resolution": 40})
+    out = tmp_path / "out"
+    assert main(["retime", str(_write(tmp_path, config)), "--out", str(out)]) == 0
+    result = json.loads((out / "result.json").read_text())
+    certificate = result["certificate"]
+    assert certificate["verdict"] == "passable" and len(certificate["crossings"]) == 1
+    peak, limit = np.array(certificate["peak_torque"]), np.array([30.0, 30.0, 30.0, 320.0])
+    assert np.all(peak <= limit * (1 + 1e-3)) and np.any(peak >= limit * (1 - 1e-3))
+    assert 0.5 < result["duration"] < 0.6
+
+
+@pytest.mark.slow
+def test_min_time_paminsa_agrees_with_toppra(tmp_path):
+    """The collocation plan and toppra's re-timing (two methods, same limits) take
+    durations within 5 % of each other (measured: 0.5690 s and 0.5500 s)."""
+    durations = []
+    for command, config in (("solve", PAMINSA_MIN_TIME), ("retime", PAMINSA_RETIME)):
+        out = tmp_path / command
+        assert main([command, str(config), "--out", str(out)]) == 0
+        durations.append(json.loads((out / "result.json").read_text())["duration"])
+    assert durations[0] == pytest.approx(durations[1], rel=0.05)

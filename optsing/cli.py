@@ -87,8 +87,10 @@ def _analyze(args: argparse.Namespace) -> int:
     print(f"{'law':>24}  {'duration':>8}  {'verdict':<15}  {'peak |tau|':<22}  {'k (max)':>9}  residual")
     for entry in report.summary["trajectories"]:
         if entry["verdict"] == "out_of_reach":
+            spans = ", ".join(f"{name} from {lo:.4g} to {hi:.4g}" for name, (lo, hi)
+                              in entry["coordinate_range"].items() if hi > lo)
             print(f"{entry['name']:>24}  {entry['duration']:8.3g}  out_of_reach     "
-                  f"{entry['reason']}")
+                  f"leaves the reachable set ({spans})")
             continue
         peaks = ", ".join(f"{p:.4g}" for p in entry["peak_torque"])
         ks = [max(c["singular_coefficient"]) for c in entry["crossings"]]

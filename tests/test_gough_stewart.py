@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from support import five_point_derivative
+from support import power_and_energy_rate, sine_motion
 from optsing import LinePath, PathTrajectory, api, certify, find_crossings, paper_method_law
 from optsing import rest_to_rest_quintic
 from optsing.verify import CertificationSettings, Verdict
@@ -22,25 +22,10 @@ def platform():
 
 def test_power_balance_along_a_smooth_6dof_motion(platform):
     """Σ τ_i q̇_i = dE/dt with gravity, orientation and all six legs moving."""
-    amp = np.array([0.02, 0.015, 0.03, 0.08, 0.06, 0.2])
-    freq = np.array([1.1, 1.7, 2.3, 1.3, 1.9, 0.7])
-
-    def motion(t, order=0):
-        t = np.asarray(t, dtype=float)[:, None]
-        wave = amp * freq**order * np.sin(freq * t + order * np.pi / 2)
-        return wave + (HOME if order == 0 else 0)
-
-    def energy(times):
-        x, xd = motion(times), motion(times, 1)
-        q = platform.joint_path(x)
-        return platform.energy(x, xd, q, platform.joint_velocity(x, xd, q))
-
-    t = np.linspace(0.0, 2.0, 21)
-    x, xd, xdd = motion(t), motion(t, 1), motion(t, 2)
-    q = platform.joint_path(x)
-    power = np.sum(platform.torque(x, xd, xdd, q) * platform.joint_velocity(x, xd, q), axis=1)
-    np.testing.assert_allclose(power, five_point_derivative(energy, t, 1e-3), rtol=0,
-                               atol=1e-7 * np.abs(power).max())
+    motion = sine_motion(HOME, np.array([0.02, 0.015, 0.03, 0.08, 0.06, 0.2]),
+                         np.array([1.1, 1.7, 2.3, 1.3, 1.9, 0.7]))
+    power, energy_rate = power_and_energy_rate(platform, motion, np.linspace(0.0, 2.0, 21))
+    np.testing.assert_allclose(power, energy_rate, rtol=0, atol=1e-7 * np.abs(power).max())
 
 
 def test_A_and_B_match_finite_differences(platform):

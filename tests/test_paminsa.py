@@ -6,7 +6,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from support import five_point_derivative
+from support import power_and_energy_rate, sine_motion
 from optsing import (DerivativeCondition, LinePath, condition_residual, find_crossings,
                      null_direction, paper_method_law, path_condition, point_condition,
                      polynomial_through, workspace_map)
@@ -25,29 +25,15 @@ def robot():
     return paminsa()
 
 
-def _motion(t, order=0):
-    """A smooth motion of all four coordinates around HOME, inside one Type-2-free region."""
-    amp = np.array([0.04, 0.03, 0.05, 0.15])
-    freq = np.array([1.3, 1.9, 2.3, 1.1])
-    t = np.asarray(t, dtype=float)[:, None]
-    wave = amp * freq**order * np.sin(freq * t + 0.4 + order * np.pi / 2)
-    return wave + (HOME if order == 0 else 0)
+#: A smooth motion of all four coordinates around HOME, inside one Type-2-free region.
+MOTION = sine_motion(HOME, np.array([0.04, 0.03, 0.05, 0.15]), np.array([1.3, 1.9, 2.3, 1.1]),
+                     0.4)
 
 
 def test_power_balance_with_gravity_along_a_4dof_motion(robot):
     """Σ τ_i q̇_i = dE/dt, E the bodies' kinetic plus potential energy."""
-
-    def energy(times):
-        x, xd = _motion(times), _motion(times, 1)
-        q = robot.joint_path(x)
-        return robot.energy(x, xd, q, robot.joint_velocity(x, xd, q))
-
-    t = np.linspace(0.0, 2.5, 26)
-    x, xd, xdd = _motion(t), _motion(t, 1), _motion(t, 2)
-    q = robot.joint_path(x)
-    power = np.sum(robot.torque(x, xd, xdd, q) * robot.joint_velocity(x, xd, q), axis=1)
-    np.testing.assert_allclose(power, five_point_derivative(energy, t, 1e-3), rtol=0,
-                               atol=1e-8 * np.abs(power).max())
+    power, energy_rate = power_and_energy_rate(robot, MOTION, np.linspace(0.0, 2.5, 26))
+    np.testing.assert_allclose(power, energy_rate, rtol=0, atol=1e-8 * np.abs(power).max())
     assert np.abs(power).max() > 1.0  # the test moves the robot against gravity
 
 

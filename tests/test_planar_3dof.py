@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from support import five_point_derivative
+from support import power_and_energy_rate, sine_motion
 from optsing import LinePath, PathTrajectory, api, certify, find_crossings, paper_method_law
 from optsing import rest_to_rest_quintic
 from optsing.verify import Verdict
@@ -26,30 +26,11 @@ def case(request):
     return factory(), pose, line
 
 
-def _motion(pose):
-    amp, freq = np.array([0.02, 0.015, 0.1]), np.array([1.1, 1.7, 2.3])
-
-    def motion(t, order=0):
-        t = np.asarray(t, dtype=float)[:, None]
-        return amp * freq**order * np.sin(freq * t + order * np.pi / 2) + (pose if order == 0 else 0)
-
-    return motion
-
-
 def test_power_balance_along_a_smooth_motion(case):
     mech, pose, _ = case
-    motion, t, h = _motion(pose), np.linspace(0.0, 2.0, 41), 1e-3
-
-    def energy(times):
-        x, xd = motion(times), motion(times, 1)
-        q = mech.joint_path(x)
-        return mech.energy(x, xd, q, mech.joint_velocity(x, xd, q))
-
-    x, xd, xdd = motion(t), motion(t, 1), motion(t, 2)
-    q = mech.joint_path(x)
-    power = np.sum(mech.torque(x, xd, xdd, q) * mech.joint_velocity(x, xd, q), axis=1)
-    np.testing.assert_allclose(power, five_point_derivative(energy, t, h), rtol=0,
-                               atol=1e-8 * np.abs(power).max())
+    motion = sine_motion(pose, np.array([0.02, 0.015, 0.1]), np.array([1.1, 1.7, 2.3]))
+    power, energy_rate = power_and_energy_rate(mech, motion, np.linspace(0.0, 2.0, 41))
+    np.testing.assert_allclose(power, energy_rate, rtol=0, atol=1e-8 * np.abs(power).max())
 
 
 def test_A_and_B_match_finite_differences(case):

@@ -20,6 +20,7 @@ ocp:
   torque_limit: [30.0, 30.0, 30.0, 320.0]   # N·m (q1..q3), N (qv)
   objective: {time: 1.0}
   nodes: 100
+  ipopt: {hessian_approximation: limited-memory}   # 2.5x faster here, same optimum (benchmarks/README.md)
 workspace:              # the (x, y) plane at z = -0.45 m, phi = 0
   bounds: [[-0.4, 0.4], [-0.4, 0.4]]
   axes: [0, 1]

@@ -111,7 +111,8 @@ class SimulationResult:
         Torque applied at the start of each period (after PD, saturation and noise; with
         PD it varies within the period) and the planned feed-forward. Shape (K-1, n).
     max_deviation, final_deviation : float
-        Cartesian deviation from the plan (norm of ``x − x_plan``; m for lengths).
+        Deviation from the plan: the norm of ``x − x_plan`` with angles scaled by the
+        mechanism's characteristic length (:attr:`Mechanism.coordinate_scale`), so m.
     drift : float
         Largest closure residual ``max |f(x, q)|``.
     energy_error : float or None
@@ -251,7 +252,8 @@ def simulate(
     duration : float, optional
         Simulated time, s; the plan's duration by default.
     tolerance : float, optional
-        Largest Cartesian deviation for success (m); success is then also reported.
+        Largest deviation for success (m, angles scaled as in ``max_deviation``); success
+        is then also reported.
     baumgarte : float, optional
         Baumgarte's constants ``a = b``, 1/s.
     integrator_tolerance : float, optional
@@ -335,7 +337,7 @@ def simulate(
 
     x, q = states[:, :m], states[:, m : m + n]
     xd, qd = states[:, m + n : 2 * m + n], states[:, 2 * m + n :]
-    deviation = np.linalg.norm(x - x_plan, axis=1)
+    deviation = np.linalg.norm((x - x_plan) * plant.coordinate_scale, axis=1)  # m, not m + rad
     drift = float(np.max(np.abs(np.atleast_2d(plant.closure(x, q)))))
     energy_error = None
     if passive:

@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from support import power_and_energy_rate, sine_motion
-from optsing import (DerivativeCondition, LinePath, condition_residual, find_crossings,
-                     null_direction, paper_method_law, path_condition, point_condition,
-                     polynomial_through, workspace_map)
+from optsing import (DerivativeCondition, LinePath, PathTrajectory, condition_residual,
+                     find_crossings, null_direction, paper_method_law, path_condition,
+                     point_condition, polynomial_through, rest_to_rest_quintic, workspace_map)
+from optsing.simulate import Controller, simulate
 from optsing_problems.paminsa import (GAMMA, PaminsaParameters, _legs, leg_lines, paminsa,
                                       singular_circle_radius)
 
@@ -318,3 +319,19 @@ def test_two_piece_paper_method_meets_its_conditions(robot):
                                [0, 0, 0, 1, 0, 0], atol=1e-9)
     # What it asks for, in the paper's units: ẍ_s = 0.3 s̈ (m/s²), cf. the printed −1.32583.
     assert 0.3 * built.crossing_acceleration == pytest.approx(-0.3952, abs=1e-4)
+
+
+def test_simulated_crossing_planned_law_passes_the_quintic_does_not(robot):
+    """The paper's experiment (Fig. 13–14) in simulation, near the crossing: the rebuilt
+    two-piece law in feed-forward stays on the plan; the quintic with its efforts saturated
+    at 30 N·m leaves it (the drives cannot give the unbounded efforts it asks for)."""
+    planned = PathTrajectory(PAPER_LINE, paper_method_law(robot, PAPER_LINE, 2.3, 2.0, 0.05 / 0.3,
+                                                          pieces=2).law)
+    run = simulate(robot, planned, controller=Controller(dt=2e-3), start_time=1.9,
+                   duration=0.2, tolerance=1e-3)
+    assert run.success and run.max_deviation < 1e-5
+    quintic = PathTrajectory(PAPER_LINE, rest_to_rest_quintic(2.4))  # crosses at 1.6735 s
+    run = simulate(robot, quintic, controller=Controller(torque_limit=(30.0, 30.0, 30.0, 320.0),
+                                                         dt=2e-3),
+                   start_time=1.6, duration=0.15, tolerance=1e-3)
+    assert not run.success and run.max_deviation > 1e-3

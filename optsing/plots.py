@@ -97,7 +97,7 @@ def workspace_figure(
     det = np.where(workspace.reachable, workspace.det_A, np.nan)
     ax.contour(workspace.u, workspace.v, det, levels=[0.0], colors="crimson", linewidths=1.6)
     handles = [
-        _proxy(ax, "k", "-", "Type-1 locus (det B = 0, edge of the working mode)"),
+        _proxy(ax, "k", "-", "Type-1 locus (edge of the working mode: det B = 0 or a leg at full reach)"),
         _proxy(ax, "crimson", "-", "Type-2 locus (det A = 0)"),
     ]
     for label, points in paths:
@@ -168,8 +168,8 @@ def simulation_figure(mechanism: Mechanism, runs: Sequence[tuple[str, Simulation
     workspace : WorkspaceMap, optional
     """
     n = mechanism.n
-    fig = Figure(figsize=(12, 3.0 * max(2, n) + 0.6), layout="constrained")
-    grid = fig.add_gridspec(max(2, n), 2)
+    fig = Figure(figsize=(13, 2.2 * (n + 1) + 0.8), layout="constrained")
+    grid = fig.add_gridspec(n + 1, 2)
     ax_path = fig.add_subplot(grid[:, 0])
     if workspace is not None:
         det = np.where(workspace.reachable, workspace.det_A, np.nan)
@@ -180,33 +180,36 @@ def simulation_figure(mechanism: Mechanism, runs: Sequence[tuple[str, Simulation
     i, j = workspace.axes if workspace is not None else (0, 1 if mechanism.m > 1 else 0)
     first = runs[0][1]
     ax_path.plot(first.x_planned[:, i], first.x_planned[:, j], "k--", lw=1.5, label="planned")
+    colors = {}
     for label, run in runs:
         verdict = {True: "success", False: "failure", None: ""}[run.success]
-        ax_path.plot(run.x[:, i], run.x[:, j], lw=1.4,
-                     label=f"{label}: max dev {run.max_deviation * 1e3:.3g} mm {verdict}")
+        (line,) = ax_path.plot(run.x[:, i], run.x[:, j], lw=1.4,
+                               label=f"{label}: max dev {run.max_deviation * 1e3:.3g} mm {verdict}")
+        colors[label] = line.get_color()
     every = np.vstack([first.x_planned] + [run.x for _, run in runs])
     span = np.ptp(every[:, [i, j]], axis=0).max()
     centre = 0.5 * (every[:, [i, j]].min(axis=0) + every[:, [i, j]].max(axis=0))
     ax_path.set_xlim(centre[0] - 0.65 * span, centre[0] + 0.65 * span)
     ax_path.set_ylim(centre[1] - 0.65 * span, centre[1] + 0.65 * span)
     ax_path.set_aspect("equal")
+    ax_path.set_xlabel(mechanism.platform_coordinates[i])
+    ax_path.set_ylabel(mechanism.platform_coordinates[j])
     ax_path.legend(fontsize=7, loc="lower left")
     ax_path.set_title("planned and simulated paths (red: Type-2 locus)")
     ax_dev = fig.add_subplot(grid[0, 1])
     for label, run in runs:
-        ax_dev.semilogy(run.t, np.maximum(np.linalg.norm(run.x - run.x_planned, axis=1), 1e-12),
-                        label=label)
-    ax_dev.set_ylabel("deviation from plan")
+        deviation = np.linalg.norm((run.x - run.x_planned) * mechanism.coordinate_scale, axis=1)
+        ax_dev.semilogy(run.t, np.maximum(deviation, 1e-12), color=colors[label], label=label)
+    ax_dev.set_ylabel("deviation (m)")
     ax_dev.grid(alpha=0.3)
-    ax_tau = fig.add_subplot(grid[1, 1], sharex=ax_dev)
-    for label, run in runs:
-        for k in range(n):
+    for k in range(n):  # one panel per drive: drives may differ in kind and size
+        ax_tau = fig.add_subplot(grid[k + 1, 1], sharex=ax_dev)
+        for label, run in runs:
             ax_tau.step(run.t[:-1], run.tau_applied[:, k], where="post", lw=1.0,
-                        label=f"{label} {mechanism.joint_coordinates[k]}")
-    ax_tau.set_ylabel("applied torque")
+                        color=colors[label])
+        ax_tau.set_ylabel(f"applied τ {mechanism.joint_coordinates[k]}")
+        ax_tau.grid(alpha=0.3)
     ax_tau.set_xlabel("t (s)")
-    ax_tau.grid(alpha=0.3)
-    ax_tau.legend(fontsize=7)
     return fig
 
 

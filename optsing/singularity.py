@@ -581,7 +581,7 @@ class WorkspaceMap:
         Grid values along the two axes. Shapes (nu,) and (nv,).
     reachable : ndarray of bool
         Poses with an inverse-kinematics solution in the working mode. Shape (nv, nu).
-        Its boundary is the Type-1 locus (``det B = 0``).
+        Its boundary is the Type-1 locus (``det B = 0``, or a leg at the end of its reach).
     det_A, det_B, type2_ratio : ndarray
         ``det A_t``, ``det B`` and ``σ_min(A_t)/σ_max(A_t)``; NaN where unreachable.
         Shape (nv, nu). The zero contour of ``det_A`` is the Type-2 locus.

@@ -14,6 +14,7 @@ from optsing.singularity import (
     null_direction,
     path_condition,
     path_sample,
+    point_condition,
     path_wrench_coefficients,
     workspace_map,
 )
@@ -57,26 +58,18 @@ def _paper_eq28_masses(p: FiveBarParameters):
 def test_condition_at_the_symmetric_point_is_the_paper_eq28(robot):
     """Eq. (28): m_C1 L1 (248 ẋ² − 48 ẏ²) − 3√6 m_C2 ÿ = 0, recovered exactly.
 
-    The residual t_sᵀW_p is a quadratic form in the velocities plus a linear form in
-    the accelerations; its coefficients are read off by evaluation and must be
-    proportional to eq. (28)'s, with no ẍ and no ẋẏ term.
+    ``point_condition`` reads the residual t_sᵀW_p as a quadratic form in the velocities
+    plus a linear form in the accelerations; its coefficients must be proportional to
+    eq. (28)'s, with no ẍ and no ẋẏ term.
     """
-    q = robot.inverse_kinematics(SYMMETRIC)
-
-    def residual(xd, xdd):
-        return condition_residual(robot, SYMMETRIC, np.array(xd, float), np.array(xdd, float), q)
-
-    y_acc = residual([0, 0], [0, 1])
-    x_acc = residual([0, 0], [1, 0])
-    x_vel2, y_vel2 = residual([1, 0], [0, 0]), residual([0, 1], [0, 0])
-    cross = residual([1, 1], [0, 0]) - x_vel2 - y_vel2
+    terms = point_condition(robot, SYMMETRIC).terms(robot.platform_coordinates)
     m_C1, m_C2 = _paper_eq28_masses(FiveBarParameters())
     L1 = FiveBarParameters().L1
     paper = {"xd2": m_C1 * L1 * 248, "yd2": -m_C1 * L1 * 48, "ydd": -3 * np.sqrt(6) * m_C2}
-    assert residual([0, 0], [0, 0]) == 0.0  # no gravity in the horizontal plane
-    assert abs(x_acc) < 1e-15 and abs(cross) < 1e-15
-    assert x_vel2 / y_acc == pytest.approx(paper["xd2"] / paper["ydd"], rel=1e-13)
-    assert y_vel2 / y_acc == pytest.approx(paper["yd2"] / paper["ydd"], rel=1e-13)
+    assert terms["1"] == 0.0  # no gravity in the horizontal plane
+    assert abs(terms["xdd"]) < 1e-15 and abs(terms["xd*yd"]) < 1e-15
+    assert terms["xd^2"] / terms["ydd"] == pytest.approx(paper["xd2"] / paper["ydd"], rel=1e-13)
+    assert terms["yd^2"] / terms["ydd"] == pytest.approx(paper["yd2"] / paper["ydd"], rel=1e-13)
 
 
 def test_path_coefficients_reproduce_the_residual_exactly(robot):

@@ -202,12 +202,14 @@ def _coordinate_to_path(mechanism: Mechanism, path: GeometricPath, variable: str
     names = list(mechanism.platform_coordinates)
     if variable not in names:
         raise InputError(f"variable: {variable!r} is not a platform coordinate of "
-                          f"{mechanism.name!r} ({', '.join(names)})")
+                         f"{mechanism.name!r} ({', '.join(names)})")
+    if not isinstance(path, LinePath):
+        raise InputError("variable: a law in a platform coordinate needs a line path")
     j = names.index(variable)
     start, goal = float(path(0.0)[j]), float(path(1.0)[j])
-    if not isinstance(path, LinePath) or start == goal:
+    if start == goal:
         raise InputError(f"variable: {variable!r} does not change along the path, so a law "
-                          "in it does not give s")
+                         "in it does not give s")
     return start, goal - start
 
 

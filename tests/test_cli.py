@@ -95,6 +95,7 @@ ANALYZE_ONLY = {
     "workspace-bounds": ({"workspace.bounds": [[0.5, -0.5], [0, 1]]}, r"workspace\.bounds: Value error, bounds must be increasing"),
     "paper-method-no-crossing": ({"path.goal": [0.05, 0.40]}, r"paper_method: .*one Type-2 crossing, this one has 0"),
     "law-variable-unknown": ({"laws.0.variable": "w"}, r"laws\.0 \(paper_eq38\): variable: 'w' is not a platform coordinate of 'five_bar\[rigid_bodies\]' \(x, y\)"),
+    "law-variable-constant": ({"path.goal": [0.1, 0.145], "laws.0.variable": "x"}, r"laws\.0 \(paper_eq38\): variable: 'x' does not change along the path"),
     "jerk-with-one-piece": ({"laws.2.crossing_jerk": 1.0}, r"laws\.2\.paper_method: Value error, crossing_jerk goes with pieces: 2"),
     "pieces-three": ({"laws.2.pieces": 3}, r"laws\.2\.paper_method\.pieces: Input should be 1 or 2"),
     "piecewise-pieces-vs-breaks": ({"laws.0": {"name": "pw", "kind": "piecewise_polynomial", "breaks": [0, 1, 2], "pieces": [[0, 1]]}},

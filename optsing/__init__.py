@@ -38,7 +38,8 @@ from .ocp import (
     solve_path_ocp,
 )
 from .retime import RetimeFailure, RetimeResult, retime
-from .laws import DerivativeCondition, PaperMethodLaw, paper_method_law, polynomial_through
+from .laws import (DerivativeCondition, PaperMethodLaw, paper_method_law, polynomial_through,
+                   rest_to_rest_through)
 from .singularity import (
     DetectedCrossing,
     PathModel,
@@ -111,6 +112,7 @@ __all__ = [
     "PaperMethodLaw",
     "paper_method_law",
     "polynomial_through",
+    "rest_to_rest_through",
     "DetectedCrossing",
     "PathModel",
     "PathCondition",

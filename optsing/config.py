@@ -218,6 +218,14 @@ def _as_path_law(coefficients, offset: float, span: float) -> list[float]:
     return [(c - (offset if k == 0 else 0.0)) / span for k, c in enumerate(coefficients)]
 
 
+def _variable_note(variable: str | None, offset: float, span: float) -> dict:
+    """What the reported coefficients (in ``s``) mean in the config's coordinate."""
+    if variable is None:
+        return {}
+    return {"variable": {"name": variable, "offset": offset, "span": span,
+                         "meaning": f"{variable} = offset + span * s"}}
+
+
 class PolynomialLawSpec(_Spec):
     """A polynomial ``s(t)``, coefficients in ascending powers of ``t`` (s); or, with
     ``variable``, a polynomial in that platform coordinate (e.g. the paper's ``x(t)`` in m
@@ -233,7 +241,7 @@ class PolynomialLawSpec(_Spec):
     def build(self, mechanism: Mechanism, path: GeometricPath) -> tuple[PolynomialLaw, dict]:
         offset, span = _coordinate_to_path(mechanism, path, self.variable)
         return PolynomialLaw(tuple(_as_path_law(self.coefficients, offset, span)),
-                             self.duration, self.name), {}
+                             self.duration, self.name), _variable_note(self.variable, offset, span)
 
 
 class PiecewisePolynomialLawSpec(_Spec):
@@ -265,7 +273,16 @@ class PiecewisePolynomialLawSpec(_Spec):
         width = max(len(piece) for piece in self.pieces)
         rows = [_as_path_law(piece + [0.0] * (width - len(piece)), offset, span)
                 for piece in self.pieces]
-        return PiecewisePolynomialLaw(tuple(self.breaks), rows, self.name), {}
+        law = PiecewisePolynomialLaw(tuple(self.breaks), rows, self.name)
+        # Printed pieces need not join: report the jumps of value, rate and acceleration
+        # at each inner break, in the config's units.
+        P = np.polynomial.polynomial
+        jumps = []
+        for j, t in enumerate(self.breaks[1:-1]):
+            left = [P.polyval(t - self.breaks[j], P.polyder(rows[j], k)) for k in range(3)]
+            jumps.append({"t": t, "jump": [float(span * (law(t, k)[0] - left[k]))
+                                           for k in range(3)]})
+        return law, {**_variable_note(self.variable, offset, span), "breaks_jumps": jumps}
 
 
 class PaperMethodLawSpec(_Spec):
@@ -292,11 +309,11 @@ class PaperMethodLawSpec(_Spec):
 
     def build(self, mechanism: Mechanism, path: GeometricPath) -> tuple[PaperMethodRequest, dict]:
         # Built by the API when used: the config only describes it.
-        _, span = _coordinate_to_path(mechanism, path, self.variable)
+        offset, span = _coordinate_to_path(mechanism, path, self.variable)
         return PaperMethodRequest(
             path, self.duration, self.crossing_time, self.crossing_rate / span, self.name,
             self.pieces, self.crossing_jerk / span,
-        ), {}
+        ), _variable_note(self.variable, offset, span)
 
 
 LawSpec = Annotated[

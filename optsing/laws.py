@@ -21,7 +21,8 @@ from .mechanism import Mechanism
 from .singularity import PathCondition, find_crossings, path_condition
 from .trajectory import GeometricPath, PiecewisePolynomialLaw, PolynomialLaw
 
-__all__ = ["DerivativeCondition", "polynomial_through", "PaperMethodLaw", "paper_method_law"]
+__all__ = ["DerivativeCondition", "polynomial_through", "rest_to_rest_through", "PaperMethodLaw",
+           "paper_method_law"]
 
 
 @dataclass(frozen=True)
@@ -93,6 +94,66 @@ def polynomial_through(
         raise InputError("the boundary conditions do not determine a unique polynomial")
     scaled = np.linalg.solve(system, rhs)
     return PolynomialLaw(tuple(scaled / T ** np.arange(K)), T, name)
+
+
+def rest_to_rest_through(
+    crossing_time: float,
+    duration: float,
+    crossing_state: Sequence[float],
+    pieces: int = 1,
+    name: str = "polynomial",
+) -> PolynomialLaw | PiecewisePolynomialLaw:
+    """A law from rest at ``s = 0`` to rest at ``s = 1`` through a state at ``crossing_time``.
+
+    With ``pieces=1``, ``crossing_state = (s, ṡ, s̈)``: nine conditions, one degree-8
+    polynomial (the paper's eqs. 29–37 and 61). With ``pieces=2``, ``(s, ṡ, s̈)`` or
+    ``(s, ṡ, s̈, s⃛)`` (jerk 0 if not given): on each side a degree-6 polynomial with the
+    rest conditions at its end and the whole state at the crossing, so the law is C³
+    there (the paper's eqs. 62–63, whose printed pieces have zero jerk at ``t_s``).
+
+    Parameters
+    ----------
+    crossing_time, duration : float
+        s; ``0 < crossing_time < duration``.
+    crossing_state : sequence of float
+        Value and time derivatives of ``s`` at the crossing.
+    pieces : {1, 2}, optional
+    name : str, optional
+
+    Examples
+    --------
+    >>> law = rest_to_rest_through(1.0, 2.0, (0.5, 1.0, 0.0), pieces=2)
+    >>> [round(float(law(1.0, k)[0]), 9) for k in range(4)]
+    [0.5, 1.0, 0.0, 0.0]
+    """
+    if not 0.0 < crossing_time < duration:
+        raise InputError(f"crossing_time must lie in (0, {duration}), got {crossing_time}")
+    at_rest = [(k, v) for k, v in enumerate((1.0, 0.0, 0.0))]
+    if pieces == 1:
+        if len(crossing_state) != 3:
+            raise InputError("one polynomial takes the crossing's (s, ṡ, s̈)")
+        conditions = (
+            [DerivativeCondition(0.0, k, 0.0) for k in range(3)]
+            + [DerivativeCondition(duration, k, v) for k, v in at_rest]
+            + [DerivativeCondition(crossing_time, k, v) for k, v in enumerate(crossing_state)]
+        )
+        return polynomial_through(conditions, duration, name)
+    if pieces != 2:
+        raise InputError(f"pieces must be 1 or 2, got {pieces!r}")
+    if len(crossing_state) not in (3, 4):
+        raise InputError("two pieces take the crossing's (s, ṡ, s̈) or (s, ṡ, s̈, s⃛)")
+    state = list(crossing_state) + [0.0] * (4 - len(crossing_state))
+    first = polynomial_through(
+        [DerivativeCondition(0.0, k, 0.0) for k in range(3)]
+        + [DerivativeCondition(crossing_time, k, v) for k, v in enumerate(state)],
+        crossing_time)
+    rest = duration - crossing_time
+    second = polynomial_through(
+        [DerivativeCondition(0.0, k, v) for k, v in enumerate(state)]
+        + [DerivativeCondition(rest, k, v) for k, v in at_rest],
+        rest)
+    return PiecewisePolynomialLaw((0.0, float(crossing_time), float(duration)),
+                                  (first.coefficients, second.coefficients), name)
 
 
 @dataclass(frozen=True)
@@ -178,34 +239,9 @@ def paper_method_law(
     condition = path_condition(mechanism, path, crossings[0].u)
     if abs(condition.alpha) <= 1e-12 * max(abs(condition.beta), abs(condition.gamma), 1e-300):
         raise InputError("the condition does not involve s̈ at the crossing (alpha = 0)")
+    if pieces == 1 and crossing_jerk != 0.0:
+        raise InputError("crossing_jerk goes with pieces=2 (one polynomial has no free jerk)")
     sdd = condition.acceleration_for(crossing_rate)
-    if pieces == 2:
-        crossing = [DerivativeCondition(0.0, k, v) for k, v in
-                    enumerate((condition.s, crossing_rate, sdd, crossing_jerk))]
-        first = polynomial_through(
-            [DerivativeCondition(0.0, k, 0.0) for k in range(3)]
-            + [DerivativeCondition(crossing_time, c.order, c.value) for c in crossing],
-            crossing_time)
-        rest = duration - crossing_time
-        second = polynomial_through(
-            crossing + [DerivativeCondition(rest, k, v) for k, v in enumerate((1.0, 0.0, 0.0))],
-            rest)
-        law = PiecewisePolynomialLaw((0.0, float(crossing_time), float(duration)),
-                                     (first.coefficients, second.coefficients), name)
-        return PaperMethodLaw(law, condition, float(crossing_time), float(crossing_rate),
-                              float(sdd))
-    if pieces != 1:
-        raise InputError(f"pieces must be 1 or 2, got {pieces!r}")
-    conditions = [
-        DerivativeCondition(0.0, 0, 0.0),
-        DerivativeCondition(duration, 0, 1.0),
-        DerivativeCondition(crossing_time, 0, condition.s),
-        DerivativeCondition(0.0, 1, 0.0),
-        DerivativeCondition(duration, 1, 0.0),
-        DerivativeCondition(crossing_time, 1, crossing_rate),
-        DerivativeCondition(0.0, 2, 0.0),
-        DerivativeCondition(duration, 2, 0.0),
-        DerivativeCondition(crossing_time, 2, sdd),
-    ]
-    law = polynomial_through(conditions, duration, name)
+    state = (condition.s, crossing_rate, sdd) + ((crossing_jerk,) if pieces == 2 else ())
+    law = rest_to_rest_through(crossing_time, duration, state, pieces, name)
     return PaperMethodLaw(law, condition, float(crossing_time), float(crossing_rate), float(sdd))

@@ -234,6 +234,12 @@ def test_analyze_paminsa_writes_the_same_kinds_of_files_and_the_paper_verdicts(t
     assert crossing["t"] == pytest.approx(2.0, abs=1e-9) and crossing["bounded"]
     # x(t) in the config is s(t) on the 0.3 m line: the paper's x_s = 0.25 m is s = 5/6.
     assert crossing["s"] == pytest.approx(0.25 / 0.3, abs=1e-9)
+    # The printed (62)-(63) do not join: x_s (8 b3 + 16 b4 + 32 b5 + 64 b6) - x_s at 2 s.
+    b = np.array([-3.3033, 5.10456, -2.45207, 0.37844])
+    (jump,) = entries["paper_eq62_63"]["breaks_jumps"]
+    assert jump["t"] == 2.0
+    assert jump["jump"][0] == pytest.approx(0.25 - 0.25 * b @ 2.0 ** np.arange(3, 7), abs=1e-12)
+    assert entries["paper_eq62_63"]["variable"]["span"] == pytest.approx(0.3)
     header = (out / "quintic.csv").read_text().splitlines()[0]
     assert header == "t,x,y,z,phi,q1,q2,q3,qv,tau_q1,tau_q2,tau_q3,tau_qv,det_A"
     assert "out_of_reach" in capsys.readouterr().out

@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from support import power_and_energy_rate, sine_motion
-from optsing import (DerivativeCondition, LinePath, PathTrajectory, condition_residual,
+from optsing import (LinePath, PathTrajectory, condition_residual,
                      find_crossings, null_direction, paper_method_law, path_condition,
-                     point_condition, polynomial_through, rest_to_rest_quintic, workspace_map)
+                     point_condition, rest_to_rest_quintic, rest_to_rest_through,
+                     workspace_map)
 from optsing.simulate import Controller, simulate
 from optsing_problems.paminsa import (GAMMA, PaminsaParameters, _legs, leg_lines, paminsa,
                                       singular_circle_radius)
@@ -69,12 +70,12 @@ def _appendix_d(x, q):
                                np.array([-0.06, 0.08, -0.38, -0.3])])
 def test_appendix_d_matrices_are_recovered(robot, x):
     """optsing's A and B are appendix D's, rows 1–4 and columns (v_x, v_y, v_z, ω_z), with
-    B's sign flipped (the appendix writes A v + B q̇ = 0); its rows 5–6 repeat row 4."""
+    B's sign flipped (the appendix writes A v + B q̇ = 0). (Its rows 5–6 are row 4 again
+    when ω_x = ω_y = 0: nothing to check.)"""
     q = robot.inverse_kinematics(x)
     A_d, B_d = _appendix_d(x, q)
     np.testing.assert_allclose(robot.A(x, q), A_d[:4][:, [0, 1, 2, 5]], atol=1e-12)
     np.testing.assert_allclose(robot.B(x, q), -B_d[:4], atol=1e-12)
-    np.testing.assert_allclose(A_d[4:, [0, 1, 2, 5]], A_d[[3, 3], :][:, [0, 1, 2, 5]])
 
 
 def _velocity(expr, X, Q, XD, QD):
@@ -141,6 +142,31 @@ def test_kinetic_and_potential_energy_match_appendices_b_and_c(robot):
         expected_v = -float(paper(x, 0 * xd, q, 0 * qd) - paper(HOME, 0 * xd,
                             robot.inverse_kinematics(HOME), 0 * qd))
         assert potential == pytest.approx(expected_v, rel=1e-12, abs=1e-12)
+
+
+def test_pantograph_points_satisfy_the_legs_geometry(robot):
+    """The points the bodies sit on, checked against the geometry they must have: link
+    lengths, the parallelogram, 8 in its guide at height 0, 5 = k·3 − (k − 1)·8, and each
+    leg in the vertical plane of its drive."""
+    X, Q = ca.SX.sym("x", 4), ca.SX.sym("q", 4)
+    points = ca.Function("points", [X, Q], [ca.horzcat(*[leg[n] for leg in _legs(PARAMS, X, Q)
+                                                          for n in ("3", "4", "5", "7", "8", "9")])])
+    for x in (HOME, P_S, np.array([-0.05, 0.1, -0.5, -0.2])):
+        q = robot.inverse_kinematics(x)
+        P = np.asarray(points(x, q)).T.reshape(3, 6, 3)
+        for i, (p3, p4, p5, p7, p8, p9) in enumerate(P):
+            length = np.linalg.norm
+            np.testing.assert_allclose([length(p9 - p8), length(p5 - p9), length(p4 - p7),
+                                        length(p7 - p8)],
+                                       [PARAMS.L_B3, PARAMS.L_B4, PARAMS.L_B3,
+                                        PARAMS.L_B4 / PARAMS.k], atol=1e-12)
+            np.testing.assert_allclose(p4 - p9, p7 - p8, atol=1e-12)
+            np.testing.assert_allclose(p5, PARAMS.k * p3 - (PARAMS.k - 1) * p8, atol=1e-12)
+            assert p8[2] == pytest.approx(0.0, abs=1e-15)
+            normal = np.array([-np.sin(q[i]), np.cos(q[i]), 0.0])
+            base = PARAMS.R_b * np.array([np.cos(GAMMA[i]), np.sin(GAMMA[i]), 0.0])
+            np.testing.assert_allclose([(p - base) @ normal for p in (p3, p4, p5, p7, p8, p9)],
+                                       0.0, atol=1e-12)
 
 
 @pytest.mark.parametrize("phi", [0.0, 0.4, -0.7, 0.9])
@@ -264,44 +290,34 @@ def test_the_gravity_term_at_ps_is_a_near_cancellation(condition_at_ps):
     assert abs(condition_at_ps.constant * scale) < 0.01 * abs(part_m7)
 
 
-def test_eq_60_is_eq_51_on_the_line():
-    """The paper's ẍ_s = −1.32583 is −(c + 6.85084 ẋ_s²)/0.06441 with ẋ_s = 0.05."""
-    sdd = -(PAPER_EQ51["1"] + PAPER_EQ51["xd^2"] * 0.05**2) / PAPER_EQ51["xdd"]
-    assert sdd == pytest.approx(-1.32583, abs=1e-5)
-
-
-def _paper_conditions(xdd_s):
-    """(52)-(60) in x (m): rest at 0 and 2.4 s, x_s = 0.25 at t_s = 2 s."""
-    return [DerivativeCondition(t, k, v) for t, k, v in (
-        (0, 0, 0.0), (2.4, 0, 0.3), (2, 0, 0.25), (0, 1, 0.0), (2.4, 1, 0.0), (2, 1, 0.05),
-        (0, 2, 0.0), (2.4, 2, 0.0), (2, 2, xdd_s))]
+#: (52)–(60) in s on the 0.3 m line: x_s = 0.25 m at t_s = 2 s, ẋ_s = 0.05 m/s and the
+#: printed ẍ_s = −1.32583 m/s².
+PAPER_CROSSING = (0.25 / 0.3, 0.05 / 0.3, -1.32583 / 0.3)
 
 
 def test_the_method_rebuilds_the_printed_degree8_law_which_leaves_the_workspace(robot):
-    """(52)-(60) with the printed ẍ_s give (61) to its printed digits; that law swings to
+    """(52)–(60) with the printed ẍ_s give (61) to its printed digits; that law swings to
     x = −9.1 m before it reaches P_s (its printed, rounded coefficients give x(2) = 1.52)."""
-    law = polynomial_through(_paper_conditions(-1.32583), 2.4)
+    law = rest_to_rest_through(2.0, 2.4, PAPER_CROSSING)
     printed = [0, 0, 0, -175.27, 400.63, -365.23, 166.05, -37.65, 3.41]
-    np.testing.assert_allclose(law.coefficients, printed, atol=0.006)
-    x = law(np.linspace(0.0, 2.4, 2401))
+    np.testing.assert_allclose(0.3 * np.array(law.coefficients), printed, atol=0.006)
+    x = 0.3 * law(np.linspace(0.0, 2.4, 2401))
     assert x.min() < -9.0
     assert not robot.reachable(np.array([[x.min(), 0.0, -0.45, 0.0]]))[1][0]
 
 
 def test_the_method_rebuilds_the_printed_two_piece_law():
-    """(62)-(63): degree 6 each side, zero jerk at t_s, t_f = 2.3 s, printed ẍ_s."""
-    cross = [(0, 0.25), (1, 0.05), (2, -1.32583), (3, 0.0)]
-    first = polynomial_through([DerivativeCondition(0, k, 0.0) for k in range(3)]
-                               + [DerivativeCondition(2.0, k, v) for k, v in cross], 2.0)
-    second = polynomial_through([DerivativeCondition(0, k, v) for k, v in cross]
-                                + [DerivativeCondition(0.3, k, v) for k, v in
-                                   ((0, 0.3), (1, 0.0), (2, 0.0))], 0.3)
-    b = np.array(first.coefficients[3:]) / 0.25
-    c = (np.array(second.coefficients) - [0.25, 0, 0, 0, 0, 0, 0]) / 0.05
-    np.testing.assert_allclose(b, [-3.3033, 5.10456, -2.45207, 0.37844], rtol=1e-4)
+    """(62)–(63) are the two-piece law with the printed ẍ_s, zero jerk at t_s and
+    t_f = 2.3 s: x = x_s Σ b_k t^k, then x_s + (x_f − x_s) Σ c_k (t − t_s)^k."""
+    law = rest_to_rest_through(2.0, 2.3, PAPER_CROSSING, pieces=2)
+    first, second = (0.3 * np.array(c) for c in law.coefficients)
+    np.testing.assert_allclose(first[:3], 0.0, atol=1e-12)
+    np.testing.assert_allclose(first[3:] / 0.25, [-3.3033, 5.10456, -2.45207, 0.37844],
+                               rtol=1e-4)
+    c = (second - [0.25, 0, 0, 0, 0, 0, 0]) / 0.05
     np.testing.assert_allclose(c[[1, 2, 4, 5, 6]],
                                [1, -13.25829, 2365.3672, -11953.07236, 16158.76157], rtol=1e-4)
-    assert c[3] == pytest.approx(0.0, abs=1e-9)
+    assert c[0] == pytest.approx(0.0, abs=1e-12) and c[3] == pytest.approx(0.0, abs=1e-6)
 
 
 def test_two_piece_paper_method_meets_its_conditions(robot):

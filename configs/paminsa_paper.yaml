@@ -48,7 +48,7 @@ laws:
 certification:
   samples: 4001
 workspace:              # the (x, y) plane at z = -0.45 m, phi = 0 (the paper's Fig. 8-9)
-  bounds: [[-0.4, 0.4], [-0.4, 0.4]]
+  bounds: [[-0.5, 0.5], [-0.5, 0.5]]
   axes: [0, 1]
   fixed: [0.0, 0.0, -0.45, 0.0]
   resolution: 200

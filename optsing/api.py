@@ -380,7 +380,7 @@ def analyze(
         figures = {"torques.png": plots.torque_figure(mechanism, certificates)}
         if ws is not None:
             figures["workspace.png"] = plots.workspace_figure(
-                mechanism, ws, _sampled_paths(trajectories), _key_poses(certificates[0])
+                mechanism, ws, _sampled_paths(trajectories), _key_poses(_shown(certificates))
             )
         with staged_output(out_dir) as stage:
             for cert in certificates:
@@ -418,6 +418,11 @@ def _sampled_paths(trajectories: Sequence[Trajectory]) -> list[tuple[str, np.nda
             t = np.linspace(0.0, traj.duration, 400)
             drawn.append((getattr(traj, "name", "trajectory"), np.atleast_2d(traj(t))))
     return drawn
+
+
+def _shown(certificates: Sequence[Certificate]) -> Certificate:
+    """The trajectory whose key poses are drawn: the first passable one, else the first."""
+    return next((c for c in certificates if c.verdict is Verdict.PASSABLE), certificates[0])
 
 
 def _key_poses(certificate: Certificate) -> list[tuple[str, np.ndarray, np.ndarray]]:

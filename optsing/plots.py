@@ -107,7 +107,9 @@ def workspace_figure(
         shade = str(0.15 + 0.55 * k / max(1, len(poses) - 1))
         for line in mechanism.skeleton(x, q):
             ax.plot(line[:, i], line[:, j], "-o", color=shade, lw=1.2, ms=3)
-        ax.annotate(label, (x[i], x[j]), textcoords="offset points", xytext=(6, 6), fontsize=8)
+        # Alternate above and below: key poses can be close (a crossing near the end).
+        ax.annotate(label, (x[i], x[j]), textcoords="offset points",
+                    xytext=(6, 6 if k % 2 == 0 else -12), fontsize=8)
     ax.set_aspect("equal")
     names = mechanism.platform_coordinates
     ax.set_xlabel(names[i])

@@ -88,8 +88,13 @@ def workspace_figure(
         Poses at which to draw the mechanism's skeleton (e.g. start, crossing, end).
     """
     i, j = workspace.axes
-    fig = Figure(figsize=(7.5, 6.5), layout="constrained")
-    ax = fig.subplots()
+    spatial = bool(poses) and any(line.shape[1] == 3 for line in mechanism.skeleton(*poses[0][1:]))
+    fig = Figure(figsize=(13.0 if spatial else 7.5, 6.5), layout="constrained")
+    if spatial:  # a spatial mechanism: also a side view of the poses drawn
+        ax, ax_side = fig.subplots(1, 2, width_ratios=[1.15, 1.0])
+        _side_view(ax_side, mechanism, poses)
+    else:
+        ax = fig.subplots()
     sign = np.where(workspace.reachable, np.sign(np.nan_to_num(workspace.det_A)), np.nan)
     ax.contourf(workspace.u, workspace.v, sign, levels=[-1.5, 0, 1.5], colors=["#dbe9f6", "#fbe3d6"])
     ax.contour(workspace.u, workspace.v, workspace.reachable.astype(float), levels=[0.5],
@@ -119,6 +124,21 @@ def workspace_figure(
                  f"{mechanism.working_mode.name if mechanism.working_mode else ''} "
                  "(shading: sign of det A)")
     return fig
+
+
+def _side_view(ax, mechanism: Mechanism, poses) -> None:
+    """The skeleton at the key poses seen from the side (x–z plane)."""
+    for k, (label, x, q) in enumerate(poses):
+        shade = str(0.15 + 0.55 * k / max(1, len(poses) - 1))
+        for n, line in enumerate(mechanism.skeleton(x, q)):
+            ax.plot(line[:, 0], line[:, -1], "-o", color=shade, lw=1.2, ms=3,
+                    label=label if n == 0 else None)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title("side view (x–z) at the key poses")
 
 
 def profile_figure(mechanism: Mechanism, trajectory, certificate: Certificate) -> Figure:

@@ -25,6 +25,16 @@ def sine_motion(centre, amp, freq, phase=0.0):
     return motion
 
 
+def closure_jacobians_by_differences(mechanism, x, q, h=1e-6):
+    """``A = ∂f/∂x`` and ``B = −∂f/∂q`` by central differences of the closure."""
+    x, q = np.asarray(x, dtype=float), np.asarray(q, dtype=float)
+    A = np.column_stack([(mechanism.closure(x + h * e, q) - mechanism.closure(x - h * e, q))
+                         / (2 * h) for e in np.eye(x.size)])
+    B = -np.column_stack([(mechanism.closure(x, q + h * e) - mechanism.closure(x, q - h * e))
+                          / (2 * h) for e in np.eye(q.size)])
+    return A, B
+
+
 def power_and_energy_rate(mechanism, motion, t, h=1e-3):
     """``Σ τ_i q̇_i`` along ``motion`` (from the inverse dynamics) and ``dE/dt`` (fourth-order
     differences of the bodies' energy, step ``h``): two computations of the same power."""

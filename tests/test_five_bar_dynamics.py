@@ -6,7 +6,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from support import OFF_CENTRE_R, five_point_derivative
+from support import OFF_CENTRE_R, closure_jacobians_by_differences, five_point_derivative
 from optsing import Type1SingularityError, UnreachablePoseError
 from optsing_problems.five_bar import FiveBarParameters, five_bar, point_mass_split
 
@@ -133,16 +133,11 @@ def test_joint_rates_match_finite_differences_of_inverse_kinematics(five_bar_rig
 
 
 def test_A_and_B_match_finite_differences_of_the_closure(five_bar_rigid):
-    mech, h = five_bar_rigid, 1e-6
+    mech = five_bar_rigid
     rng = np.random.default_rng(7)
     for _ in range(5):
         x, q = rng.uniform(-0.3, 0.3, 2), rng.uniform(0.0, 3.0, 2)
-        A_fd = np.column_stack(
-            [(mech.closure(x + h * e, q) - mech.closure(x - h * e, q)) / (2 * h) for e in np.eye(2)]
-        )
-        B_fd = -np.column_stack(
-            [(mech.closure(x, q + h * e) - mech.closure(x, q - h * e)) / (2 * h) for e in np.eye(2)]
-        )
+        A_fd, B_fd = closure_jacobians_by_differences(mech, x, q)
         np.testing.assert_allclose(mech.A(x, q), A_fd, atol=1e-9)
         np.testing.assert_allclose(mech.B(x, q), B_fd, atol=1e-9)
         assert mech.det_A(x, q) == pytest.approx(np.linalg.det(A_fd), abs=1e-9)

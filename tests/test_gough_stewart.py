@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from support import power_and_energy_rate, sine_motion
+from support import closure_jacobians_by_differences, power_and_energy_rate, sine_motion
 from optsing import LinePath, PathTrajectory, api, certify, find_crossings, paper_method_law
 from optsing import rest_to_rest_quintic
 from optsing.verify import CertificationSettings, Verdict
@@ -29,11 +29,8 @@ def test_power_balance_along_a_smooth_6dof_motion(platform):
 
 
 def test_A_and_B_match_finite_differences(platform):
-    q, h = platform.inverse_kinematics(HOME), 1e-6
-    A_fd = np.column_stack([(platform.closure(HOME + h * e, q) - platform.closure(HOME - h * e, q))
-                            / (2 * h) for e in np.eye(6)])
-    B_fd = -np.column_stack([(platform.closure(HOME, q + h * e) - platform.closure(HOME, q - h * e))
-                             / (2 * h) for e in np.eye(6)])
+    q = platform.inverse_kinematics(HOME)
+    A_fd, B_fd = closure_jacobians_by_differences(platform, HOME, q)
     np.testing.assert_allclose(platform.A(HOME, q), A_fd, atol=1e-8)
     np.testing.assert_allclose(platform.B(HOME, q), B_fd, atol=1e-8)
 

@@ -6,7 +6,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from support import power_and_energy_rate, sine_motion
+from support import closure_jacobians_by_differences, power_and_energy_rate, sine_motion
 from optsing import (LinePath, PathTrajectory, condition_residual,
                      find_crossings, null_direction, paper_method_law, path_condition,
                      point_condition, rest_to_rest_quintic, rest_to_rest_through,
@@ -40,11 +40,8 @@ def test_power_balance_with_gravity_along_a_4dof_motion(robot):
 
 
 def test_A_and_B_match_finite_differences_of_the_closure(robot):
-    q, h = robot.inverse_kinematics(HOME), 1e-6
-    A_fd = np.column_stack([(robot.closure(HOME + h * e, q) - robot.closure(HOME - h * e, q))
-                            / (2 * h) for e in np.eye(4)])
-    B_fd = -np.column_stack([(robot.closure(HOME, q + h * e) - robot.closure(HOME, q - h * e))
-                             / (2 * h) for e in np.eye(4)])
+    q = robot.inverse_kinematics(HOME)
+    A_fd, B_fd = closure_jacobians_by_differences(robot, HOME, q)
     np.testing.assert_allclose(robot.A(HOME, q), A_fd, atol=1e-9)
     np.testing.assert_allclose(robot.B(HOME, q), B_fd, atol=1e-9)
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from support import power_and_energy_rate, sine_motion
+from support import closure_jacobians_by_differences, power_and_energy_rate, sine_motion
 from optsing import LinePath, PathTrajectory, api, certify, find_crossings, paper_method_law
 from optsing import rest_to_rest_quintic
 from optsing.verify import Verdict
@@ -35,14 +35,11 @@ def test_power_balance_along_a_smooth_motion(case):
 
 def test_A_and_B_match_finite_differences(case):
     mech, pose, _ = case
-    rng, h = np.random.default_rng(4), 1e-6
+    rng = np.random.default_rng(4)
     for _ in range(3):
         x = pose + rng.normal(scale=[0.01, 0.01, 0.05])
         q = mech.inverse_kinematics(x)
-        A_fd = np.column_stack([(mech.closure(x + h * e, q) - mech.closure(x - h * e, q)) / (2 * h)
-                                for e in np.eye(3)])
-        B_fd = -np.column_stack([(mech.closure(x, q + h * e) - mech.closure(x, q - h * e)) / (2 * h)
-                                 for e in np.eye(3)])
+        A_fd, B_fd = closure_jacobians_by_differences(mech, x, q)
         np.testing.assert_allclose(mech.A(x, q), A_fd, atol=1e-8)
         np.testing.assert_allclose(mech.B(x, q), B_fd, atol=1e-8)
 

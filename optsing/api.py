@@ -337,6 +337,13 @@ def analyze(
     Returns
     -------
     AnalysisReport
+        A trajectory that leaves the reachable set gets the verdict ``out_of_reach`` (its
+        reason and coordinate range in the summary, no CSV); the others are certified.
+
+    Raises
+    ------
+    InputError
+        Every trajectory leaves the reachable set.
     """
     trajectories, notes = _resolve(mechanism, trajectories)
     annotations = {name: {**notes.get(name, {}), **(annotations or {}).get(name, {})}

@@ -778,7 +778,7 @@ class Mechanism:
             )
         return qs[0]
 
-    def joint_path(self, xs) -> np.ndarray:
+    def joint_path(self, xs, what: str = "path") -> np.ndarray:
         """Inverse kinematics along an ordered sequence of poses (a sampled path).
 
         Newton's method continues from the previous sample. The path must stay in the
@@ -791,6 +791,8 @@ class Mechanism:
         ----------
         xs : array_like
             Poses in path order. Shape (N, m).
+        what : str, optional
+            What the poses sample, for the messages (``"path"``, ``"motion"``).
 
         Returns
         -------
@@ -808,7 +810,7 @@ class Mechanism:
         if not ok.all():
             k = int(np.argmin(ok))
             raise Type1SingularityError(
-                f"the path of {self.name!r} leaves the reachable set{self._in_mode()} "
+                f"the {what} of {self.name!r} leaves the reachable set{self._in_mode()} "
                 f"between {_fmt(xs[k - 1])} and {_fmt(xs[k])}: it reaches a Type-1 "
                 "singularity (a leg at the end of its reach) there"
             )
@@ -817,7 +819,7 @@ class Mechanism:
         if flips.size:
             k = int(flips[0])
             raise Type1SingularityError(
-                f"the path of {self.name!r} crosses a Type-1 singularity (det B = 0) between "
+                f"the {what} of {self.name!r} crosses a Type-1 singularity (det B = 0) between "
                 f"{_fmt(xs[k])} and {_fmt(xs[k + 1])}"
             )
         return qs

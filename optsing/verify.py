@@ -310,7 +310,7 @@ def certify(
 
     uniform = np.linspace(0.0, T, settings.samples)
     x_uniform = np.atleast_2d(trajectory(uniform))
-    q_uniform = mechanism.joint_path(x_uniform)
+    q_uniform = mechanism.joint_path(x_uniform, what="motion")
     detected = find_crossings(mechanism, trajectory, uniform, joints=q_uniform)
 
     lo, hi = settings.fit_range

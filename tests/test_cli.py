@@ -95,7 +95,7 @@ ANALYZE_ONLY = {
     "workspace-bounds": ({"workspace.bounds": [[0.5, -0.5], [0, 1]]}, r"workspace\.bounds: Value error, bounds must be increasing"),
     "paper-method-no-crossing": ({"path.goal": [0.05, 0.40]}, r"paper_method: .*one Type-2 crossing, this one has 0"),
     "every-law-out-of-reach": ({"laws": [{"name": "far", "kind": "polynomial", "duration": 2.0, "coefficients": [0, 3.0]}]},
-                               r"no trajectory stays in reach: the path of 'five_bar\[rigid_bodies\]' leaves the reachable set"),
+                               r"no trajectory stays in reach: the motion of 'five_bar\[rigid_bodies\]' leaves the reachable set"),
     "law-variable-unknown": ({"laws.0.variable": "w"}, r"laws\.0 \(paper_eq38\): variable: 'w' is not a platform coordinate of 'five_bar\[rigid_bodies\]' \(x, y\)"),
     "law-variable-constant": ({"path.goal": [0.1, 0.145], "laws.0.variable": "x"}, r"laws\.0 \(paper_eq38\): variable: 'x' does not change along the path"),
     "jerk-with-one-piece": ({"laws.2.crossing_jerk": 1.0}, r"laws\.2\.paper_method: Value error, crossing_jerk goes with pieces: 2"),

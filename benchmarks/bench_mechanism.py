@@ -7,28 +7,18 @@ evaluation; the rigid-body build for the builds).
 
 from __future__ import annotations
 
-import platform
-import time
-
 import numpy as np
 
 from optsing import LinePath, PathTrajectory, rest_to_rest_quintic
 from optsing_problems.five_bar import five_bar
 
-
-def best_of(fn, repeat=5):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
+from _timing import best, run_header
 
 
 def time_build():
-    rigid = best_of(lambda: five_bar("rigid_bodies"))
-    points = best_of(lambda: five_bar("point_masses"))
-    newton = best_of(lambda: five_bar("rigid_bodies", newton_ik=True))
+    rigid = best(lambda: five_bar("rigid_bodies"), 5)[0]
+    points = best(lambda: five_bar("point_masses"), 5)[0]
+    newton = best(lambda: five_bar("rigid_bodies", newton_ik=True), 5)[0]
     print(f"build five_bar rigid_bodies   {rigid * 1e3:8.2f} ms   1.00x (baseline)")
     print(f"build five_bar point_masses   {points * 1e3:8.2f} ms   {points / rigid:.2f}x")
     print(f"build five_bar + newton IK    {newton * 1e3:8.2f} ms   {newton / rigid:.2f}x")
@@ -41,9 +31,9 @@ def time_inverse_dynamics(samples=(100, 1000, 10000)):
         t = np.linspace(0.0, 2.0, n)
         x, xd, xdd = (traj(t, k) for k in range(3))
         q = robot.joint_path(x)
-        loop = best_of(lambda: [robot.torque(x[k], xd[k], xdd[k], q[k]) for k in range(n)], 3)
-        batch = best_of(lambda: robot.torque(x, xd, xdd, q), 5)
-        along = best_of(lambda: robot.inverse_dynamics_along(traj, t), 3)
+        loop = best(lambda: [robot.torque(x[k], xd[k], xdd[k], q[k]) for k in range(n)], 3)[0]
+        batch = best(lambda: robot.torque(x, xd, xdd, q), 5)[0]
+        along = best(lambda: robot.inverse_dynamics_along(traj, t), 3)[0]
         print(
             f"N={n:6d}  torque loop {loop * 1e3:9.2f} ms (baseline)  "
             f"batched {batch * 1e3:8.2f} ms ({loop / batch:6.1f}x faster)  "
@@ -52,6 +42,6 @@ def time_inverse_dynamics(samples=(100, 1000, 10000)):
 
 
 if __name__ == "__main__":
-    print(f"{platform.machine()}, {platform.python_version()}, {time.strftime('%Y-%m-%d')}")
+    print(run_header())
     time_build()
     time_inverse_dynamics()

@@ -10,32 +10,24 @@ N = 100 solve measured in the same run.
 
 from __future__ import annotations
 
-import platform
-import time
-
 import numpy as np
 
 from optsing import LinePath, Objective, PathOcp, PathTrajectory, certify, paper_method_law
 from optsing_problems.five_bar import five_bar
+
+from _timing import best, run_header
 
 TAU_MAX = 0.3435
 NODES = (50, 100, 200, 400, 800)
 
 
 def timed_solve(robot, path, guess, N, repeat=3, **options):
-    best = None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        problem = PathOcp(robot, path, TAU_MAX, nodes=N, **options)
-        result = problem.solve(guess)
-        total = time.perf_counter() - start
-        if best is None or total < best[0]:
-            best = (total, result)
-    return best
+    """Best of ``repeat`` whole ``PathOcp(...).solve(...)`` calls: ``(seconds, result)``."""
+    return best(lambda: PathOcp(robot, path, TAU_MAX, nodes=N, **options).solve(guess), repeat)
 
 
 def main():
-    print(f"{platform.machine()}, {platform.python_version()}, {time.strftime('%Y-%m-%d')}")
+    print(run_header())
     robot = five_bar()
     path = LinePath((0.1, 0.345), (-0.1, 0.145))
     guess = paper_method_law(robot, path, 2.0, 1.0, 1.0).law

@@ -9,29 +9,22 @@ first, in the same run. Sizes of the derived CasADi Functions are printed for sc
 
 from __future__ import annotations
 
-import platform
-import time
-
 from optsing import LinePath, Objective, PathOcp, paper_method_law
 from optsing.retime import retime
 from optsing_problems.five_bar import five_bar
 from optsing_problems.paminsa import paminsa
 
+from _timing import best, run_header
+
 LIMIT = (30.0, 30.0, 30.0, 320.0)
 
 
-def timed(call):
-    start = time.perf_counter()
-    result = call()
-    return time.perf_counter() - start, result
-
-
 def main():
-    print(f"{platform.machine()}, {platform.python_version()}, {time.strftime('%Y-%m-%d')}")
+    print(run_header())
     five = five_bar()
     line5 = LinePath((0.1, 0.345), (-0.1, 0.145))
     guess5 = paper_method_law(five, line5, 2.0, 1.0, 1.0).law
-    base, _ = timed(lambda: PathOcp(five, line5, 0.3435, nodes=100).solve(guess5))
+    base, _ = best(lambda: PathOcp(five, line5, 0.3435, nodes=100).solve(guess5))
     print(f"5R baseline, N = 100, model+build+solve: {base:.3f} s")
 
     robot = paminsa()
@@ -44,13 +37,13 @@ def main():
           f"{'vs 5R':>8}")
     for N in (50, 100):
         for hessian in ("exact", "limited-memory"):
-            total, r = timed(lambda: PathOcp(
+            total, r = best(lambda: PathOcp(
                 robot, line, LIMIT, objective=Objective(time=1.0), nodes=N,
                 ipopt_options={"hessian_approximation": hessian}).solve(guess))
             print(f"{f'OCP N={N}, {hessian}':>28} {total:8.2f}s {r.build_time:7.2f}s "
                   f"{r.solve_time:7.2f}s {r.iterations:5d} {r.duration:10.6f} {total / base:7.0f}x"
                   f"  {r.status.value}")
-    total, r = timed(lambda: retime(robot, line, torque_limit=LIMIT, grid=400))
+    total, r = best(lambda: retime(robot, line, torque_limit=LIMIT, grid=400))
     print(f"{'toppra, 401 points':>28} {total:8.2f}s {'':>8} {'':>8} {'':>5} {r.duration:10.6f} "
           f"{total / base:7.0f}x")
 

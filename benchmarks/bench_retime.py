@@ -10,9 +10,6 @@ stock joint-acceleration constraint on the same grid.
 
 from __future__ import annotations
 
-import platform
-import time
-
 import numpy as np
 import toppra
 import toppra.algorithm
@@ -23,22 +20,13 @@ from optsing.retime import _ToppraPath, retime
 from optsing.singularity import PathModel
 from optsing_problems.five_bar import five_bar
 
+from _timing import best, run_header
+
 TAU_MAX = 0.3435
 
 
-def best(fn, repeat=7):
-    out = None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        value = fn()
-        elapsed = time.perf_counter() - start
-        if out is None or elapsed < out[0]:
-            out = (elapsed, value)
-    return out
-
-
 def main():
-    print(f"{platform.machine()}, {platform.python_version()}, {time.strftime('%Y-%m-%d')}")
+    print(run_header())
     robot = five_bar()
     path = LinePath((0.1, 0.345), (-0.1, 0.145))
     build, model = best(lambda: PathModel(robot, path), 3)
@@ -50,7 +38,7 @@ def main():
     print(f"{'grid':>5} {'total':>8} {'coeffs':>8} {'toppra':>8} {'stock toppra':>13} "
           f"{'ratio':>6} {'duration':>10} {'vs OCP':>8} {'verdict':>9}")
     for K in (100, 200, 400, 1000, 2000):
-        total, result = best(lambda: retime(robot, path, torque_limit=TAU_MAX, grid=K, model=model))
+        total, result = best(lambda: retime(robot, path, torque_limit=TAU_MAX, grid=K, model=model), 7)
         grid = result.grid
         accel = toppra.constraint.JointAccelerationConstraint(np.array([[-1.0, 1.0]] * 2))
 
@@ -59,7 +47,7 @@ def main():
                                                 solver_wrapper="seidel")
             return algorithm.compute_parameterization(0.0, 0.0)
 
-        baseline, _ = best(stock)
+        baseline, _ = best(stock, 7)
         cert = certify(robot, result.trajectory, torque_limit=TAU_MAX)
         print(f"{K:5d} {total * 1e3:7.2f}ms {result.coefficient_time * 1e3:7.2f}ms "
               f"{result.solve_time * 1e3:7.2f}ms {baseline * 1e3:12.2f}ms "

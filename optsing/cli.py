@@ -73,10 +73,15 @@ def _job(args: argparse.Namespace, model, job):
     return job(**config.build(), out_dir=args.out)
 
 
+def _listed(values, spec: str = ".4g") -> str:
+    """Numbers for a printed line: ``a, b, c``."""
+    return ", ".join(f"{v:{spec}}" for v in values)
+
+
 def _inverse_dynamics(args: argparse.Namespace) -> int:
     report = _job(args, InverseDynamicsConfig, api.inverse_dynamics)
     for entry in report.summary["trajectories"]:
-        peaks = ", ".join(f"{p:.4g}" for p in entry["grid_peak_torque"])
+        peaks = _listed(entry["grid_peak_torque"])
         print(f"{entry['name']:>24}: {entry['duration']:.3g} s, grid peak |tau| = [{peaks}]")
     print(f"wrote {args.out}")
     return EXIT_OK
@@ -92,11 +97,11 @@ def _analyze(args: argparse.Namespace) -> int:
             print(f"{entry['name']:>24}  {entry['duration']:8.3g}  out_of_reach     "
                   f"leaves the reachable set ({spans})")
             continue
-        peaks = ", ".join(f"{p:.4g}" for p in entry["peak_torque"])
+        peaks = _listed(entry["peak_torque"])
         ks = [max(c["singular_coefficient"]) for c in entry["crossings"]]
         residuals = [c["residual"] for c in entry["crossings"]]
         k = f"{max(ks):.2e}" if ks else "-"
-        r = ", ".join(f"{v:.2e}" for v in residuals) or "-"
+        r = _listed(residuals, ".2e") or "-"
         print(f"{entry['name']:>24}  {entry['duration']:8.3g}  {entry['verdict']:<15}  "
               f"[{peaks}]{'':<{max(0, 20 - len(peaks))}}  {k:>9}  {r}")
     print(f"wrote {args.out}")
@@ -112,7 +117,7 @@ def _solve(args: argparse.Namespace) -> int:
         print(f"optsing: failed: {report.reason}", file=sys.stderr)
         return EXIT_FAILED
     cert = summary["certificate"]
-    peaks = ", ".join(f"{p:.4g}" for p in cert["peak_torque"])
+    peaks = _listed(cert["peak_torque"])
     print(f"{report.reason}: duration {summary['duration']:.6g} s, objective "
           f"{summary['objective']:.6g}, peak |tau| [{peaks}], IPOPT {summary['ipopt_status']} in "
           f"{summary['iterations']} iterations, build {summary['build_time']:.3f} s + solve "
@@ -127,7 +132,7 @@ def _retime(args: argparse.Namespace) -> int:
     if not report.success:
         print(f"optsing: failed: {report.reason}", file=sys.stderr)
         return EXIT_FAILED
-    peaks = ", ".join(f"{p:.4g}" for p in summary["certificate"]["peak_torque"])
+    peaks = _listed(summary["certificate"]["peak_torque"])
     print(f"{report.reason}: duration {summary['duration']:.6g} s on {summary['grid_points']} "
           f"grid points, peak |tau| [{peaks}], coefficients {summary['coefficient_time'] * 1e3:.1f} ms "
           f"+ toppra {summary['solve_time'] * 1e3:.1f} ms")

@@ -210,12 +210,13 @@ def paminsa(**parameters: float) -> Mechanism:
                            _link_frame(ca.vertcat(ca.cos(x[3]), ca.sin(x[3]), 0.0),
                                        ca.vertcat(-ca.sin(x[3]), ca.cos(x[3]), 0.0)),
                            "platform")]
+        # "Perfect tubes" (eq. 44): X along the link, I_YY = I_ZZ.
+        tube = {name: np.diag([ixx, iyy, iyy]) for name, ixx, iyy in (
+            ("B3", p.I_XX_B3, p.I_YY_B3), ("B4", p.I_XX_B4, p.I_YY_B4),
+            ("B7", p.I_XX_B7, p.I_YY_B7), ("B8", p.I_XX_B8, p.I_YY_B8))}
         for i, leg in enumerate(_legs(p, x, q)):
             n, d = leg["normal"], leg["d"]
             turn = _link_frame(d, n)  # turns about the vertical with q_i
-            tube = {name: np.diag([ixx, iyy, iyy]) for name, ixx, iyy in (
-                ("B3", p.I_XX_B3, p.I_YY_B3), ("B4", p.I_XX_B4, p.I_YY_B4),
-                ("B7", p.I_XX_B7, p.I_YY_B7), ("B8", p.I_XX_B8, p.I_YY_B8))}
             tag = f"{i + 1}"
             parts += [
                 PointMass(p.m_2, leg["3"], "m2_" + tag),

@@ -24,6 +24,22 @@ Two dynamic models of the same robot:
 The working mode ``crossing`` is the one in which the paper's straight line from
 C0 = (0.1, 0.345) to Cf = (−0.1, 0.145) meets the Type-2 locus: the elbow cross
 products ``(B − A) × (C − B)`` negative and ``(D − E) × (C − D)`` positive.
+
+Passive joints: the elbow angles ``elbow_B`` and ``elbow_D``, rad, the relative angle
+of each leg's distal link to its proximal link,
+
+.. math::
+
+    \\theta_B = \\operatorname{atan2}(u_B \\times v_B,\\; u_B \\cdot v_B), \\quad
+    u_B = B - A,\\ v_B = C - B; \\qquad
+    \\theta_D = \\operatorname{atan2}(u_D \\times v_D,\\; u_D \\cdot v_D), \\quad
+    u_D = D - E,\\ v_D = C - D,
+
+the signed angle from the proximal link's direction to the distal link's,
+counter-clockwise positive (``u × v = u_x v_y − u_y v_x``), in ``(−π, π]``: 0 with
+the leg stretched, ±π with it folded. It is smooth except at ±π (the atan2 branch
+cut, a folded leg); a folded or stretched leg is a Type-1 pose, so in the working
+mode ``crossing`` ``elbow_B ∈ (−π, 0)`` and ``elbow_D ∈ (0, π)`` strictly.
 """
 
 from __future__ import annotations
@@ -123,7 +139,8 @@ def five_bar(
     -------
     Mechanism
         Platform coordinates ``(x, y)`` of C, m; joints ``(q1, q2)``, rad; working
-        mode ``crossing``; closed-form inverse kinematics.
+        mode ``crossing``; closed-form inverse kinematics; passive joints
+        ``("elbow_B", "elbow_D")``, rad (see the module docstring for their sign).
 
     Examples
     --------
@@ -131,6 +148,8 @@ def five_bar(
     >>> q = mech.inverse_kinematics([0.0, 0.3])
     >>> q.shape
     (2,)
+    >>> mech.passive_joint_names
+    ('elbow_B', 'elbow_D')
     """
     model = FiveBarModel(model)
     unknown = set(parameters) - set(FiveBarParameters.__dataclass_fields__)
@@ -190,6 +209,13 @@ def five_bar(
         B, C, D = joints(x, q)
         return [_cross(B - base_A, C - B), _cross(D - base_E, C - D)]
 
+    def elbow_angles(x, q):
+        B, C, D = joints(x, q)
+        return {
+            "elbow_B": _signed_angle(B - base_A, C - B),
+            "elbow_D": _signed_angle(D - base_E, C - D),
+        }
+
     def inverse_kinematics(x):
         # Leg through base point P with links (l1, l2) and elbow sign σ of (B−P)×(C−B):
         # (B−P)×(C−B) = L1 |C−P| sin(φ − q), so q = φ − σ acos(c).
@@ -217,9 +243,15 @@ def five_bar(
         # Newton's start: the elbows of the crossing mode, both links pointing up.
         joint_seed=(np.radians(100.0), np.radians(80.0)),
         skeleton=lambda x, q: [[base_A, *joints(x, q), base_E]],
+        passive_joints=elbow_angles,
         parameters={"model": model.value, **asdict(p)},
     )
 
 
 def _cross(u, v):
     return u[0] * v[1] - u[1] * v[0]
+
+
+def _signed_angle(u, v):
+    """The angle from ``u`` to ``v``, counter-clockwise positive, rad, in (−π, π]."""
+    return ca.atan2(_cross(u, v), ca.dot(u, v))

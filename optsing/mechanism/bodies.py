@@ -1,0 +1,177 @@
+"""Body kinds and the working mode: the pieces a mechanism declaration is made of.
+
+A declaration lists bodies (:class:`PointMass`, :class:`PlanarRigidBody`,
+:class:`RigidBody`) whose poses are CasADi expressions of the platform coordinates
+``x`` and the actuated joints ``q``; each body contributes its kinetic and potential
+energy to the Lagrangian that :mod:`optsing.mechanism.derive` differentiates. A
+:class:`WorkingMode` names the inverse-kinematics branch poses must lie in.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence, Union
+
+import casadi as ca
+import numpy as np
+
+from ..errors import MechanismDeclarationError
+
+__all__ = ["PointMass", "PlanarRigidBody", "RigidBody", "WorkingMode", "Body", "Expression",
+           "as_column"]
+
+Expression = Union[ca.SX, float]
+
+
+# --------------------------------------------------------------------------------------
+# Bodies: the building blocks of a Lagrangian
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PointMass:
+    """A point mass whose position is an expression of ``x`` and ``q``.
+
+    Parameters
+    ----------
+    mass : float
+        Mass, kg.
+    position : casadi.SX or sequence
+        Position in the base frame, m. Shape (2,) in a planar mechanism, (3,) in a
+        spatial one.
+    name : str, optional
+    """
+
+    mass: float
+    position: Expression
+    name: str = ""
+
+    def kinetic_energy(self, velocity_of: Callable[[ca.SX], ca.SX]) -> ca.SX:
+        v = velocity_of(as_column(self.position))
+        return 0.5 * self.mass * ca.dot(v, v)
+
+    def potential_energy(self, gravity: ca.DM | None) -> ca.SX:
+        return _gravity_potential(self.mass, as_column(self.position), gravity)
+
+
+@dataclass(frozen=True)
+class PlanarRigidBody:
+    """A rigid body moving in the plane.
+
+    Parameters
+    ----------
+    mass : float
+        Mass, kg.
+    inertia : float
+        Moment of inertia about the centre of mass, normal to the plane, kg·m².
+    com : casadi.SX or sequence
+        Centre of mass, m. Shape (2,).
+    angle : casadi.SX
+        Orientation angle in the plane, rad (any expression whose time derivative
+        is the body's angular velocity, e.g. ``atan2`` of a link's direction).
+    name : str, optional
+    """
+
+    mass: float
+    inertia: float
+    com: Expression
+    angle: Expression
+    name: str = ""
+
+    def kinetic_energy(self, velocity_of: Callable[[ca.SX], ca.SX]) -> ca.SX:
+        v = velocity_of(as_column(self.com))
+        omega = velocity_of(as_column(self.angle))
+        return 0.5 * self.mass * ca.dot(v, v) + 0.5 * self.inertia * omega[0] ** 2
+
+    def potential_energy(self, gravity: ca.DM | None) -> ca.SX:
+        return _gravity_potential(self.mass, as_column(self.com), gravity)
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    """A rigid body moving in space.
+
+    Parameters
+    ----------
+    mass : float
+        Mass, kg.
+    inertia : array_like
+        Inertia tensor about the centre of mass in the body frame, kg·m². Shape (3, 3).
+    com : casadi.SX or sequence
+        Centre of mass in the base frame, m. Shape (3,).
+    rotation : casadi.SX
+        Rotation matrix from body to base frame, an expression of ``x`` and ``q``.
+        Shape (3, 3). The body angular velocity is ``vee(Rᵀ Ṙ)``.
+    name : str, optional
+    """
+
+    mass: float
+    inertia: object
+    com: Expression
+    rotation: Expression
+    name: str = ""
+
+    def kinetic_energy(self, velocity_of: Callable[[ca.SX], ca.SX]) -> ca.SX:
+        v = velocity_of(as_column(self.com))
+        R = ca.SX(self.rotation)
+        if R.shape != (3, 3):
+            raise MechanismDeclarationError(f"RigidBody {self.name!r}: rotation must be 3x3")
+        R_dot = ca.reshape(velocity_of(ca.vec(R)), 3, 3)
+        W = ca.mtimes(R.T, R_dot)  # skew-symmetric on the manifold
+        omega = 0.5 * ca.vertcat(W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1])
+        inertia = ca.DM(np.asarray(self.inertia, dtype=float))
+        return 0.5 * self.mass * ca.dot(v, v) + 0.5 * ca.dot(omega, ca.mtimes(inertia, omega))
+
+    def potential_energy(self, gravity: ca.DM | None) -> ca.SX:
+        return _gravity_potential(self.mass, as_column(self.com), gravity)
+
+
+Body = Union[PointMass, PlanarRigidBody, RigidBody]
+
+
+def as_column(expr) -> ca.SX:
+    """A declared expression as CasADi SX: a sequence stacked, an SX matrix as a column."""
+    if isinstance(expr, (list, tuple)):
+        return ca.vertcat(*expr)
+    return ca.SX(expr) if not isinstance(expr, ca.SX) else ca.vec(expr)
+
+
+def _gravity_potential(mass: float, position: ca.SX, gravity: ca.DM | None) -> ca.SX:
+    if gravity is None:
+        return ca.SX(0)
+    if gravity.numel() != position.numel():
+        raise MechanismDeclarationError(
+            f"gravity has {gravity.numel()} components but a body position has {position.numel()}"
+        )
+    return -mass * ca.dot(gravity, position)
+
+
+# --------------------------------------------------------------------------------------
+# Working mode
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class WorkingMode:
+    """An inverse-kinematics branch, declared as the signs of scalar functions.
+
+    Parameters
+    ----------
+    name : str
+        A label, used in messages.
+    functions : callable
+        ``functions(x, q)`` returns a sequence of scalar CasADi expressions, e.g. the
+        elbow cross products of a 5R.
+    signs : sequence of int
+        The sign (+1 or −1) each function has in this mode.
+    """
+
+    name: str
+    functions: Callable[[ca.SX, ca.SX], Sequence[Expression]]
+    signs: tuple[int, ...]
+
+    def __post_init__(self) -> None:
+        signs = tuple(int(s) for s in self.signs)
+        if any(s not in (-1, 1) for s in signs):
+            raise MechanismDeclarationError(f"working mode {self.name!r}: signs must be +1 or -1")
+        object.__setattr__(self, "signs", signs)

@@ -1,0 +1,397 @@
+"""From a declaration to named CasADi Functions: the only place the model's symbols live.
+
+:func:`derive` creates the symbols ``x, ẋ, ẍ`` (platform, shape (m,)) and
+``q, q̇, q̈`` (actuated joints, shape (n,)), calls the declaration on them and
+differentiates once: the closure Jacobians ``A``, ``B`` and bias ``c``, the
+Lagrangian's wrenches ``W_p``, ``W_b`` and descriptor form ``M``, ``h``, and the
+composed inverse dynamics (linear solves in MX, so that they scale to 6 DOF). It
+returns a :class:`MechanismFunctions` of named :class:`casadi.Function`;
+:func:`build_newton` makes the Newton inverse-kinematics solver on the closure, and
+:func:`evaluate` calls any of these Functions on one pose or a batch of numpy rows.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import casadi as ca
+import numpy as np
+
+from ..errors import MechanismDeclarationError
+from .bodies import Body, Expression, WorkingMode, as_column
+
+__all__ = ["MechanismFunctions", "Derivation", "derive", "build_newton", "evaluate"]
+
+
+@dataclass(frozen=True)
+class MechanismFunctions:
+    """The named CasADi Functions derived from a declaration.
+
+    Inputs are named ``x, xd, xdd`` (platform coordinates and their first two time
+    derivatives, shape (m,)) and ``q, qd, qdd`` (actuated joints, shape (n,)).
+
+    Attributes
+    ----------
+    closure : ca.Function
+        (x, q) -> f, shape (m,)
+    A : ca.Function
+        (x, q) -> ∂f/∂x, shape (m, m)
+    B : ca.Function
+        (x, q) -> −∂f/∂q, shape (m, n)
+    det_A : ca.Function
+        (x, q) -> det A
+    det_B : ca.Function
+        (x, q) -> det B
+    closure_bias : ca.Function
+        (x, xd, q, qd) -> c with A ẍ + c = B q̈
+    joint_velocity : ca.Function
+        (x, xd, q) -> q̇ = B⁻¹ A ẋ
+    joint_acceleration : ca.Function
+        (x, xd, xdd, q) -> q̈
+    platform_wrench : ca.Function
+        (x, xd, xdd, q, qd, qdd) -> W_p
+    joint_wrench : ca.Function
+        (x, xd, xdd, q, qd, qdd) -> W_b
+    inverse_dynamics : ca.Function
+        (x, xd, xdd, q) -> qd, qdd, W_p, W_b, lambda, tau
+    torque_rate : ca.Function
+        (x, xd, xdd, xddd, q) -> dτ/dt along the motion
+    mass_matrix : ca.Function
+        (x, q) -> M, shape (m+n, m+n)
+    dynamic_bias : ca.Function
+        (x, xd, q, qd) -> h with W_z = M z̈ + h
+    constraint_jacobian : ca.Function
+        (x, q) -> G = [A, −B], shape (m, m+n)
+    lagrangian : ca.Function
+        (x, xd, q, qd) -> L
+    energy : ca.Function
+        (x, xd, q, qd) -> E = żᵀ ∂L/∂ż − L
+    rate_to_twist : ca.Function
+        (x) -> E(x), parameter rates to twist, shape (m, m)
+    twist_jacobian : ca.Function
+        (x, q) -> A_t = A E⁻¹, shape (m, m)
+    mode_values : ca.Function | None
+        (x, q) -> working-mode functions
+    closed_form_ik : ca.Function | None
+        (x) -> q, the declared closed form
+    skeleton : ca.Function | None
+        (x, q) -> polylines (P, 2 or 3) that draw the mechanism
+    passive_joints : ca.Function
+        (x, q) -> the declared passive-joint angles, rad, shape (p,); p = 0 (an empty
+        column) when none are declared
+    """
+
+    closure: ca.Function
+    A: ca.Function
+    B: ca.Function
+    det_A: ca.Function
+    det_B: ca.Function
+    closure_bias: ca.Function
+    joint_velocity: ca.Function
+    joint_acceleration: ca.Function
+    platform_wrench: ca.Function
+    joint_wrench: ca.Function
+    inverse_dynamics: ca.Function
+    torque_rate: ca.Function
+    mass_matrix: ca.Function
+    dynamic_bias: ca.Function
+    constraint_jacobian: ca.Function
+    lagrangian: ca.Function
+    energy: ca.Function
+    rate_to_twist: ca.Function
+    twist_jacobian: ca.Function
+    mode_values: ca.Function | None
+    closed_form_ik: ca.Function | None
+    skeleton: ca.Function | None
+    passive_joints: ca.Function
+
+    def __iter__(self):
+        return (getattr(self, name) for name in self.__dataclass_fields__)
+
+
+@dataclass(frozen=True)
+class Derivation:
+    """What :func:`derive` returns: the Functions and the names of what they list.
+
+    Attributes
+    ----------
+    functions : MechanismFunctions
+        The derived Functions.
+    passive_joint_names : tuple of str
+        Names of the rows of ``functions.passive_joints``, in order (length p).
+    """
+
+    functions: MechanismFunctions
+    passive_joint_names: tuple[str, ...]
+
+
+def derive(
+    name: str,
+    m: int,
+    n: int,
+    closure: Callable[[ca.SX, ca.SX], Sequence[Expression] | ca.SX],
+    *,
+    bodies: Callable[[ca.SX, ca.SX], Sequence[Body]] | None = None,
+    lagrangian: Callable[[ca.SX, ca.SX, ca.SX, ca.SX], Expression] | None = None,
+    gravity: Sequence[float] | None = None,
+    potential: Callable[[ca.SX, ca.SX], Expression] | None = None,
+    working_mode: WorkingMode | None = None,
+    inverse_kinematics: Callable[[ca.SX], Sequence[Expression] | ca.SX] | None = None,
+    rate_to_twist: Callable[[ca.SX], ca.SX] | None = None,
+    skeleton: Callable[[ca.SX, ca.SX], Sequence[Sequence[Expression]]] | None = None,
+    passive_joints: Callable[[ca.SX, ca.SX], Mapping[str, Expression]] | None = None,
+) -> Derivation:
+    """Derive the named CasADi Functions of a declaration, symbolically and once.
+
+    Parameters
+    ----------
+    name : str
+        The mechanism's label, used in messages.
+    m, n : int
+        Numbers of platform coordinates and of actuated joints.
+    closure : callable
+        ``closure(x, q)``: the m closure equations.
+    bodies, lagrangian, gravity, potential, working_mode : optional
+        The dynamic model (exactly one of ``bodies`` and ``lagrangian``) and the
+        working mode, as described in :class:`optsing.Mechanism`.
+    inverse_kinematics, rate_to_twist, skeleton, passive_joints : callable, optional
+        The rest of the declaration, as described in :class:`optsing.Mechanism`.
+
+    Returns
+    -------
+    Derivation
+
+    Raises
+    ------
+    MechanismDeclarationError
+        A declared expression has the wrong size (closure, Lagrangian, ``E(x)``,
+        working-mode functions, closed-form inverse kinematics, passive joints).
+    """
+    x, xd, xdd = (ca.SX.sym(s, m) for s in ("x", "xd", "xdd"))
+    q, qd, qdd = (ca.SX.sym(s, n) for s in ("q", "qd", "qdd"))
+    z, zd, zdd = ca.vertcat(x, q), ca.vertcat(xd, qd), ca.vertcat(xdd, qdd)
+
+    f = as_column(closure(x, q))
+    if f.shape != (m, 1):
+        raise MechanismDeclarationError(
+            f"mechanism {name!r}: closure must return {m} equations, got {f.numel()}"
+        )
+    A = ca.jacobian(f, x)
+    B = -ca.jacobian(f, q)
+    # d/dt (A ẋ − B q̇) = A ẍ − B q̈ + c,   c = ∂(A ẋ − B q̇)/∂z · ż
+    c = ca.jtimes(ca.mtimes(A, xd) - ca.mtimes(B, qd), z, zd)
+
+    L = _lagrangian(name, (x, xd, q, qd), bodies, lagrangian, gravity, potential)
+    p = ca.gradient(L, zd)
+    M = ca.jacobian(p, zd)
+    h = ca.jtimes(p, z, zd) - ca.gradient(L, z)
+    W = ca.mtimes(M, zdd) + h
+    W_p, W_b = W[:m], W[m:]
+    energy = ca.dot(zd, p) - L
+    G = ca.horzcat(A, -B)
+
+    fn = ca.Function
+    xq, xq_names = [x, q], ["x", "q"]
+    state, state_names = [x, xd, q, qd], ["x", "xd", "q", "qd"]
+    full, full_names = [x, xd, xdd, q, qd, qdd], ["x", "xd", "xdd", "q", "qd", "qdd"]
+    F_A = fn("A", xq, [A], xq_names, ["A"])
+    F_B = fn("B", xq, [B], xq_names, ["B"])
+    F_c = fn("closure_bias", state, [c], state_names, ["c"])
+    F_Wp = fn("platform_wrench", full, [ca.cse(W_p)], full_names, ["W_p"])
+    F_Wb = fn("joint_wrench", full, [ca.cse(W_b)], full_names, ["W_b"])
+
+    # The composed quantities: linear solves in MX, so that they scale to 6 DOF.
+    X, Xd, Xdd = (ca.MX.sym(s, m) for s in ("x", "xd", "xdd"))
+    Q = ca.MX.sym("q", n)
+    A_, B_ = F_A(X, Q), F_B(X, Q)
+    Qd = ca.solve(B_, ca.mtimes(A_, Xd))
+    Qdd = ca.solve(B_, ca.mtimes(A_, Xdd) + F_c(X, Xd, Q, Qd))
+    Wp_, Wb_ = F_Wp(X, Xd, Xdd, Q, Qd, Qdd), F_Wb(X, Xd, Xdd, Q, Qd, Qdd)
+    lam = ca.solve(A_.T, Wp_)
+    tau = Wb_ + ca.mtimes(B_.T, lam)
+    Xddd = ca.MX.sym("xddd", m)
+    tau_rate = ca.jtimes(tau, ca.vertcat(X, Xd, Xdd, Q), ca.vertcat(Xd, Xdd, Xddd, Qd))
+
+    if rate_to_twist is None:
+        E = ca.SX.eye(m)
+    else:
+        E = ca.SX(rate_to_twist(x))
+        if E.shape != (m, m):
+            raise MechanismDeclarationError(f"rate_to_twist must return a {m}x{m} matrix")
+    F_E = fn("rate_to_twist", [x], [E], ["x"], ["E"])
+    A_t = ca.solve(F_E(X).T, A_.T).T
+
+    mode_values = None
+    if working_mode is not None:
+        values = as_column(working_mode.functions(x, q))
+        if values.numel() != len(working_mode.signs):
+            raise MechanismDeclarationError(
+                f"working mode {working_mode.name!r}: {values.numel()} functions "
+                f"but {len(working_mode.signs)} signs"
+            )
+        mode_values = fn("mode_values", xq, [values], xq_names, ["values"])
+    closed_form = None
+    if inverse_kinematics is not None:
+        q_of_x = as_column(inverse_kinematics(x))
+        if q_of_x.shape != (n, 1):
+            raise MechanismDeclarationError(f"inverse_kinematics must return {n} joints")
+        closed_form = fn("inverse_kinematics", [x], [q_of_x], ["x"], ["q"])
+    drawing = None
+    if skeleton is not None:
+        lines = [ca.horzcat(*[as_column(point) for point in line]).T for line in skeleton(x, q)]
+        drawing = fn("skeleton", xq, lines, xq_names, [f"line{k}" for k in range(len(lines))])
+    passive_names, passive = _passive_joints(name, passive_joints, x, q)
+
+    functions = MechanismFunctions(
+        closure=fn("closure", xq, [f], xq_names, ["f"]),
+        A=F_A,
+        B=F_B,
+        det_A=fn("det_A", xq, [ca.det(A)], xq_names, ["det_A"]),
+        det_B=fn("det_B", xq, [ca.det(B)], xq_names, ["det_B"]),
+        closure_bias=F_c,
+        joint_velocity=fn("joint_velocity", [X, Xd, Q], [Qd], ["x", "xd", "q"], ["qd"]),
+        joint_acceleration=fn(
+            "joint_acceleration", [X, Xd, Xdd, Q], [Qdd], ["x", "xd", "xdd", "q"], ["qdd"]
+        ),
+        platform_wrench=F_Wp,
+        joint_wrench=F_Wb,
+        inverse_dynamics=fn(
+            "inverse_dynamics",
+            [X, Xd, Xdd, Q],
+            [Qd, Qdd, Wp_, Wb_, lam, tau],
+            ["x", "xd", "xdd", "q"],
+            ["qd", "qdd", "W_p", "W_b", "lambda", "tau"],
+        ),
+        torque_rate=fn(
+            "torque_rate", [X, Xd, Xdd, Xddd, Q], [tau_rate],
+            ["x", "xd", "xdd", "xddd", "q"], ["tau_rate"],
+        ),
+        mass_matrix=fn("mass_matrix", xq, [ca.cse(M)], xq_names, ["M"]),
+        dynamic_bias=fn("dynamic_bias", state, [ca.cse(h)], state_names, ["h"]),
+        constraint_jacobian=fn("constraint_jacobian", xq, [G], xq_names, ["G"]),
+        lagrangian=fn("lagrangian", state, [L], state_names, ["L"]),
+        energy=fn("energy", state, [ca.cse(energy)], state_names, ["E"]),
+        rate_to_twist=F_E,
+        twist_jacobian=fn("twist_jacobian", [X, Q], [A_t], ["x", "q"], ["A_t"]),
+        mode_values=mode_values,
+        closed_form_ik=closed_form,
+        skeleton=drawing,
+        passive_joints=passive,
+    )
+    return Derivation(functions=functions, passive_joint_names=passive_names)
+
+
+def _lagrangian(name, symbols, bodies, lagrangian, gravity, potential) -> ca.SX:
+    """``L = T − V`` from the declared Lagrangian, or summed over the declared bodies."""
+    x, xd, q, qd = symbols
+    if lagrangian is not None:
+        L = ca.SX(lagrangian(x, xd, q, qd))
+    else:
+        z, zd = ca.vertcat(x, q), ca.vertcat(xd, qd)
+        g = None if gravity is None else ca.DM(np.asarray(gravity, float).ravel())
+
+        def velocity_of(expr: ca.SX) -> ca.SX:
+            return ca.jtimes(expr, z, zd)
+
+        T = ca.SX(0)
+        V = ca.SX(0) if potential is None else ca.SX(potential(x, q))
+        body_list = list(bodies(x, q))
+        if not body_list:
+            raise MechanismDeclarationError(f"mechanism {name!r}: no bodies declared")
+        for body in body_list:
+            T += body.kinetic_energy(velocity_of)
+            V += body.potential_energy(g)
+        L = T - V
+    if L.numel() != 1:
+        raise MechanismDeclarationError(f"mechanism {name!r}: the Lagrangian must be scalar")
+    return L
+
+
+def _passive_joints(name, declaration, x, q) -> tuple[tuple[str, ...], ca.Function]:
+    """Names and the Function ``(x, q) → column`` of the declared passive-joint angles."""
+    where = f"mechanism {name!r}: passive_joints"
+    if declaration is not None and not callable(declaration):
+        raise MechanismDeclarationError(f"{where} must be a callable (x, q) -> mapping")
+    named = {} if declaration is None else declaration(x, q)
+    if not isinstance(named, Mapping):
+        raise MechanismDeclarationError(
+            f"{where} must return a mapping of names to scalar CasADi expressions of (x, q), "
+            f"got {type(named).__name__}"
+        )
+    names, rows = [], []
+    for joint, value in named.items():
+        if not isinstance(joint, str) or not joint:
+            raise MechanismDeclarationError(
+                f"{where}: names must be non-empty strings, got {joint!r}"
+            )
+        try:
+            expr = as_column(value)
+        except (NotImplementedError, TypeError, ValueError, RuntimeError):
+            raise MechanismDeclarationError(
+                f"{where}: {joint!r} is not a CasADi expression (got {type(value).__name__})"
+            ) from None
+        if expr.numel() != 1:
+            shape = "x".join(str(d) for d in getattr(value, "shape", (expr.numel(),)))
+            raise MechanismDeclarationError(
+                f"{where}: {joint!r} must be a scalar expression, got {expr.numel()} entries "
+                f"(shape {shape})"
+            )
+        names.append(joint)
+        rows.append(ca.reshape(expr, 1, 1))
+    column = ca.vertcat(*rows) if rows else ca.SX(0, 1)
+    try:
+        function = ca.Function("passive_joints", [x, q], [column], ["x", "q"], ["passive"])
+    except RuntimeError as error:
+        raise MechanismDeclarationError(
+            f"{where}: the expressions must depend on x and q only ({error})"
+        ) from None
+    return tuple(names), function
+
+
+def build_newton(closure: ca.Function) -> ca.Function:
+    """Newton's method on the closure: ``(x0 = q seed, p = x) → q`` with ``f(x, q) = 0``.
+
+    Parameters
+    ----------
+    closure : casadi.Function
+        ``(x, q) → f``, as :attr:`MechanismFunctions.closure`.
+
+    Returns
+    -------
+    casadi.Function
+        A rootfinder that does not raise on failure: check ``stats()["success"]``.
+    """
+    x = ca.SX.sym("x", closure.size1_in(0))
+    q = ca.SX.sym("q", closure.size1_in(1))
+    f = closure(x, q)
+    return ca.rootfinder(
+        "newton_ik",
+        "newton",
+        {"x": q, "p": x, "g": f},
+        {"error_on_fail": False, "abstol": 1e-12, "max_iter": 50},
+    )
+
+
+def evaluate(function: ca.Function, *args, kind: str = "vector", all_outputs: bool = False):
+    """Call a CasADi Function on one point (1-D inputs) or a batch (2-D inputs, rows).
+
+    ``kind`` says what every output is: ``"scalar"`` (a float, or shape (N,)),
+    ``"vector"`` (shape (k,) or (N, k)) or ``"matrix"`` (shape (r, c) or (N, r, c)).
+    """
+    arrays = [np.asarray(a, dtype=float) for a in args]
+    batch = [a.shape[0] for a in arrays if a.ndim == 2]
+    N = max(batch) if batch else None
+    columns = [a.T if a.ndim == 2 else a.reshape(-1, 1) for a in arrays]
+    raw = function.call(columns)
+    shaped = []
+    for k, value in enumerate(raw):
+        rows, cols = function.size_out(k)
+        value = np.asarray(value, dtype=float).reshape(rows, N or 1, cols).transpose(1, 0, 2)
+        if kind == "scalar":
+            value = value.reshape(-1)
+        elif kind == "vector":
+            value = value.reshape(value.shape[0], -1)
+        shaped.append(value if N is not None else (float(value[0]) if kind == "scalar" else value[0]))
+    return shaped if all_outputs else shaped[0]

@@ -3,7 +3,8 @@
 Every error that optsing raises on purpose derives from :class:`OptsingError`
 and from the builtin it specialises, so that callers can catch either. The
 command-line interface turns these into one-line messages and exit codes
-(DESIGN.md §6): :class:`InputError` and its subclasses mean bad input (exit 2).
+(DESIGN.md §6): :class:`InputError` and its subclasses mean bad input (exit 2);
+:class:`InfeasibleError`, a well-posed problem that has no solution (exit 1).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ __all__ = [
     "MechanismDeclarationError",
     "UnreachablePoseError",
     "Type1SingularityError",
+    "InfeasibleError",
 ]
 
 
@@ -40,3 +42,7 @@ class UnreachablePoseError(InputError):
 
 class Type1SingularityError(InputError):
     """A pose or a path reaches a Type-1 (serial) singularity, ``det B = 0``."""
+
+
+class InfeasibleError(OptsingError):
+    """A necessary condition fails, so no plan can exist; the message names the cause (exit 1)."""

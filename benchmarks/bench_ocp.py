@@ -23,7 +23,7 @@ NODES = (50, 100, 200, 400, 800)
 
 def timed_solve(robot, path, guess, N, repeat=3, **options):
     """Best of ``repeat`` whole ``PathOcp(...).solve(...)`` calls: ``(seconds, result)``."""
-    return best(lambda: PathOcp(robot, path, TAU_MAX, nodes=N, **options).solve(guess), repeat)
+    return best(lambda: PathOcp(robot, path, torque_limit=TAU_MAX, nodes=N, **options).solve(guess), repeat)
 
 
 def main():

@@ -24,7 +24,7 @@ def main():
     five = five_bar()
     line5 = LinePath((0.1, 0.345), (-0.1, 0.145))
     guess5 = paper_method_law(five, line5, 2.0, 1.0, 1.0).law
-    base, _ = best(lambda: PathOcp(five, line5, 0.3435, nodes=100).solve(guess5))
+    base, _ = best(lambda: PathOcp(five, line5, torque_limit=0.3435, nodes=100).solve(guess5))
     print(f"5R baseline, N = 100, model+build+solve: {base:.3f} s")
 
     robot = paminsa()
@@ -38,7 +38,7 @@ def main():
     for N in (50, 100):
         for hessian in ("exact", "limited-memory"):
             total, r = best(lambda: PathOcp(
-                robot, line, LIMIT, objective=Objective(time=1.0), nodes=N,
+                robot, line, torque_limit=LIMIT, objective=Objective(time=1.0), nodes=N,
                 ipopt_options={"hessian_approximation": hessian}).solve(guess))
             print(f"{f'OCP N={N}, {hessian}':>28} {total:8.2f}s {r.build_time:7.2f}s "
                   f"{r.solve_time:7.2f}s {r.iterations:5d} {r.duration:10.6f} {total / base:7.0f}x"

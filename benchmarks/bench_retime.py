@@ -33,7 +33,7 @@ def main():
     print(f"path model built once: {build * 1e3:.1f} ms")
     guess = paper_method_law(robot, path, 2.0, 1.0, 1.0).law
     free = BoundaryState(0.0, None)
-    ocp = PathOcp(robot, path, TAU_MAX, nodes=400, start=free, end=free).solve(guess)
+    ocp = PathOcp(robot, path, torque_limit=TAU_MAX, nodes=400, start=free, end=free).solve(guess)
     print(f"OCP minimum time, end accelerations free, N = 400: {ocp.duration:.6f} s")
     print(f"{'grid':>5} {'total':>8} {'coeffs':>8} {'toppra':>8} {'stock toppra':>13} "
           f"{'ratio':>6} {'duration':>10} {'vs OCP':>8} {'verdict':>9}")

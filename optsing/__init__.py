@@ -12,6 +12,7 @@ from importlib.metadata import PackageNotFoundError, version
 
 from .errors import (
     ConfigError,
+    InfeasibleError,
     InputError,
     MechanismDeclarationError,
     OptsingError,
@@ -53,8 +54,14 @@ from .singularity import (
     point_condition,
     workspace_map,
 )
+from .feasibility import (SlowMotionReport, check_path_ranges, check_rest_ends,
+                          check_slow_motion, path_range_violation, static_torque)
+from .limits import LIMIT_NAMES, DriveLimits
+from .verify import (CertificationSettings, Certificate, CrossingReport, LimitCheck, Verdict,
+                     certify)
+from .ocp import NodeGrid, OcpNodes
 from . import api
-from .verify import CertificationSettings, Certificate, CrossingReport, Verdict, certify
+from .api import RefineMode, RefinementPolicy
 from .trajectory import (
     BowedPath,
     GeometricPath,
@@ -76,6 +83,16 @@ logging.getLogger(__name__).addHandler(logging.NullHandler())
 
 __all__ = [
     "ConfigError",
+    "InfeasibleError",
+    "DriveLimits",
+    "LIMIT_NAMES",
+    "LimitCheck",
+    "NodeGrid",
+    "OcpNodes",
+    "RefineMode",
+    "RefinementPolicy",
+    "check_path_ranges",
+    "path_range_violation",
     "InputError",
     "MechanismDeclarationError",
     "OptsingError",
@@ -124,6 +141,10 @@ __all__ = [
     "PointCondition",
     "point_condition",
     "workspace_map",
+    "SlowMotionReport",
+    "check_rest_ends",
+    "check_slow_motion",
+    "static_torque",
     "CertificationSettings",
     "Certificate",
     "CrossingReport",

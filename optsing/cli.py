@@ -104,6 +104,12 @@ def _analyze(args: argparse.Namespace) -> int:
         r = _listed(residuals, ".2e") or "-"
         print(f"{entry['name']:>24}  {entry['duration']:8.3g}  {entry['verdict']:<15}  "
               f"[{peaks}]{'':<{max(0, 20 - len(peaks))}}  {k:>9}  {r}")
+        for name, check in entry["limits"].items():
+            if check["exceeded"] and check["overshoot_span"]:
+                lo, hi = check["overshoot_span"]
+                print(f"{'':>26}{name} exceeded from t = {lo:.4g} to {hi:.4g} s")
+        for note in entry["notes"]:
+            print(f"{'':>26}note: {note}")
     print(f"wrote {args.out}")
     return EXIT_OK
 

@@ -44,6 +44,7 @@ from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 from toppra.interpolator import AbstractGeometricPath
 
 from .errors import InputError, OptsingError
+from .limits import DriveLimits
 from .mechanism import Mechanism
 from .singularity import PathModel, find_crossings
 from .trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw
@@ -161,9 +162,9 @@ def path_coefficients(
             raise InputError(f"the path meets the locus at s = {c.u:.6g} as a {c.kind} "
                              f"(corank {c.corank}): one condition is not enough there")
     s = base
-    spacing = np.min(np.diff(base))
-    for c in crossings:
-        s = s[np.abs(s - c.u) > 0.5 * spacing]
+    for c in crossings:  # drop a grid point closer than half its segment to the crossing
+        k = int(np.clip(np.searchsorted(base, c.u), 1, base.size - 1))
+        s = s[np.abs(s - c.u) > 0.5 * (base[k] - base[k - 1])]
     s = np.unique(np.concatenate([s, [0.0, 1.0], [c.u for c in crossings]]))
     a_N, b_N, c_N, D, dq, ddq = _N_coefficients(model, s)
     index = [int(np.argmin(np.abs(s - c.u))) for c in crossings]
@@ -340,17 +341,20 @@ class RetimeResult:
     condition_correction: float
     coefficients: PathCoefficients = field(repr=False)
 
+    #: A re-timing that returns has succeeded (toppra's failures raise RetimeFailure).
+    success = True
+    status = "solved"
+    message = "toppra: Ok"
+
 
 def retime(
     mechanism: Mechanism,
     path: GeometricPath,
-    torque_limit: float | Sequence[float] | None = None,
-    velocity_limit: float | Sequence[float] | None = None,
-    acceleration_limit: float | Sequence[float] | None = None,
-    deceleration_limit: float | Sequence[float] | None = None,
+    limits: DriveLimits | None = None,
     grid: int | Sequence[float] = 400,
     stock_torque: bool = False,
     model: PathModel | None = None,
+    **limit_values,
 ) -> RetimeResult:
     """Time-optimal re-timing of a path under drive limits, through its crossings.
 
@@ -358,14 +362,12 @@ def retime(
     ----------
     mechanism : Mechanism
     path : GeometricPath
-    torque_limit : float or sequence of float, optional
-        ``τ_max,i``.
-    velocity_limit : float or sequence of float, optional
-        ``|q̇_i| ≤ v_i``.
-    acceleration_limit : float or sequence of float, optional
-        ``a_i``: the bound on ``q̈_i`` while ``|q̇_i|`` grows.
-    deceleration_limit : float or sequence of float, optional
-        ``d_i``: the bound while ``|q̇_i|`` decreases; the acceleration limit if omitted.
+    limits : DriveLimits, optional
+        Or the limits by name as keywords: ``torque_limit`` (``τ_max,i``),
+        ``joint_velocity_limit`` (``|q̇_i| ≤ v_i``), ``joint_acceleration_limit`` (``a_i``:
+        the bound on ``q̈_i`` while ``|q̇_i|`` grows) and ``joint_deceleration_limit``
+        (``d_i``: while ``|q̇_i|`` decreases; the acceleration limit if omitted). Joint
+        ranges are checks of the path (see :func:`~optsing.feasibility.check_path_ranges`).
     grid : int or sequence of float, optional
         Uniform intervals in ``s``, or the grid (crossings are inserted).
     stock_torque : bool, optional
@@ -373,6 +375,8 @@ def retime(
         stock re-timing would (it breaks there: for comparison only).
     model : PathModel, optional
         A path model built before, to reuse (its construction is ~10 ms).
+    **limit_values : Any
+        The limits by name, instead of ``limits``.
 
     Returns
     -------
@@ -382,6 +386,8 @@ def retime(
     ------
     RetimeFailure
         toppra finds the path not parametrizable under the limits.
+    InputError
+        No limit is given, or one that re-timing cannot impose (a torque-rate limit).
 
     Examples
     --------
@@ -391,17 +397,14 @@ def retime(
     >>> round(result.duration, 2)
     1.6
     """
-
-    tau_max = mechanism.per_drive(torque_limit, "torque_limit")
-    vel = mechanism.per_drive(velocity_limit, "velocity_limit")
-    acc = mechanism.per_drive(acceleration_limit, "acceleration_limit")
-    dec = mechanism.per_drive(deceleration_limit, "deceleration_limit")
-    if dec is not None and acc is None:
-        raise InputError("deceleration_limit needs an acceleration_limit")
-    if dec is None:
-        dec = acc
+    limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
+    tau_max, vel = limits.torque_limit, limits.joint_velocity_limit
+    acc, dec = limits.joint_acceleration_limit, limits.deceleration
+    if limits.torque_rate_limit is not None:
+        raise InputError("torque_rate_limit: re-timing cannot impose it (toppra bounds s̈ and "
+                         "ṡ²; plan with solve instead)")
     if tau_max is None and vel is None and acc is None:
-        raise InputError("give at least one limit (torque, velocity or acceleration)")
+        raise InputError("give at least one limit (torque, joint velocity or joint acceleration)")
 
     t0 = time.perf_counter()
     coeff = path_coefficients(mechanism, path, grid, crossings_on_grid=not stock_torque,

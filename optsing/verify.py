@@ -14,8 +14,10 @@ peak ``|τ|`` outside ``|t − t_c| < 1 %`` of the duration. Bounded crossings r
 their one-sided limits (``c_i``, refitted without the ``1/δ`` term) and the jump
 between them; ``peak_torque`` includes them. Unbounded ones report ``k_i``, and the
 peak is taken outside the window they exclude (``crossing_window``). Verdicts, in
-order of precedence: ``not_passable`` (some crossing unbounded), ``limits_exceeded``
-(``|τ_i| > τ_max,i (1 + 1e-3)`` somewhere), ``passable`` or ``no_crossing``.
+order of precedence: ``joint_range_exceeded`` (a joint leaves its range),
+``not_passable`` (some crossing unbounded), ``limits_exceeded`` (``|τ_i| > τ_max,i (1 +
+1e-3)`` somewhere, or another limit of :class:`~optsing.limits.DriveLimits`), ``passable``
+or ``no_crossing``.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from .errors import InputError
+from .limits import RANGE_LIMITS, DriveLimits
 from .mechanism import Mechanism, MotionSamples
 from .singularity import (
     PathCondition,
@@ -39,7 +42,8 @@ from .singularity import (
 )
 from .trajectory import PathTrajectory, Trajectory
 
-__all__ = ["Verdict", "CertificationSettings", "CrossingReport", "Certificate", "certify"]
+__all__ = ["Verdict", "CertificationSettings", "CrossingReport", "LimitCheck", "Certificate",
+           "certify"]
 
 logger = logging.getLogger(__name__)
 
@@ -52,6 +56,8 @@ class Verdict(str, Enum):
     LIMITS_EXCEEDED = "limits_exceeded"  #: bounded, but some effort exceeds its limit
     NO_CROSSING = "no_crossing"  #: never meets the Type-2 locus, within limits
     OUT_OF_REACH = "out_of_reach"  #: leaves the reachable set: not a motion of the robot
+    #: leaves a joint's range (actuated or passive): not a motion of this robot either
+    JOINT_RANGE_EXCEEDED = "joint_range_exceeded"
 
 
 @dataclass(frozen=True)
@@ -150,24 +156,58 @@ class CrossingReport:
         return self.torque_after - self.torque_before
 
     def to_dict(self) -> dict[str, Any]:
-        def listed(a):
-            return None if a is None else np.asarray(a, dtype=float).tolist()
+        out = {key: getattr(self, key) for key in ("t", "s", "kind", "corank", "residual", "bounded")}
+        for key in ("x", "q", "t_s", "singular_coefficient", "torque_before", "torque_after",
+                    "torque_jump"):
+            value = getattr(self, key)
+            out[key] = None if value is None else np.asarray(value, float).tolist()
+        out["condition"] = None if self.condition is None else self.condition.as_dict()
+        return out
 
+
+@dataclass(frozen=True)
+class LimitCheck:
+    """One limit checked on the fine grid.
+
+    Attributes
+    ----------
+    name : str
+        The limit's name (:data:`optsing.limits.LIMIT_NAMES`).
+    components : tuple of str
+        What each entry is about: the drives, or the passive joints.
+    peak : ndarray
+        Rate limits: the peak of the bounded quantity per component (``|τ_i|``,
+        ``|q̇_i|`` …; for accelerations with a deceleration limit, of ``± sign(q̇_i)
+        q̈_i``). Ranges: ``[min, max]`` reached per component, shape (k, 2).
+    limit : ndarray
+        Shape (k,), or (k, 2) for a range.
+    margin : ndarray
+        ``limit − peak`` per component; for a range the distance to the nearer bound,
+        ``min(q − lo, hi − q)`` over the motion. Negative: exceeded. Shape (k,).
+    exceeded : bool
+        Beyond the limit tolerance somewhere on the grid (relative to the limit; for a
+        range relative to its width).
+    overshoot_times : ndarray
+        Grid times where it is exceeded, s (empty when it is not).
+    """
+
+    name: str
+    components: tuple[str, ...]
+    peak: np.ndarray
+    limit: np.ndarray
+    margin: np.ndarray
+    exceeded: bool
+    overshoot_times: np.ndarray
+
+    def to_dict(self) -> dict[str, Any]:
+        times = self.overshoot_times
         return {
-            "t": self.t,
-            "x": listed(self.x),
-            "q": listed(self.q),
-            "s": self.s,
-            "kind": self.kind,
-            "corank": self.corank,
-            "t_s": listed(self.t_s),
-            "residual": self.residual,
-            "condition": None if self.condition is None else self.condition.as_dict(),
-            "singular_coefficient": listed(self.singular_coefficient),
-            "bounded": self.bounded,
-            "torque_before": listed(self.torque_before),
-            "torque_after": listed(self.torque_after),
-            "torque_jump": listed(self.torque_jump),
+            "components": list(self.components),
+            "peak": self.peak.tolist(),
+            "limit": self.limit.tolist(),
+            "margin": self.margin.tolist(),
+            "exceeded": self.exceeded,
+            "overshoot_span": [float(times.min()), float(times.max())] if times.size else None,
         }
 
 
@@ -196,15 +236,13 @@ class Certificate:
     settings : CertificationSettings
     motion : MotionSamples
         The fine-grid motion the figures come from (crossing instants excluded).
-    drive_peaks : dict of str to ndarray
-        Peak ``|q̇_i|`` and ``|q̈_i|`` on the fine grid (``"joint_velocity"``,
-        ``"joint_acceleration"``; with a deceleration limit, the peaks of
-        ``± sign(q̇_i) q̈_i``: ``"joint_acceleration"`` and ``"joint_deceleration"``),
-        and peak ``|τ̇_i|`` (``"torque_rate"``, exact, from
-        the trajectory's jerk; left out within ``fit_range[1]`` of a crossing) when a
-        torque-rate limit is given.
-    drive_limits : dict of str to ndarray
-        The limits they were checked against (same keys; only those given).
+    limits : DriveLimits
+        What the plan was checked against.
+    checks : dict of str to LimitCheck
+        One per limit imposed, by its name (``"torque_limit"``, ``"joint_range"`` …).
+    notes : tuple of str
+        Findings that are no verdict but a reader must see (a law that ends short of
+        its path's goal).
     """
 
     name: str
@@ -218,12 +256,18 @@ class Certificate:
     torque_reference: float
     settings: CertificationSettings
     motion: MotionSamples = field(repr=False)
-    drive_peaks: dict[str, np.ndarray] = field(default_factory=dict)
-    drive_limits: dict[str, np.ndarray] = field(default_factory=dict)
+    limits: DriveLimits | None = None
+    checks: dict[str, LimitCheck] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
 
     @property
     def passable(self) -> bool:
         return self.verdict in (Verdict.PASSABLE, Verdict.NO_CROSSING)
+
+    @property
+    def exceeded(self) -> dict[str, LimitCheck]:
+        """The checks that fail, by limit name."""
+        return {name: check for name, check in self.checks.items() if check.exceeded}
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: the form of one entry of ``summary.json``'s ``"trajectories"``."""
@@ -238,8 +282,8 @@ class Certificate:
             "crossing_window": [list(w) for w in window] if window else None,
             "crossings": [c.to_dict() for c in self.crossings],
             "torque_reference": self.torque_reference,
-            "drive_peaks": {k: v.tolist() for k, v in self.drive_peaks.items()},
-            "drive_limits": {k: v.tolist() for k, v in self.drive_limits.items()},
+            "limits": {name: check.to_dict() for name, check in self.checks.items()},
+            "notes": list(self.notes),
             "tolerances": {
                 k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self.settings).items()
             },
@@ -250,32 +294,27 @@ class Certificate:
 def certify(
     mechanism: Mechanism,
     trajectory: Trajectory,
-    torque_limit: Sequence[float] | float | None = None,
+    limits: DriveLimits | None = None,
     settings: CertificationSettings | None = None,
     name: str | None = None,
-    joint_velocity_limit: Sequence[float] | float | None = None,
-    joint_acceleration_limit: Sequence[float] | float | None = None,
-    torque_rate_limit: Sequence[float] | float | None = None,
-    joint_deceleration_limit: Sequence[float] | float | None = None,
+    **limit_values: Any,
 ) -> Certificate:
-    """Certify a trajectory: crossings, their boundedness, peaks, limits, a verdict.
+    """Certify a trajectory: crossings, their boundedness, every limit, a verdict.
 
     Parameters
     ----------
     mechanism : Mechanism
     trajectory : Trajectory
         Any trajectory of the platform (``dof == m``).
-    torque_limit : float or sequence of float, optional
-        ``τ_max,i`` per drive (a scalar applies to all), in the drives' units.
+    limits : DriveLimits, optional
+        The limits the plan was made under; every one of them is checked on the fine
+        grid, and exceeding one by more than the limit tolerance is ``limits_exceeded``.
     settings : CertificationSettings, optional
     name : str, optional
         Defaults to the trajectory's ``name``.
-    joint_velocity_limit, joint_acceleration_limit, torque_rate_limit : float or sequence, optional
-        Further drive limits the plan was made under; exceeding one by more than the
-        limit tolerance anywhere on the fine grid is ``limits_exceeded`` too.
-    joint_deceleration_limit : float or sequence, optional
-        With it, the acceleration limit applies while ``|q̇_i|`` grows and this one while
-        it shrinks: ``−d_i ≤ sign(q̇_i) q̈_i ≤ a_i`` (DESIGN.md §3).
+    **limit_values : Any
+        Instead of ``limits``: the limits by their names (``torque_limit=0.3435``,
+        ``joint_range=[...]``, see :mod:`optsing.limits`).
 
     Returns
     -------
@@ -293,20 +332,8 @@ def certify(
     settings = settings or CertificationSettings()
     name = name or getattr(trajectory, "name", "trajectory")
     T = float(trajectory.duration)
-
-    limit = mechanism.per_drive(torque_limit, "torque_limit")
-    drive_limits = {
-        key: value for key, value in (
-            ("joint_velocity", mechanism.per_drive(joint_velocity_limit, "joint_velocity_limit")),
-            ("joint_acceleration",
-             mechanism.per_drive(joint_acceleration_limit, "joint_acceleration_limit")),
-            ("torque_rate", mechanism.per_drive(torque_rate_limit, "torque_rate_limit")),
-            ("joint_deceleration",
-             mechanism.per_drive(joint_deceleration_limit, "joint_deceleration_limit")),
-        ) if value is not None
-    }
-    if "joint_deceleration" in drive_limits and "joint_acceleration" not in drive_limits:
-        raise InputError("joint_deceleration_limit needs joint_acceleration_limit")
+    limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
+    limit = limits.torque_limit
 
     uniform = np.linspace(0.0, T, settings.samples)
     x_uniform = np.atleast_2d(trajectory(uniform))
@@ -343,36 +370,20 @@ def certify(
         if not report.bounded:
             keep &= np.abs(grid - report.t) >= window_half
             windows.append((max(0.0, report.t - window_half), min(T, report.t + window_half)))
-    peak = _refined_peak(mechanism, trajectory, grid, motion.tau, keep)
+    peak, peak_times = _refined_peak(mechanism, trajectory, grid, motion.tau, keep)
     for report in reports:
         if report.bounded:
             for limit_value in (report.torque_before, report.torque_after):
                 if limit_value is not None:
                     peak = np.maximum(peak, np.abs(limit_value))
-
-    drive_peaks = {
-        "joint_velocity": np.abs(motion.qd).max(axis=0),
-        "joint_acceleration": np.abs(motion.qdd).max(axis=0),
-    }
-    if "joint_deceleration" in drive_limits:  # signed: speeding up / slowing down
-        along = np.sign(motion.qd) * motion.qdd
-        drive_peaks["joint_acceleration"] = np.maximum(along.max(axis=0), 0.0)
-        drive_peaks["joint_deceleration"] = np.maximum(-along.min(axis=0), 0.0)
-    if "torque_rate" in drive_limits:
-        away = np.ones(grid.size, dtype=bool)
-        for c in detected:
-            away &= np.abs(grid - c.u) >= hi * T
-        xddd = np.atleast_2d(trajectory(grid[away], 3))
-        rate = mechanism.torque_rate(motion.x[away], motion.xd[away], motion.xdd[away], xddd,
-                                     motion.q[away])
-        drive_peaks["torque_rate"] = np.nanmax(np.abs(rate), axis=0)
-    over = 1.0 + settings.limit_tolerance
-    exceeded = (limit is not None and np.any(peak > limit * over)) or any(
-        np.any(drive_peaks[key] > value * over) for key, value in drive_limits.items()
-    )
-    if any(not r.bounded for r in reports):
+    torque = np.where(keep[:, None], np.abs(np.nan_to_num(motion.tau)), 0.0)
+    checks = _limit_checks(mechanism, trajectory, limits, settings, motion, detected,
+                           torque, peak, peak_times)
+    if any(checks[k].exceeded for k in RANGE_LIMITS if k in checks):
+        verdict = Verdict.JOINT_RANGE_EXCEEDED
+    elif any(not r.bounded for r in reports):
         verdict = Verdict.NOT_PASSABLE
-    elif exceeded:
+    elif any(check.exceeded for check in checks.values()):
         verdict = Verdict.LIMITS_EXCEEDED
     elif reports:
         verdict = Verdict.PASSABLE
@@ -391,9 +402,83 @@ def certify(
         torque_reference=tau_ref,
         settings=settings,
         motion=motion,
-        drive_peaks=drive_peaks,
-        drive_limits=drive_limits,
+        limits=limits,
+        checks=checks,
+        notes=_notes(trajectory),
     )
+
+
+def _limit_checks(mechanism, trajectory, limits: DriveLimits, settings, motion, detected,
+                  torque, peak_torque, peak_times) -> dict[str, LimitCheck]:
+    """Every imposed limit against the fine-grid motion (module doc, DESIGN.md §4)."""
+    t, over = motion.t, 1.0 + settings.limit_tolerance
+    drives = limits.drives
+
+    def rate(name, values, limit, peak=None, extra_times=()):
+        peak = np.max(values, axis=0) if peak is None else peak
+        beyond = np.any(values > limit * over, axis=1)
+        times = np.unique(np.concatenate([t[beyond], extra_times]))
+        return LimitCheck(name, drives, peak, limit, limit - peak,
+                          bool(np.any(peak > limit * over)), times)
+
+    def span(name, components, values, bounds):
+        width = bounds[:, 1] - bounds[:, 0]
+        outside = np.maximum(bounds[:, 0] - values, values - bounds[:, 1])
+        margin = -np.max(outside, axis=0)
+        beyond = np.any(outside > settings.limit_tolerance * width, axis=1)
+        reached = np.column_stack([values.min(axis=0), values.max(axis=0)])
+        return LimitCheck(name, components, reached, bounds, margin,
+                          bool(np.any(beyond)), t[beyond])
+
+    checks: dict[str, LimitCheck] = {}
+    if limits.torque_limit is not None:
+        limit = limits.torque_limit
+        late = [peak_times[i] for i in range(limit.size) if peak_torque[i] > limit[i] * over]
+        checks["torque_limit"] = rate("torque_limit", torque, limit, peak_torque, late)
+    if limits.torque_rate_limit is not None:
+        away = np.ones(t.size, dtype=bool)
+        for c in detected:
+            away &= np.abs(t - c.u) >= settings.fit_range[1] * trajectory.duration
+        xddd = np.atleast_2d(trajectory(t, 3))
+        value = np.abs(mechanism.torque_rate(motion.x, motion.xd, motion.xdd, xddd, motion.q))
+        value = np.where(away[:, None], np.nan_to_num(value), 0.0)
+        checks["torque_rate_limit"] = rate("torque_rate_limit", value, limits.torque_rate_limit)
+    if limits.joint_velocity_limit is not None:
+        checks["joint_velocity_limit"] = rate("joint_velocity_limit", np.abs(motion.qd),
+                                              limits.joint_velocity_limit)
+    if limits.joint_acceleration_limit is not None:
+        if limits.joint_deceleration_limit is None:
+            checks["joint_acceleration_limit"] = rate(
+                "joint_acceleration_limit", np.abs(motion.qdd), limits.joint_acceleration_limit)
+        else:  # signed: speeding up / slowing down
+            along = np.sign(motion.qd) * motion.qdd
+            checks["joint_acceleration_limit"] = rate(
+                "joint_acceleration_limit", np.maximum(along, 0.0), limits.joint_acceleration_limit)
+            checks["joint_deceleration_limit"] = rate(
+                "joint_deceleration_limit", np.maximum(-along, 0.0), limits.joint_deceleration_limit)
+    if limits.joint_range is not None:
+        checks["joint_range"] = span("joint_range", drives, motion.q, limits.joint_range)
+    if limits.passive_joint_range:
+        names = tuple(limits.passive_joint_range)
+        columns = [mechanism.passive_joint_names.index(j) for j in names]
+        values = np.atleast_2d(mechanism.passive_joint_values(motion.x, motion.q))[:, columns]
+        bounds = np.array([limits.passive_joint_range[j] for j in names])
+        checks["passive_joint_range"] = span("passive_joint_range", names, values, bounds)
+    return checks
+
+
+def _notes(trajectory) -> tuple[str, ...]:
+    """A law on a path that does not end at the path's goal (or start at its start)."""
+    if not isinstance(trajectory, PathTrajectory):
+        return ()
+    notes = []
+    s0, s1 = (float(trajectory.path_parameter(v)) for v in (0.0, trajectory.duration))
+    if abs(s0) > 1e-6:
+        notes.append(f"starts at s = {s0:.6g}, not at the path's start (s = 0)")
+    if abs(s1 - 1.0) > 1e-6:
+        notes.append(f"ends at s = {s1:.6g}, {'short of' if s1 < 1 else 'past'} the path's goal "
+                     "(s = 1)")
+    return tuple(notes)
 
 
 def _fit_side(tau: np.ndarray, d: np.ndarray, tangent: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -478,19 +563,22 @@ def _breaks(trajectory) -> np.ndarray:
     return np.asarray(getattr(law, "breaks", ()), dtype=float)
 
 
-def _refined_peak(mechanism, trajectory, t, tau, keep, candidates: int = 3) -> np.ndarray:
-    """Peak |τ_i| refined between grid points around the largest local maxima.
+def _refined_peak(mechanism, trajectory, t, tau, keep, candidates: int = 3
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Peak |τ_i| refined between grid points around the largest local maxima, and when.
 
     The grid value is a lower bound; a bounded scalar maximisation on the two grid
     intervals around each of the ``candidates`` largest local maxima (per drive, in
-    the kept region) makes the reported peak the torque's actual maximum.
+    the kept region) makes the reported peak the torque's actual maximum. Returns the
+    peaks and their times, each of shape (n,).
     """
-    peak = np.zeros(mechanism.n)
+    peak, when = np.zeros(mechanism.n), np.zeros(mechanism.n)
     for i in range(mechanism.n):
         values = np.where(keep, np.abs(tau[:, i]), -np.inf)
         if not np.any(np.isfinite(values)):
             continue
-        peak[i] = np.max(values[np.isfinite(values)])
+        k_max = int(np.argmax(values))
+        peak[i], when[i] = values[k_max], t[k_max]
         interior = np.arange(1, t.size - 1)
         local = interior[(values[interior] >= values[interior - 1]) & (values[interior] >= values[interior + 1])]
         local = local[np.isfinite(values[local])]
@@ -503,5 +591,6 @@ def _refined_peak(mechanism, trajectory, t, tau, keep, candidates: int = 3) -> n
 
             result = minimize_scalar(negative, bounds=(t[k - 1], t[k + 1]), method="bounded",
                                      options={"xatol": 1e-12 * trajectory.duration})
-            peak[i] = max(peak[i], -result.fun)
-    return peak
+            if -result.fun > peak[i]:
+                peak[i], when[i] = -result.fun, result.x
+    return peak, when

@@ -1,4 +1,9 @@
-"""The module layout of STYLE.md: one-way imports, planners apart, heavy imports confined."""
+"""The module layout of STYLE.md: one-way imports, planners apart, heavy imports confined.
+
+A module is a file ``optsing/<name>.py`` or a package ``optsing/<name>/``; a package's
+files import their siblings freely but, like any module, only modules before it in
+``ORDER``.
+"""
 
 from __future__ import annotations
 
@@ -8,35 +13,52 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "optsing"
-ORDER = ["errors", "trajectory", "mechanism", "singularity", "laws", "ocp", "retime", "verify",
-         "simulate", "plots", "api", "config", "cli"]
+ORDER = ["errors", "trajectory", "limits", "mechanism", "singularity", "feasibility", "laws",
+         "ocp", "retime", "verify", "simulate", "plots", "output", "api", "config", "cli"]
 PLANNERS = {"laws", "ocp", "retime"}
+#: Longest module file (STYLE.md: a reader loses the thread past it).
+MAX_LINES = 600
+
+
+def _files(module: str) -> list[Path]:
+    single = PACKAGE / f"{module}.py"
+    return [single] if single.exists() else sorted((PACKAGE / module).glob("*.py"))
 
 
 def _imports(module: str) -> tuple[set[str], set[str]]:
-    """(optsing modules, third-party top-level packages) that a module imports."""
-    tree = ast.parse((PACKAGE / f"{module}.py").read_text())
+    """(optsing modules, third-party top-level packages) that a module imports; inside a
+    package, ``from .sibling`` is the package itself and ``from ..other`` is ``other``."""
+    packaged = (PACKAGE / module).is_dir()
     internal, external = set(), set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom):
-            if node.level:
-                if node.module:
-                    internal.add(node.module.split(".")[0])
-                else:
-                    internal.update(alias.name for alias in node.names)
-            elif node.module:
-                external.add(node.module.split(".")[0])
-        elif isinstance(node, ast.Import):
-            external.update(alias.name.split(".")[0] for alias in node.names)
+    for path in _files(module):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                up = node.level - (1 if packaged else 0)  # levels above optsing/<module>
+                if node.level and up == 1:
+                    if node.module:
+                        internal.add(node.module.split(".")[0])
+                    else:
+                        internal.update(alias.name for alias in node.names)
+                elif node.level and up == 0:  # a sibling inside the package
+                    continue
+                elif node.level:
+                    raise AssertionError(f"{path}: import above the package")
+                elif node.module:
+                    external.add(node.module.split(".")[0])
+            elif isinstance(node, ast.Import):
+                external.update(alias.name.split(".")[0] for alias in node.names)
+    internal.discard(module)
     return internal, external
 
 
-MODULES = [m for m in ORDER if (PACKAGE / f"{m}.py").exists()]
+MODULES = [m for m in ORDER if _files(m)]
 
 
 def test_every_module_is_in_the_layout():
     present = {p.stem for p in PACKAGE.glob("*.py")} - {"__init__", "__main__"}
+    present |= {p.parent.name for p in PACKAGE.glob("*/__init__.py")}
     assert present <= set(ORDER), present - set(ORDER)
+    assert set(MODULES) == present
 
 
 @pytest.mark.parametrize("module", MODULES)
@@ -72,3 +94,17 @@ def test_no_concrete_mechanism_in_the_library(module):
     may use the shipped ones; code may not)."""
     _, external = _imports(module)
     assert "optsing_problems" not in external
+
+
+@pytest.mark.parametrize("path", sorted(PACKAGE.rglob("*.py")), ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_modules_stay_readable(path):
+    lines = len(path.read_text().splitlines())
+    assert lines <= MAX_LINES, f"{path.name}: {lines} lines"
+
+
+def test_the_architecture_check_sees_inside_packages():
+    """The checks above would pass vacuously if packages were skipped."""
+    internal, external = _imports("ocp")
+    assert {"errors", "limits", "mechanism", "trajectory"} <= internal
+    assert "casadi" in external
+    assert "api" in MODULES and "mechanism" in MODULES

@@ -252,7 +252,12 @@ def test_analyze_prints_a_table(tmp_path, capsys):
     assert main(["analyze", str(_write(tmp_path, config)), "--out", str(tmp_path / "o")]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].split()[:3] == ["law", "duration", "verdict"]
-    assert "paper_method" in lines[3] and "passable" in lines[3]
+    rows = {line.split()[0]: line for line in lines[1:] if line.startswith(" " * 4) and line.split()}
+    assert rows["paper_method"].split()[2] == "passable"
+    # The printed (38) is rounded: it ends 0.12 % short of the goal, and the table says so.
+    eq38 = lines.index(rows["paper_eq38"])
+    assert lines[eq38 + 1].split()[:4] == ["note:", "ends", "at", "s"]
+    assert "short of the path's goal" in lines[eq38 + 1]
     assert not (tmp_path / "o" / "workspace.png").exists()
 
 
@@ -294,6 +299,38 @@ SOLVE_BAD = {
 @pytest.mark.parametrize("changes, message", SOLVE_BAD.values(), ids=SOLVE_BAD)
 def test_bad_solve_config(tmp_path, capsys, changes, message):
     _run_bad(tmp_path, capsys, "solve", _config(SOLVE_CONFIG, **changes), message)
+
+
+_ONE_OR_PER_DRIVE = r"\(a number, or a list of numbers\)$"
+#: A field typed ``PositiveFloat | list[PositiveFloat]``: pydantic reports one error per
+#: union member, located with the member's internal schema tag; one plain line instead.
+UNION_BAD = {
+    "zero": ("ocp.torque_limit", 0, r"ocp\.torque_limit: Input should be greater than 0 " + _ONE_OR_PER_DRIVE),
+    "negative": ("ocp.torque_limit", -1, r"ocp\.torque_limit: Input should be greater than 0 " + _ONE_OR_PER_DRIVE),
+    "zero-in-a-list": ("ocp.torque_limit", [0.3, 0], r"ocp\.torque_limit\.1: Input should be greater than 0$"),
+    "text": ("ocp.torque_limit", "abc", r"ocp\.torque_limit: Input should be a number, or a list of numbers$"),
+    "text-in-a-list": ("ocp.torque_limit", [0.3, "abc"],
+                       r"ocp\.torque_limit\.1: Input should be a valid number, unable to parse string as a number$"),
+    "boolean": ("ocp.torque_limit", True,
+                r"ocp\.torque_limit: Value error, expected a number, got a boolean " + _ONE_OR_PER_DRIVE),
+    "mapping": ("ocp.torque_limit", {"q1": 0.3}, r"ocp\.torque_limit: Input should be a number, or a list of numbers$"),
+    "null": ("ocp.torque_limit", None, r"ocp\.torque_limit: Input should be a number, or a list of numbers$"),
+    "optional-limit": ("ocp.joint_velocity_limit", 0,
+                       r"ocp\.joint_velocity_limit: Input should be greater than 0 " + _ONE_OR_PER_DRIVE),
+}
+
+
+@pytest.mark.parametrize("field, value, message", UNION_BAD.values(), ids=UNION_BAD)
+def test_union_field_error_is_one_plain_line(tmp_path, capsys, field, value, message):
+    out = tmp_path / "out"
+    config = _write(tmp_path, _config(SOLVE_CONFIG, **{field: value}))
+    assert main(["solve", str(config), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"optsing: error: {config}: ")
+    assert re.search(message, err), err
+    assert "function-after" not in err and "0x" not in err and "(and " not in err, err
+    assert not out.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["config.yaml"]
 
 
 def test_solve_min_time_writes_a_certified_plan(tmp_path, capsys):
@@ -345,7 +382,14 @@ def test_retime_writes_a_certified_plan(tmp_path, capsys):
 
 RETIME_BAD = {
     "no-limit": ({"retime": {"grid": 100}}, r"retime: Value error, give at least one of"),
-    "decel-alone": ({"retime.deceleration_limit": 1.0}, r"retime: Value error, deceleration_limit needs acceleration_limit"),
+    "decel-alone": ({"retime.joint_deceleration_limit": 1.0},
+                    r"retime\.joint_deceleration_limit needs joint_acceleration_limit"),
+    "old-spelling": ({"retime.velocity_limit": 1.0},
+                     r"retime: Value error, 'velocity_limit' is now 'joint_velocity_limit'"),
+    "old-backoffs": ({"retime.max_backoffs": 2},
+                     r"'max_backoffs' is now 'refinement: \{max_rounds: \.\.\.\}'"),
+    "bad-range": ({"retime.joint_range": [[0.0, 1.0], [2.0, 1.0]]},
+                  r"retime\.joint_range: each range needs min < max"),
     "limit-length": ({"retime.torque_limit": [1.0, 1.0, 1.0]}, r"retime\.torque_limit: 3 values for 2 drives"),
     "tiny-grid": ({"retime.grid": 2}, r"retime\.grid: Input should be greater than or equal to 10"),
 }

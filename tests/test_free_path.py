@@ -18,17 +18,17 @@ def test_free_path_fixed_to_the_line_is_the_path_constrained_problem(five_bar_ri
     """Same transcription when every node is held on the line: the same optimum."""
     line = LinePath(START, GOAL)
     guess = rest_to_rest_quintic(2.0)
-    free = FreePathOcp(five_bar_rigid, START, GOAL, TAU_MAX, nodes=40, fixed_line=True)
+    free = FreePathOcp(five_bar_rigid, START, GOAL, torque_limit=TAU_MAX, nodes=40, fixed_line=True)
     on_line = free.solve(PathTrajectory(line, guess))
-    path = PathOcp(five_bar_rigid, line, TAU_MAX, nodes=40).solve(guess)
+    path = PathOcp(five_bar_rigid, line, torque_limit=TAU_MAX, nodes=40).solve(guess)
     assert on_line.success and path.success
     assert on_line.duration == pytest.approx(path.duration, rel=1e-8)
 
 
 def test_free_path_beats_the_line_and_is_certified(five_bar_rigid):
-    report = api.solve_free_path(five_bar_rigid, START, GOAL, TAU_MAX, rest_to_rest_quintic(2.0),
-                                 {"nodes": 40}, bows=(0.0,))
-    line = PathOcp(five_bar_rigid, LinePath(START, GOAL), TAU_MAX, nodes=40).solve(
+    report = api.solve_free_path(five_bar_rigid, START, GOAL, rest_to_rest_quintic(2.0),
+                                 ocp_options={"nodes": 40}, torque_limit=TAU_MAX, bows=(0.0,))
+    line = PathOcp(five_bar_rigid, LinePath(START, GOAL), torque_limit=TAU_MAX, nodes=40).solve(
         rest_to_rest_quintic(2.0))
     assert report.success
     assert report.certificate.verdict is Verdict.PASSABLE
@@ -42,8 +42,8 @@ def test_free_path_beats_the_line_and_is_certified(five_bar_rigid):
 def test_start_and_goal_on_the_same_side_do_not_cross(five_bar_rigid):
     goal = (0.05, 0.40)  # the line to it stays on C0's side of the locus
     workspace = api.WorkspaceSpec(((-0.5, 0.5), (-0.3, 0.55)), resolution=80)
-    report = api.solve_free_path(five_bar_rigid, START, goal, TAU_MAX, rest_to_rest_quintic(1.0),
-                                 {"nodes": 30}, bows=(0.0,), workspace=workspace)
+    report = api.solve_free_path(five_bar_rigid, START, goal, rest_to_rest_quintic(1.0),
+                                 ocp_options={"nodes": 30}, torque_limit=TAU_MAX, bows=(0.0,), workspace=workspace)
     assert report.success and report.certificate.verdict is Verdict.NO_CROSSING
     x = report.result.trajectory(np.linspace(0.0, report.result.duration, 400))
     det_A = five_bar_rigid.det_A(x, five_bar_rigid.joint_path(x))
@@ -55,7 +55,7 @@ def test_a_crossing_count_that_the_signs_forbid_is_an_input_error(five_bar_rigid
     from optsing import InputError
 
     with pytest.raises(InputError, match="must be 1 plus an even number"):
-        FreePathOcp(five_bar_rigid, START, GOAL, TAU_MAX, crossings=0)
+        FreePathOcp(five_bar_rigid, START, GOAL, torque_limit=TAU_MAX, crossings=0)
 
 
 def test_bowed_path_derivatives():

@@ -68,7 +68,8 @@ def test_laws_and_minimum_time_plan(platform):
     assert method.crossing_acceleration == pytest.approx(63.75, rel=1e-3)  # the weight's due
     planned = certify(platform, PathTrajectory(YAW_TURN, method.law), settings=quick)
     assert planned.verdict is Verdict.PASSABLE
-    report = api.solve(platform, YAW_TURN, 863.2, method.law,
-                       {"nodes": 30, "jerk_regularization": 1e-12}, settings={"samples": 1001})
+    report = api.solve(platform, YAW_TURN, method.law, torque_limit=863.2,
+                       ocp_options={"nodes": 30, "jerk_regularization": 1e-12},
+                       settings={"samples": 1001})
     assert report.success and report.certificate.verdict is Verdict.PASSABLE
     assert report.result.duration < 0.5 * 0.8

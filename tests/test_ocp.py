@@ -25,7 +25,7 @@ def guess(five_bar_rigid):
 @pytest.fixture(scope="module")
 def min_time(five_bar_rigid, guess):
     return {
-        N: PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=N).solve(guess) for N in (25, 50, 100)
+        N: PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, nodes=N).solve(guess) for N in (25, 50, 100)
     }
 
 
@@ -61,8 +61,8 @@ def test_crossing_torque_formula_matches_the_certificate(five_bar_rigid, min_tim
     certificate fits it independently from τ(t_c ± δ) on the exact cubic."""
     result = min_time[100]
     cert = certify(five_bar_rigid, result.trajectory, torque_limit=TAU_MAX)
-    k = int(np.argmin(np.abs(result.nodes["t"] - cert.crossings[0].t)))
-    np.testing.assert_allclose(result.nodes["tau"][k], cert.crossings[0].torque_after, atol=1e-6)
+    k = int(np.argmin(np.abs(result.nodes.t - cert.crossings[0].t)))
+    np.testing.assert_allclose(result.nodes.tau[k], cert.crossings[0].torque_after, atol=1e-6)
 
 
 def test_crossing_formula_with_gravity_and_uneven_links():
@@ -71,28 +71,28 @@ def test_crossing_formula_with_gravity_and_uneven_links():
 
     robot = five_bar(gravity=0.3, r2=0.3, r4=0.7)
     guess = paper_method_law(robot, LINE, 2.0, 1.0, 1.0).law
-    result = PathOcp(robot, LINE, 0.5, nodes=40).solve(guess)
+    result = PathOcp(robot, LINE, torque_limit=0.5, nodes=40).solve(guess)
     cert = certify(robot, result.trajectory, torque_limit=0.5)
     (crossing,) = cert.crossings  # (at N = 40 the limit is overshot between nodes: not the point)
     assert crossing.bounded and abs(crossing.condition.gamma) > 0.1
-    k = int(np.argmin(np.abs(result.nodes["t"] - crossing.t)))
-    np.testing.assert_allclose(result.nodes["tau"][k], crossing.torque_after, atol=1e-6)
+    k = int(np.argmin(np.abs(result.nodes.t - crossing.t)))
+    np.testing.assert_allclose(result.nodes.tau[k], crossing.torque_after, atol=1e-6)
 
 
 def test_node_arrays_line_up(min_time):
     nodes = min_time[100].nodes
-    assert nodes["tau"].shape == (nodes["t"].size, 2)
-    assert nodes["jerk"].size == nodes["t"].size - 1
+    assert nodes.tau.shape == (nodes.t.size, 2)
+    assert nodes.jerk.size == nodes.t.size - 1
     # At the nodes off the locus the torque is the inverse dynamics of the plan.
     result = min_time[100]
     cert_motion = result.trajectory
-    t = nodes["t"][[0, 10, 80]]
+    t = nodes.t[[0, 10, 80]]
     x, xd, xdd = (cert_motion(t, k) for k in range(3))
     from optsing_problems.five_bar import five_bar
 
     robot = five_bar()
     tau = robot.torque(x, xd, xdd, robot.joint_path(x))
-    np.testing.assert_allclose(nodes["tau"][[0, 10, 80]], tau, atol=1e-9)
+    np.testing.assert_allclose(nodes.tau[[0, 10, 80]], tau, atol=1e-9)
 
 
 def test_durations_converge_with_the_grid(min_time):
@@ -103,7 +103,7 @@ def test_durations_converge_with_the_grid(min_time):
 
 
 def test_point_and_lambda_forms_agree(five_bar_rigid, guess, min_time):
-    lam = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=50, condition_form=ConditionForm.LAMBDA)
+    lam = PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, nodes=50, condition_form=ConditionForm.LAMBDA)
     result = lam.solve(guess)
     # The issue asks for 1e-4; the two forms share the optimum to IPOPT's tolerance.
     assert result.duration == pytest.approx(min_time[50].duration, rel=1e-8)
@@ -117,7 +117,7 @@ def test_warm_start_converges_at_once(five_bar_rigid, guess, min_time):
 
 
 def test_min_effort_in_the_paper_time(five_bar_rigid, guess):
-    result = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=60, objective=Objective(effort=1.0),
+    result = PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, nodes=60, objective=Objective(effort=1.0),
                      final_time=2.0).solve(guess)
     assert result.duration == pytest.approx(2.0, abs=1e-9)
     cert = certify(five_bar_rigid, result.trajectory, torque_limit=TAU_MAX)
@@ -129,20 +129,20 @@ def test_min_effort_in_the_paper_time(five_bar_rigid, guess):
 
 
 def test_joint_velocity_limit_lengthens_the_plan(five_bar_rigid, guess, min_time):
-    limited = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=50, joint_velocity_limit=0.8).solve(guess)
+    limited = PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, nodes=50, joint_velocity_limit=0.8).solve(guess)
     assert limited.duration > min_time[50].duration
     cert = certify(five_bar_rigid, limited.trajectory, torque_limit=TAU_MAX)
     assert np.abs(cert.motion.qd).max() <= 0.8 * (1 + 1e-3)
 
 
 def test_free_end_state(five_bar_rigid, guess, min_time):
-    free = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=50, end=BoundaryState(None, None)).solve(guess)
+    free = PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, nodes=50, end=BoundaryState(None, None)).solve(guess)
     assert free.duration < min_time[50].duration
-    assert free.nodes["sd"][-1] > 0.1
+    assert free.nodes.rate[-1, 0] > 0.1
 
 
 def test_limits_that_cannot_be_met_are_infeasible(five_bar_rigid, guess):
-    result = PathOcp(five_bar_rigid, LINE, 0.05, nodes=40, objective=Objective(effort=1.0),
+    result = PathOcp(five_bar_rigid, LINE, torque_limit=0.05, nodes=40, objective=Objective(effort=1.0),
                      final_time=2.0).solve(guess)
     assert result.status is OcpStatus.INFEASIBLE and not result.success
     assert result.trajectory is None and "infeasible" in result.message
@@ -155,14 +155,14 @@ def test_limits_that_cannot_be_met_are_infeasible(five_bar_rigid, guess):
 ])
 def test_bad_problems_are_input_errors(five_bar_rigid, kwargs, match):
     with pytest.raises(InputError, match=match):
-        PathOcp(five_bar_rigid, LINE, TAU_MAX, **kwargs)
+        PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, **kwargs)
 
 
 def test_acceptable_level_is_not_solved(five_bar_rigid, guess):
     loose = {"acceptable_iter": 1, "acceptable_tol": 1e3, "acceptable_constr_viol_tol": 1e-1,
              "acceptable_dual_inf_tol": 1e10, "acceptable_compl_inf_tol": 1e3,
              "acceptable_obj_change_tol": 1e20}
-    result = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=30, ipopt_options=loose).solve(guess)
+    result = PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, nodes=30, ipopt_options=loose).solve(guess)
     assert result.ipopt_status == "Solved_To_Acceptable_Level"
     assert result.status is OcpStatus.FAILED and result.trajectory is None
 
@@ -170,29 +170,35 @@ def test_acceptable_level_is_not_solved(five_bar_rigid, guess):
 def test_interior_points_reduce_the_overshoot(five_bar_rigid, guess):
     peaks = []
     for points in (0, 2):
-        result = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=16, interior_points=points).solve(guess)
+        result = PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, nodes=16, interior_points=points).solve(guess)
         peaks.append(certify(five_bar_rigid, result.trajectory, torque_limit=TAU_MAX).peak_torque.max())
     assert peaks[1] < peaks[0]
     assert peaks[1] / TAU_MAX - 1 < 0.5 * (peaks[0] / TAU_MAX - 1)
 
 
-def test_solve_backs_off_until_the_certificate_passes(five_bar_rigid, guess):
-    """At N = 10 the cubic overshoots the limit between nodes; the API re-solves with
-    the limit tightened until the fine-grid certificate passes."""
+def test_solve_refines_where_the_certificate_finds_an_overshoot(five_bar_rigid, guess):
+    """At N = 10 the cubic overshoots the limit between nodes; the loop bounds the
+    offending intervals inside and solves again, with the configured limit, until the
+    fine-grid certificate passes (no back-off: the limit planned is the one asked)."""
     from optsing import api
 
-    report = api.solve(five_bar_rigid, LINE, TAU_MAX, guess, {"nodes": 10})
-    assert report.backoffs >= 1 and report.success
+    report = api.solve(five_bar_rigid, LINE, guess, ocp_options={"nodes": 10}, torque_limit=TAU_MAX)
+    assert report.success and report.backoffs == 0
+    first, *_, last = report.summary["refinement"]
+    assert first["verdict"] == "limits_exceeded" and "torque_limit" in first["overshoots"]
+    assert "bounded inside" in first["change"] and last["verdict"] == "passable"
+    assert report.summary["planned_limits"]["torque_limit"] == [TAU_MAX, TAU_MAX]
     assert report.certificate.peak_torque.max() <= TAU_MAX * (1 + 1e-3)
     assert report.summary["iterations"] > report.summary["last_solve"]["iterations"]
+    assert sum(report.result.grid.to_dict()["interior_bounded"]) >= 1
 
 
 def test_torque_rate_limit_is_planned_and_certified(five_bar_rigid, guess):
     from optsing import api
 
-    report = api.solve(five_bar_rigid, LINE, TAU_MAX, guess,
-                       {"nodes": 60, "torque_rate_limit": 2.0})
+    report = api.solve(five_bar_rigid, LINE, guess, ocp_options={"nodes": 60},
+                       torque_limit=TAU_MAX, torque_rate_limit=2.0)
     assert report.success
-    assert report.certificate.drive_peaks["torque_rate"].max() <= 2.0 * (1 + 1e-3)
-    free = api.solve(five_bar_rigid, LINE, TAU_MAX, guess, {"nodes": 60})
+    assert report.certificate.checks["torque_rate_limit"].peak.max() <= 2.0 * (1 + 1e-3)
+    free = api.solve(five_bar_rigid, LINE, guess, ocp_options={"nodes": 60}, torque_limit=TAU_MAX)
     assert report.result.duration > free.result.duration

@@ -71,6 +71,6 @@ def test_quintic_not_passable_paper_method_passable_min_time_certified(case):
     planned = certify(mech, PathTrajectory(line, method))
     assert planned.verdict is Verdict.PASSABLE
     limit = planned.peak_torque.max()
-    report = api.solve(mech, line, limit, method, {"nodes": 40})  # certified, backed off
+    report = api.solve(mech, line, method, torque_limit=limit, ocp_options={"nodes": 40})
     assert report.success and report.certificate.verdict is Verdict.PASSABLE
     assert report.result.duration < 2.0

@@ -25,7 +25,7 @@ def test_retimed_duration_is_the_minimum_time(five_bar_rigid, retimed):
     accelerations are free (N = 200: 1.597136 s; it converges to 1.59711 s)."""
     guess = paper_method_law(five_bar_rigid, LINE, 2.0, 1.0, 1.0).law
     free = BoundaryState(0.0, None)
-    ocp = PathOcp(five_bar_rigid, LINE, TAU_MAX, nodes=200, start=free, end=free).solve(guess)
+    ocp = PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, nodes=200, start=free, end=free).solve(guess)
     assert retimed.duration == pytest.approx(ocp.duration, rel=5e-3)
     assert retimed.duration > ocp.duration * (1 - 1e-3)  # not faster than the optimum
 
@@ -66,15 +66,15 @@ def test_stock_toppra_torque_constraint_fails_the_certificate(five_bar_rigid):
 
 def test_deceleration_limit_tighter_than_acceleration(five_bar_rigid):
     accel, decel = 2.0, 0.8  # rad/s²; unlimited, the plan reaches +2.34 and −1.50
-    both = retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, acceleration_limit=accel,
-                  deceleration_limit=decel, grid=400)
-    symmetric = retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, acceleration_limit=accel,
+    both = retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, joint_acceleration_limit=accel,
+                  joint_deceleration_limit=decel, grid=400)
+    symmetric = retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, joint_acceleration_limit=accel,
                        grid=400)
     assert both.duration > symmetric.duration
     cert = certify(five_bar_rigid, both.trajectory, torque_limit=TAU_MAX,
                    joint_acceleration_limit=accel, joint_deceleration_limit=decel)
     assert cert.verdict is Verdict.PASSABLE
-    assert cert.drive_peaks["joint_deceleration"].max() == pytest.approx(decel, rel=1e-3)
+    assert cert.checks["joint_deceleration_limit"].peak.max() == pytest.approx(decel, rel=1e-3)
     qd, qdd = cert.motion.qd, cert.motion.qdd
     along = np.sign(qd) * qdd  # > 0 speeding up, < 0 slowing down
     assert along.max() <= accel * (1 + 1e-3)
@@ -83,11 +83,11 @@ def test_deceleration_limit_tighter_than_acceleration(five_bar_rigid):
 
 
 def test_velocity_limit(five_bar_rigid):
-    limited = retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, velocity_limit=0.6, grid=300)
+    limited = retime(five_bar_rigid, LINE, torque_limit=TAU_MAX, joint_velocity_limit=0.6, grid=300)
     cert = certify(five_bar_rigid, limited.trajectory, torque_limit=TAU_MAX,
                    joint_velocity_limit=0.6)
     assert cert.verdict is Verdict.PASSABLE
-    assert cert.drive_peaks["joint_velocity"].max() == pytest.approx(0.6, rel=1e-3)
+    assert cert.checks["joint_velocity_limit"].peak.max() == pytest.approx(0.6, rel=1e-3)
 
 
 def test_a_grid_too_coarse_at_the_crossing_is_refused(five_bar_rigid):

@@ -1,0 +1,471 @@
+"""The planning commands' shared report, and ``solve`` (along a path, or the free path).
+
+Every plan goes through :func:`~optsing.api.refine.certify_and_refine`: the planner's
+result is certified on a fine grid against the limits the user asked for, refined
+locally where the certificate finds an overshoot between nodes, and returned only
+certified (DESIGN.md §4).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from .. import plots
+from ..errors import InputError
+from ..feasibility import check_rest_ends
+from ..limits import DriveLimits
+from ..mechanism import Mechanism
+from ..ocp import FreePathOcp, NodeGrid, OcpResult, PathOcp
+from ..output import motion_table, write_csv, write_files, write_json
+from ..singularity import WorkspaceMap
+from ..trajectory import BowedPath, GeometricPath, LinePath, PathTrajectory, Trajectory
+from ..verify import CertificationSettings, Certificate, certify
+from .common import (PaperMethodRequest, WorkspaceSpec, certification_settings, key_poses,
+                     map_workspace, result_header, sampled_paths)
+from .refine import Change, RefinementPolicy, Refinement, RefineMode, backed_off, certify_and_refine
+
+__all__ = ["PlanReport", "solve", "solve_free_path"]
+
+
+@dataclass(frozen=True)
+class PlanReport:
+    """A plan (optimal control or re-timing) with its certificate.
+
+    Attributes
+    ----------
+    success : bool
+        Solved and certified (``passable`` or ``no_crossing``).
+    status : str
+        ``"solved"``, ``"infeasible"``, ``"failed"`` (the solver) or ``"rejected"`` (the
+        certificate).
+    reason : str
+        One line: why it failed, or what was done.
+    result : OcpResult or RetimeResult or None
+        The last plan.
+    certificate : Certificate or None
+        The certificate of the returned plan (None unless it succeeded).
+    refinement : Refinement or None
+        The rounds of the certify-and-refine loop.
+    summary : dict
+        What ``result.json`` holds (JSON-ready).
+    mechanism : Mechanism
+    workspace : WorkspaceMap or None
+    extra_paths : tuple
+        Paths drawn beside the plan's (name, points of shape (K, m)).
+    """
+
+    success: bool
+    status: str
+    reason: str
+    result: Any
+    certificate: Certificate | None
+    refinement: Refinement | None
+    summary: dict[str, Any]
+    mechanism: Mechanism = field(repr=False, default=None)
+    workspace: WorkspaceMap | None = field(repr=False, default=None)
+    extra_paths: tuple = field(repr=False, default=())
+
+    @property
+    def backoffs(self) -> int:
+        """Rounds in which a limit was backed off."""
+        return 0 if self.refinement is None else self.refinement.backoffs
+
+    def files(self) -> dict[str, Callable[[Path], None]]:
+        """On success ``trajectory.csv``, ``torques.png``, ``profiles.png`` (on a path),
+        ``workspace.png`` (with a workspace) and ``result.json``; on failure only
+        ``result.json`` (status and reason, no trajectory)."""
+        files: dict[str, Callable[[Path], None]] = {}
+        mech, cert = self.mechanism, self.certificate
+        if self.success:
+            trajectory = self.result.trajectory
+            files["trajectory.csv"] = lambda path: write_csv(path, *motion_table(mech, cert.motion))
+            files["torques.png"] = lambda path: plots.save(plots.torque_figure(mech, [cert]), path)
+            if hasattr(trajectory, "path_parameter"):
+                files["profiles.png"] = lambda path: plots.save(
+                    plots.profile_figure(mech, trajectory, cert), path)
+            if self.workspace is not None:
+                files["workspace.png"] = lambda path: plots.save(plots.workspace_figure(
+                    mech, self.workspace, [*self.extra_paths, *sampled_paths([trajectory])],
+                    key_poses(cert)), path)
+        files["result.json"] = lambda path: write_json(path, self.summary)
+        return files
+
+
+def plan_report(command: str, mechanism: Mechanism, refinement: Refinement, summary: dict,
+                limits: DriveLimits, planned: DriveLimits | None, workspace: WorkspaceSpec | None,
+                out_dir, config, extra_paths=()) -> PlanReport:
+    """The shared tail of the planning commands: the summary, and the files."""
+    success = refinement.success
+    certificate = refinement.certificate if success else None
+    summary = {**result_header(command, mechanism, config), "status": refinement.status,
+               "reason": refinement.reason, **summary, "limits": limits.to_dict(),
+               "planned_limits": None if planned is None else planned.to_dict(),
+               "refinement": [r.to_dict() for r in refinement.rounds],
+               "backoffs": refinement.backoffs, "nodes_added": refinement.nodes_added}
+    if success:
+        result = refinement.result
+        entry = certificate.to_dict()
+        entry["breaks"] = list(result.trajectory.law.breaks)
+        entry["coefficients"] = (np.asarray(result.trajectory.coefficients).tolist()
+                                 if result.law is None else [list(r) for r in result.law.coefficients])
+        entry["csv"] = "trajectory.csv"
+        summary["certificate"] = entry
+    report = PlanReport(success, refinement.status, refinement.reason, refinement.result,
+                        certificate, refinement, summary, mechanism,
+                        map_workspace(mechanism, workspace) if success else None, tuple(extra_paths))
+    if out_dir is not None:
+        write_files(out_dir, report.files())
+    return report
+
+
+#: An interval whose torques stay this far (relative) below every limit is a switch.
+SWITCH_SLACK = 5e-3
+#: Switches are refined while a round shortens the plan by more than this (relative).
+SWITCH_GAIN = 1e-4
+
+
+@dataclass(frozen=True)
+class OcpSettings:
+    """One round of an optimal-control plan: the node grid, the planned limits, the guess,
+    and the duration (s) of the plan whose switches were refined for this round, if any."""
+
+    grid: NodeGrid | None
+    limits: DriveLimits
+    guess: Trajectory
+    switched_from: float | None = None
+
+
+class OcpPlanner:
+    """An optimal-control problem in the certify-and-refine loop.
+
+    Local refinement on the intervals (of the plan's node grid) where the certificate
+    found a limit exceeded: interior bounds there (for the limits the problem bounds
+    inside marked intervals), or the intervals halved (``RefineMode.NODES``, and for
+    the other limits) while the node budget lasts; past it the limit alone is backed off.
+    """
+
+    def __init__(self, mechanism: Mechanism, build: Callable[[DriveLimits], Any],
+                 limits: DriveLimits, settings: CertificationSettings, policy: RefinementPolicy,
+                 name: str) -> None:
+        self.mechanism, self.build, self.limits = mechanism, build, limits
+        self.settings, self.policy, self.name = settings, policy, name
+        self._problems: dict[str, Any] = {}
+
+    def problem(self, planned: DriveLimits):
+        key = repr(planned.to_dict())
+        if key not in self._problems:  # a new problem only when a limit is backed off
+            self._problems[key] = self.build(planned)
+        return self._problems[key]
+
+    def plan(self, settings: OcpSettings) -> OcpResult:
+        return self.problem(settings.limits).solve(settings.guess, grid=settings.grid)
+
+    def certify(self, result: OcpResult) -> Certificate:
+        return certify(self.mechanism, result.trajectory, self.limits, self.settings, name=self.name)
+
+    def refine(self, settings: OcpSettings, result: OcpResult, certificate: Certificate) -> Change | None:
+        grid, durations = result.grid, result.phase_durations
+        problem = self.problem(settings.limits)
+        first = getattr(problem, "nodes")
+        budget = first if self.policy.max_added_nodes is None else self.policy.max_added_nodes
+        added = grid.intervals - first
+        split: dict[int, set[int]] = {}
+        bound: dict[int, set[int]] = {}
+        done, stuck = [], []
+        for name, check in certificate.exceeded.items():
+            cells = sorted({grid.locate(float(t), durations) for t in check.overshoot_times})
+            inside = name in problem.interior_limits and self.policy.mode is RefineMode.INTERIOR
+            # Interior bounds next to a crossing would divide by det A → 0 inside the NLP:
+            # those intervals are halved instead, as are those bounded inside already.
+            to_bound = [c for c in cells if inside and c[1] not in grid.interior[c[0]]
+                        and not grid.next_to_crossing(*c)]
+            to_split = [c for c in cells if c not in to_bound]
+            span = f"t = {check.overshoot_times.min():.4g}…{check.overshoot_times.max():.4g} s"
+            if not cells or added + len(to_split) > budget:
+                stuck.append(name)
+                continue
+            for p, j in to_bound:
+                bound.setdefault(p, set()).add(j)
+            for p, j in to_split:
+                split.setdefault(p, set()).add(j)
+            added += len(to_split)
+            done.append(f"{name} exceeded in {len(cells)} interval(s) ({span}): "
+                        + ", ".join(part for part in (
+                            f"bounded inside {len(to_bound)}" if to_bound else "",
+                            f"halved {len(to_split)}" if to_split else "") if part))
+        switched = None
+        if not certificate.exceeded and self.policy.mode is RefineMode.NODES:
+            switches = self._switches(problem, result, certificate, settings)
+            switched = result.duration
+            if switches and added + len(switches) <= budget:
+                for p, j in switches:
+                    split.setdefault(p, set()).add(j)
+                done.append(f"no drive at its limit in {len(switches)} interval(s) (the "
+                            "switches): halved")
+        planned, tightened = backed_off(settings.limits, certificate, stuck)
+        if not done and not tightened:
+            return None
+        new_grid = grid.refined(split, bound)
+        guess = result.law if result.law is not None else result.trajectory
+        return Change(OcpSettings(new_grid, planned, guess, switched),
+                      "; ".join(done + tightened), new_grid.intervals - grid.intervals, tuple(stuck))
+
+    @staticmethod
+    def _switches(problem, result: OcpResult, certificate: Certificate, settings: OcpSettings
+                  ) -> list[tuple[int, int]]:
+        """In a time-optimal plan, the intervals where the certificate's torques leave every
+        drive below its limit somewhere: where a bang-bang plan switches (and ramps up or
+        down at rest ends), and where nodes pay. None once a round gains less than
+        :data:`SWITCH_GAIN` of the duration."""
+        objective = problem.objective
+        if not (objective.time > 0 and objective.effort == 0 and certificate.torque_limit is not None):
+            return []
+        if settings.switched_from is not None and (
+                settings.switched_from - result.duration < SWITCH_GAIN * result.duration):
+            return []
+        motion = certificate.motion
+        use = np.max(np.abs(motion.tau) / certificate.torque_limit, axis=1)
+        grid, durations = result.grid, result.phase_durations
+        cells: dict[tuple[int, int], float] = {}
+        for t, value in zip(motion.t, np.nan_to_num(use, nan=1.0)):
+            cell = grid.locate(float(t), durations)
+            cells[cell] = min(cells.get(cell, np.inf), value)
+        return sorted(c for c, peak in cells.items() if peak < 1.0 - SWITCH_SLACK)
+
+
+def _guess_law(mechanism: Mechanism, initial_guess):
+    if isinstance(initial_guess, PaperMethodRequest):
+        return initial_guess.resolve(mechanism)[0].law
+    return initial_guess
+
+
+def _policy(refinement: RefinementPolicy | Mapping[str, Any] | None) -> RefinementPolicy:
+    if refinement is None or isinstance(refinement, RefinementPolicy):
+        return refinement or RefinementPolicy()
+    return RefinementPolicy(**dict(refinement))
+
+
+def solve(
+    mechanism: Mechanism,
+    path: GeometricPath,
+    initial_guess: Trajectory | PaperMethodRequest,
+    limits: DriveLimits | None = None,
+    ocp_options: Mapping[str, Any] | None = None,
+    settings: CertificationSettings | Mapping[str, Any] | None = None,
+    workspace: WorkspaceSpec | None = None,
+    refinement: RefinementPolicy | Mapping[str, Any] | None = None,
+    out_dir: str | os.PathLike | None = None,
+    config: Mapping[str, Any] | None = None,
+    **limit_values: Any,
+) -> PlanReport:
+    """Plan the optimal time law along a path, certify it, refine it, write the results.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    path : GeometricPath
+    initial_guess : Trajectory or PaperMethodRequest
+        A time law ``s(t)``.
+    limits : DriveLimits, optional
+        Or the limits by name as keywords (``torque_limit=0.3435`` …); a torque limit is
+        required. A joint range the path leaves is an input error.
+    ocp_options : mapping, optional
+        The other keyword arguments of :class:`~optsing.ocp.PathOcp`.
+    settings : CertificationSettings or mapping, optional
+    workspace : WorkspaceSpec, optional
+        Map the loci for the plot of the path.
+    refinement : RefinementPolicy or mapping, optional
+        How the certify-and-refine loop refines (every round is in ``result.json``).
+    out_dir : path, optional
+        On success: ``result.json``, ``trajectory.csv``, ``torques.png``,
+        ``profiles.png`` and, with a workspace, ``workspace.png``. On failure only
+        ``result.json`` (status and reason, no trajectory).
+    config : mapping, optional
+        Recorded in ``result.json``.
+    **limit_values : Any
+        The limits by name, instead of ``limits``.
+
+    Returns
+    -------
+    PlanReport
+    """
+    limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
+    options, policy = dict(ocp_options or {}), _policy(refinement)
+    law = _guess_law(mechanism, initial_guess)
+    _check_rest(mechanism, limits, path(0.0), path(1.0), options.get("start"), options.get("end"))
+    first = PathOcp(mechanism, path, limits, **options)
+    planner = OcpPlanner(mechanism, lambda planned: first if planned == limits else
+                         PathOcp(mechanism, path, planned, **options),
+                         limits, certification_settings(settings), policy, "optimal")
+    outcome = certify_and_refine(planner, OcpSettings(None, limits, law), policy.max_rounds)
+    return plan_report("solve", mechanism, outcome, _ocp_summary(outcome, first),
+                       limits, outcome.settings.limits, workspace, out_dir, config)
+
+
+def _check_rest(mechanism, limits, start, goal, start_state=None, end_state=None) -> None:
+    """Before any solve: a rest end must be holdable within the torque limit."""
+    ends = {}
+    if start_state is None or (start_state.sd == 0 and start_state.sdd == 0):
+        ends["start"] = np.asarray(start, float)
+    if end_state is None or (end_state.sd == 0 and end_state.sdd == 0):
+        ends["goal"] = np.asarray(goal, float)
+    check_rest_ends(mechanism, ends, limits.torque_limit)
+
+
+def _ocp_summary(outcome: Refinement, problem) -> dict[str, Any]:
+    result = outcome.result
+    solved = outcome.certificate is not None and result is not None and result.success
+    summary = {
+        "ipopt_status": None if result is None else result.ipopt_status,
+        "iterations": outcome.iterations,
+        "build_time": outcome.build_time,
+        "solve_time": outcome.solve_time,
+        "last_solve": None if result is None else {
+            "iterations": result.iterations, "build_time": result.build_time,
+            "solve_time": result.solve_time},
+        "objective": result.objective if solved else None,
+        "duration": result.duration if solved else None,
+        "phase_durations": result.phase_durations.tolist() if solved else None,
+        "nodes": None if result is None else result.grid.intervals,
+        "grid": None if result is None else result.grid.to_dict(),
+    }
+    if hasattr(problem, "condition_form"):
+        summary["condition_form"] = problem.condition_form.value
+    return summary
+
+
+def solve_free_path(
+    mechanism: Mechanism,
+    start: Sequence[float],
+    goal: Sequence[float],
+    initial_guess: Trajectory | PaperMethodRequest,
+    limits: DriveLimits | None = None,
+    ocp_options: Mapping[str, Any] | None = None,
+    bows: Sequence[float] = (0.0, 0.25, -0.25),
+    settings: CertificationSettings | Mapping[str, Any] | None = None,
+    workspace: WorkspaceSpec | None = None,
+    refinement: RefinementPolicy | Mapping[str, Any] | None = None,
+    out_dir: str | os.PathLike | None = None,
+    config: Mapping[str, Any] | None = None,
+    **limit_values: Any,
+) -> PlanReport:
+    """The best certified motion between two poses, the path chosen by the optimiser.
+
+    Solves :class:`~optsing.ocp.FreePathOcp` from several initial paths — the straight
+    line and paths bowed to both sides, each timed by the guess's law — certifies and
+    refines each local optimum, reports them all and returns the best certified one.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    start, goal : sequence of float
+    initial_guess : Trajectory or PaperMethodRequest
+        A time law ``s(t)`` (or a law built on the straight line) that times the guesses.
+    limits : DriveLimits, optional
+        Or by name as keywords; joint ranges are constraints here, and the certificate
+        reports the margin to each.
+    ocp_options : mapping, optional
+        Keyword arguments of :class:`~optsing.ocp.FreePathOcp`.
+    bows : sequence of float, optional
+        Sideways excursions of the guesses, fractions of the line's length.
+    settings : CertificationSettings or mapping, optional
+    workspace : WorkspaceSpec, optional
+        Map the loci: the result then says whether start and goal could be joined
+        without crossing (same connected region of one sign of det A), and the plot
+        shows the straight line and the optimal path over the loci.
+    refinement : RefinementPolicy or mapping, optional
+    out_dir : path, optional
+    config : mapping, optional
+    **limit_values : Any
+        The limits by name, instead of ``limits``.
+
+    Returns
+    -------
+    PlanReport
+    """
+    limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
+    options, policy = dict(ocp_options or {}), _policy(refinement)
+    law = getattr(_guess_law(mechanism, initial_guess), "law", _guess_law(mechanism, initial_guess))
+    _check_rest(mechanism, limits, start, goal)
+    checked = certification_settings(settings)
+    planner = OcpPlanner(mechanism, lambda planned: FreePathOcp(mechanism, start, goal, planned,
+                                                                 **options),
+                         limits, checked, policy, "free_path")
+    optima, best = [], None
+    for bow in bows:
+        path = LinePath(tuple(start), tuple(goal)) if bow == 0 else BowedPath(tuple(start), tuple(goal), bow)
+        try:
+            outcome = certify_and_refine(planner, OcpSettings(None, limits, PathTrajectory(
+                path, law, f"bow {bow:+g}")), policy.max_rounds)
+        except InputError as exc:  # e.g. the guess crosses the locus a wrong number of times
+            optima.append({"bow": bow, "status": "skipped", "reason": str(exc)})
+            continue
+        result, ok = outcome.result, outcome.success
+        optima.append({"bow": bow, "status": outcome.status, "ipopt_status": result.ipopt_status,
+                       "iterations": outcome.iterations, "duration": result.duration if ok else None,
+                       "objective": result.objective if ok else None,
+                       "rounds": len(outcome.rounds), "backoffs": outcome.backoffs,
+                       "nodes_added": outcome.nodes_added,
+                       "verdict": None if outcome.certificate is None else outcome.certificate.verdict.value,
+                       "crossing_poses": result.nodes.crossing_poses.tolist() if ok else None})
+        if ok and (best is None or result.objective < best.result.objective):
+            best = outcome
+    if best is None:
+        failed = [o for o in optima if o["status"] != "skipped"]
+        status, reason = "failed", "no initial path led to a certified motion"
+        if failed and all(o["status"] == "infeasible" for o in failed):
+            status, reason = "infeasible", "the problem is infeasible from every initial path"
+        best = Refinement(None, None, None, [], status, reason)
+    summary = {
+        "mode": "free_path",
+        **_ocp_summary(best, None),
+        "local_optima": optima,
+        "distinct_optima": _distinct_optima([o for o in optima if o["status"] == "solved"],
+                                            float(np.linalg.norm(np.subtract(goal, start)))),
+        "joinable_without_crossing": (None if workspace is None else
+                                      _joinable_without_crossing(mechanism, workspace, start, goal)),
+    }
+    line = np.atleast_2d(LinePath(tuple(start), tuple(goal))(np.linspace(0.0, 1.0, 100)))
+    planned = None if best.settings is None else best.settings.limits
+    return plan_report("solve", mechanism, best, summary, limits, planned, workspace, out_dir,
+                       config, extra_paths=[("straight line", line)])
+
+
+def _distinct_optima(optima: list[dict], scale: float) -> int:
+    """Local optima that cross the locus elsewhere (by more than 1 % of ``scale``, the
+    line's length) or take more than 1 % longer than each other."""
+    kept: list[dict] = []
+    for o in sorted(optima, key=lambda o: o["duration"]):
+        poses = np.asarray(o["crossing_poses"] or np.zeros((0, 1)))
+        same = any(
+            np.asarray(k["crossing_poses"] or np.zeros((0, 1))).shape == poses.shape
+            and np.all(np.abs(np.asarray(k["crossing_poses"] or np.zeros((0, 1))) - poses) <= 0.01 * scale)
+            and o["duration"] <= k["duration"] * 1.01
+            for k in kept
+        )
+        if not same:
+            kept.append(o)
+    return len(kept)
+
+
+def _joinable_without_crossing(mechanism, workspace, start, goal) -> bool | None:
+    """Whether start and goal lie in one connected region of one sign of det A."""
+    from scipy import ndimage
+
+    ws = map_workspace(mechanism, workspace)
+    i, j = ws.axes
+
+    def cell(x):
+        return (int(np.argmin(np.abs(ws.v - x[j]))), int(np.argmin(np.abs(ws.u - x[i]))))
+
+    sign = np.sign(np.nan_to_num(ws.det_A)) * ws.reachable
+    a, b = cell(start), cell(goal)
+    if sign[a] == 0 or sign[a] != sign[b]:
+        return False
+    labels, _ = ndimage.label(sign == sign[a])
+    return bool(labels[a] == labels[b])

@@ -1,0 +1,280 @@
+"""One certify-and-refine loop for every planner (DESIGN.md §3, second trap; §4).
+
+A planner bounds its limits only at its nodes (collocation) or grid points (toppra);
+between them the certificate has the last word. The loop takes "plan with these
+settings" and "what to change where the certificate found an overshoot", and returns
+the certified plan or the reason it failed, with every round reported: what overshot,
+where, what was changed, nodes added.
+
+Where a limit is overshot between nodes the planner first refines locally — interior
+bounds or more nodes on the offending intervals only — and backs that limit alone off
+(by its overshoot) only where it cannot refine any more. A global back-off costs
+optimality everywhere for an overshoot at one torque switch.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any, Callable, Generic, Protocol, TypeVar
+
+import numpy as np
+
+from ..limits import RATE_LIMITS, DriveLimits
+from ..verify import Certificate, Verdict
+
+__all__ = ["RefineMode", "RefinementPolicy", "PlanFailure", "Change", "Round", "Refinement", "Planner", "certify_and_refine", "backed_off"]
+
+logger = logging.getLogger(__name__)
+
+Settings = TypeVar("Settings")
+
+#: Relative margin a backed-off limit keeps below the overshoot it corrects.
+BACKOFF_MARGIN = 1e-4
+
+
+class RefineMode(str, Enum):
+    """How an overshoot between nodes is refined first."""
+
+    INTERIOR = "interior"  #: bound the offending intervals inside (the node count stays)
+    #: halve the offending intervals, and in a time-optimal plan the intervals where the
+    #: certificate finds no drive at its limit (the switches), while the budget lasts
+    NODES = "nodes"
+
+
+@dataclass(frozen=True)
+class RefinementPolicy:
+    """How the certify-and-refine loop refines.
+
+    Attributes
+    ----------
+    mode : RefineMode
+    max_rounds : int
+        Changes allowed after the first plan.
+    max_added_nodes : int or None
+        Nodes (grid points) the loop may add in all; None: as many as the first plan had.
+    """
+
+    mode: RefineMode = RefineMode.INTERIOR
+    max_rounds: int = 4
+    max_added_nodes: int | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mode", RefineMode(self.mode))
+        if self.max_rounds < 0 or (self.max_added_nodes is not None and self.max_added_nodes < 0):
+            raise ValueError("refinement: max_rounds and max_added_nodes must be non-negative")
+
+
+@dataclass(frozen=True)
+class PlanFailure:
+    """A planner that made no plan: its status (``"infeasible"``, ``"failed"``) and why."""
+
+    status: str
+    message: str
+    success: bool = False
+    trajectory: None = None
+
+
+@dataclass(frozen=True)
+class Change:
+    """What a planner changes for the next round.
+
+    Attributes
+    ----------
+    settings : Any
+        The planner's settings for the next round.
+    description : str
+        One line: what was changed, where.
+    nodes_added : int
+        Nodes (or grid points) added by this change.
+    backed_off : tuple of str
+        The limits tightened by this change (only where refining could not help).
+    """
+
+    settings: Any
+    description: str
+    nodes_added: int = 0
+    backed_off: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Round:
+    """One plan and its certificate.
+
+    Attributes
+    ----------
+    index : int
+    status : str
+        The planner's status (``"solved"``, ``"infeasible"``, ``"failed"``).
+    duration : float or None
+        s.
+    verdict : str or None
+        The certificate's.
+    overshoots : dict
+        Per exceeded limit: ``peak`` and ``limit`` per component, and ``where``, the
+        time span of the overshoot, s.
+    change : str or None
+        What was changed after this round (None after the last).
+    nodes_added : int
+    iterations : int
+    build_time, solve_time : float
+        s.
+    """
+
+    index: int
+    status: str
+    duration: float | None
+    verdict: str | None
+    overshoots: dict[str, dict[str, Any]]
+    change: str | None = None
+    nodes_added: int = 0
+    iterations: int = 0
+    build_time: float = 0.0
+    solve_time: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"round": self.index, "status": self.status, "duration": self.duration,
+                "verdict": self.verdict, "overshoots": self.overshoots, "change": self.change,
+                "nodes_added": self.nodes_added, "iterations": self.iterations,
+                "build_time": self.build_time, "solve_time": self.solve_time}
+
+
+@dataclass(frozen=True)
+class Refinement(Generic[Settings]):
+    """What the loop ends with.
+
+    Attributes
+    ----------
+    result : Any
+        The last plan (a planner's result), or None if none was made.
+    certificate : Certificate or None
+        Its certificate (None if the planner failed).
+    settings : Any
+        The settings of the last plan.
+    rounds : list of Round
+    status : str
+        ``"solved"`` (certified passable or no crossing), ``"rejected"`` (by the
+        certificate), or the planner's failure status.
+    reason : str
+        One line.
+    """
+
+    result: Any
+    certificate: Certificate | None
+    settings: Any
+    rounds: list[Round] = field(default_factory=list)
+    status: str = "failed"
+    reason: str = ""
+
+    @property
+    def success(self) -> bool:
+        return self.status == "solved"
+
+    @property
+    def backoffs(self) -> int:
+        return sum(1 for r in self.rounds if r.change and "backed off" in r.change)
+
+    @property
+    def nodes_added(self) -> int:
+        return sum(r.nodes_added for r in self.rounds)
+
+    @property
+    def iterations(self) -> int:
+        return sum(r.iterations for r in self.rounds)
+
+    @property
+    def build_time(self) -> float:
+        return sum(r.build_time for r in self.rounds)
+
+    @property
+    def solve_time(self) -> float:
+        return sum(r.solve_time for r in self.rounds)
+
+
+class Planner(Protocol[Settings]):
+    """What the loop needs of a planner."""
+
+    def plan(self, settings: Settings) -> Any:
+        """A plan: an object with ``success``, ``status``, ``message``, ``trajectory``,
+        ``duration`` (and optionally ``iterations``, ``solve_time``)."""
+
+    def certify(self, result: Any) -> Certificate:
+        """The certificate of a plan, against the limits the user asked for."""
+
+    def refine(self, settings: Settings, result: Any, certificate: Certificate) -> Change | None:
+        """Settings that fix the certificate's overshoots (or, for a certified plan, that
+        improve it where the certificate shows it pays), or None to stop."""
+
+
+def certify_and_refine(planner: Planner[Settings], settings: Settings,
+                       max_rounds: int = 4) -> Refinement[Settings]:
+    """Plan, certify, and refine where the certificate asks, up to ``max_rounds`` times.
+
+    Parameters
+    ----------
+    planner : Planner
+    settings : Any
+        The first round's settings.
+    max_rounds : int, optional
+        Changes allowed after the first plan.
+
+    Returns
+    -------
+    Refinement
+    """
+    rounds: list[Round] = []
+    while True:
+        result = planner.plan(settings)
+        status = str(getattr(result.status, "value", result.status))
+        stats = {key: getattr(result, key, 0) for key in ("iterations", "build_time", "solve_time")}
+        if not result.success:
+            rounds.append(Round(len(rounds), status, None, None, {}, **stats))
+            return Refinement(result, None, settings, rounds, status, result.message)
+        certificate = planner.certify(result)
+        overshoots = {name: {"peak": check.peak.tolist(), "limit": check.limit.tolist(),
+                             "where": [float(check.overshoot_times.min()),
+                                       float(check.overshoot_times.max())]
+                             if check.overshoot_times.size else None}
+                      for name, check in certificate.exceeded.items()}
+        this = Round(len(rounds), status, float(result.duration), certificate.verdict.value,
+                     overshoots, **stats)
+        # A planner may refine a certified plan too (more nodes where they pay), not one
+        # whose crossing is unbounded: no refinement of the nodes makes that bounded.
+        change = None
+        if certificate.verdict is not Verdict.NOT_PASSABLE and len(rounds) < max_rounds:
+            change = planner.refine(settings, result, certificate)
+        if change is None:
+            rounds.append(this)
+            status, reason = _judge(certificate, rounds)
+            return Refinement(result, certificate, settings, rounds, status, reason)
+        logger.info("round %d: %s", this.index, change.description)
+        rounds.append(Round(**{**this.__dict__, "change": change.description,
+                               "nodes_added": change.nodes_added}))
+        settings = change.settings
+
+
+def _judge(certificate: Certificate, rounds: list[Round]) -> tuple[str, str]:
+    if not certificate.passable:
+        exceeded = ", ".join(certificate.exceeded) or "a crossing is unbounded"
+        return "rejected", (f"the certificate rejects the plan: {certificate.verdict.value} "
+                            f"({exceeded}; peak |tau| {np.round(certificate.peak_torque, 6).tolist()})")
+    changed = [r for r in rounds if r.change]
+    added = sum(r.nodes_added for r in rounds)
+    return "solved", (f"solved and certified {certificate.verdict.value}"
+                      + (f" after {len(changed)} refinement round(s)" if changed else "")
+                      + (f", {added} node(s) added" if added else ""))
+
+
+def backed_off(planned: DriveLimits, certificate: Certificate, names) -> tuple[DriveLimits, list[str]]:
+    """The planned limits with each of ``names`` (rate limits the certificate finds
+    exceeded) tightened by its overshoot; and what was tightened."""
+    tightened = []
+    for name in names:
+        check = certificate.checks.get(name)
+        if name not in RATE_LIMITS or check is None or not check.exceeded:
+            continue
+        ratio = np.maximum(check.peak / check.limit, 1.0)
+        planned = planned.with_limit(name, getattr(planned, name) / ratio * (1.0 - BACKOFF_MARGIN))
+        tightened.append(f"{name} backed off by {float(ratio.max()):.6g}")
+    return planned, tightened

@@ -1,0 +1,139 @@
+"""``retime``: toppra along a path, through its crossings, certified and refined."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..limits import DriveLimits
+from ..mechanism import Mechanism
+from ..retime import RetimeFailure, RetimeResult, retime as retime_path
+from ..singularity import PathModel
+from ..trajectory import GeometricPath
+from ..verify import CertificationSettings, Certificate, certify
+from .common import WorkspaceSpec, certification_settings
+from .plan import PlanReport, _policy, plan_report
+from .refine import Change, PlanFailure, RefinementPolicy, backed_off, certify_and_refine
+
+__all__ = ["retime"]
+
+
+@dataclass(frozen=True)
+class RetimeSettings:
+    """One round of a re-timing: the grid in ``s`` and the planned limits."""
+
+    grid: Any
+    limits: DriveLimits
+
+
+class RetimePlanner:
+    """toppra in the certify-and-refine loop: grid points added inside the segments where
+    the certificate finds a limit exceeded (toppra bounds only its grid points), except
+    next to a crossing, where the grid is the condition's; there, and past the budget,
+    that limit alone is backed off."""
+
+    def __init__(self, mechanism: Mechanism, path: GeometricPath, limits: DriveLimits,
+                 settings: CertificationSettings, policy: RefinementPolicy, budget: int) -> None:
+        self.mechanism, self.path, self.limits = mechanism, path, limits
+        self.settings, self.policy, self.budget = settings, policy, budget
+        self.model = PathModel(mechanism, path)  # once for every round
+
+    def plan(self, settings: RetimeSettings) -> RetimeResult | PlanFailure:
+        try:
+            return retime_path(self.mechanism, self.path, settings.limits, settings.grid,
+                               model=self.model)
+        except RetimeFailure as exc:
+            return PlanFailure("infeasible", str(exc))
+
+    def certify(self, result: RetimeResult) -> Certificate:
+        return certify(self.mechanism, result.trajectory, self.limits, self.settings,
+                       name="retimed")
+
+    def refine(self, settings: RetimeSettings, result: RetimeResult, certificate: Certificate
+               ) -> Change | None:
+        s, crossings = result.grid, result.coefficients.crossing_index
+        first = self.budget
+        added = s.size - 1 - first - len(crossings)
+        new_points, done, stuck = [], [], []
+        for name, check in certificate.exceeded.items():
+            where = np.asarray(result.trajectory.path_parameter(check.overshoot_times))
+            segments = sorted({int(np.clip(np.searchsorted(s, v) - 1, 0, s.size - 2))
+                               for v in np.atleast_1d(where)})
+            near = [k for k in segments if any(k in (c - 1, c) for c in crossings)]
+            if segments and not near and added + len(segments) <= first:
+                new_points.extend(0.5 * (s[k] + s[k + 1]) for k in segments)
+                added += len(segments)
+                done.append(f"{name} exceeded in {len(segments)} segment(s) (s = "
+                            f"{s[segments[0]]:.4g}…{s[segments[-1] + 1]:.4g}): halved")
+            else:
+                stuck.append(name)
+        planned_limits, tightened = backed_off(settings.limits, certificate, stuck)
+        if not done and not tightened:
+            return None
+        grid = np.delete(s, crossings)  # the crossings are inserted again
+        grid = np.unique(np.concatenate([grid, new_points]))
+        return Change(RetimeSettings(grid, planned_limits), "; ".join(done + tightened),
+                      len(new_points), tuple(stuck))
+
+
+def retime(
+    mechanism: Mechanism,
+    path: GeometricPath,
+    limits: DriveLimits | None = None,
+    grid: int = 400,
+    settings: CertificationSettings | Mapping[str, Any] | None = None,
+    workspace: WorkspaceSpec | None = None,
+    refinement: RefinementPolicy | Mapping[str, Any] | None = None,
+    out_dir: str | os.PathLike | None = None,
+    config: Mapping[str, Any] | None = None,
+    **limit_values: Any,
+) -> PlanReport:
+    """Re-time a path to the drives' limits with toppra (through its crossings), certified.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    path : GeometricPath
+        Any path: the paper's line, or the path of an optimal-control result.
+    limits : DriveLimits, optional
+        Or the limits by name as keywords (see :func:`optsing.retime.retime`); a joint
+        range the path leaves is an input error.
+    grid : int, optional
+        Uniform intervals in ``s`` (the crossings are added as grid points).
+    settings : CertificationSettings or mapping, optional
+    workspace : WorkspaceSpec, optional
+    refinement : RefinementPolicy or mapping, optional
+        Rounds of local refinement (grid points added where a limit is exceeded between
+        grid points) and back-offs of a limit alone where that cannot help.
+    out_dir : path, optional
+        The same files as :func:`solve`.
+    config : mapping, optional
+    **limit_values : Any
+        The limits by name, instead of ``limits``.
+
+    Returns
+    -------
+    PlanReport
+    """
+    from ..feasibility import check_path_ranges
+
+    limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
+    check_path_ranges(mechanism, path, limits)
+    policy = _policy(refinement)
+    budget = grid if policy.max_added_nodes is None else policy.max_added_nodes
+    planner = RetimePlanner(mechanism, path, limits, certification_settings(settings), policy,
+                            budget)
+    outcome = certify_and_refine(planner, RetimeSettings(grid, limits), policy.max_rounds)
+    last, solved = outcome.result, outcome.certificate is not None
+    summary = {
+        "coefficient_time": last.coefficient_time if solved else 0.0,
+        "solve_time": outcome.solve_time,
+        "duration": last.duration if solved else None,
+        "grid_points": int(last.grid.size) if solved else None,
+        "condition_correction": last.condition_correction if solved else None,
+    }
+    return plan_report("retime", mechanism, outcome, summary, limits,
+                       outcome.settings.limits, workspace, out_dir, config)

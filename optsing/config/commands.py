@@ -1,0 +1,316 @@
+"""The config of each command (``optsing inverse-dynamics``, ``analyze``, ``solve``,
+``retime``, ``simulate``) and the keyword arguments of its API call, built from it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal, Union
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from ..api import PaperMethodRequest, SimulationRun, solve, solve_free_path
+from ..errors import ConfigError, InputError
+from ..mechanism import Mechanism
+from ..ocp import BoundaryState, ConditionForm, Objective
+from ..simulate import Perturbation
+from ..trajectory import LinePath, PathTrajectory
+from .specs import (BoundaryStateSpec, CertificationSpec, ControllerSpec, Integer, LawSpec,
+                    LinePathSpec, MechanismSpec, Name, Number, ObjectiveSpec, PositiveFloat,
+                    RefinementSpec, WorkspaceMapSpec, _LimitFields, _Spec)
+
+__all__ = [
+    "SCHEMA_VERSION", "InverseDynamicsConfig", "AnalyzeConfig", "OcpSpec", "FreePathSpec",
+    "SolveConfig", "RetimeSpec", "RetimeConfig", "SimulationRunSpec", "SimulateConfig",
+]
+
+#: The config schema version this optsing reads.
+SCHEMA_VERSION = 1
+
+
+class _MechanismPathConfig(_Spec):
+    """A mechanism and a path on it (shared by every command's config)."""
+
+    schema_version: Literal[1]
+    mechanism: MechanismSpec
+    path: LinePathSpec
+    #: The folder of the config file, for relative paths (set by :func:`load_config`).
+    base_dir: Path = Field(default=Path("."), exclude=True)
+    #: The mapping as read from the file, recorded with the results.
+    source: dict[str, Any] = Field(default_factory=dict, exclude=True)
+
+    def _build_mechanism_path(self) -> tuple[Mechanism, LinePath]:
+        mechanism = self.mechanism.build(self.base_dir)
+        path = self.path.build()
+        if path.dof != mechanism.m:
+            raise ConfigError(
+                f"path.start: {path.dof} coordinates, but {mechanism.name!r} has {mechanism.m} "
+                f"({', '.join(mechanism.platform_coordinates)})"
+            )
+        mechanism.joint_path(path(np.linspace(0.0, 1.0, 401)))  # reach and Type-1, up front
+        return mechanism, path
+
+    @staticmethod
+    def _build_law(field: str, spec, mechanism: Mechanism, path: LinePath):
+        try:
+            return spec.build(mechanism, path)
+        except ConfigError:
+            raise
+        except InputError as exc:
+            raise ConfigError(f"{field} ({spec.name}): {exc}") from None
+
+
+class _PathProblemConfig(_MechanismPathConfig):
+    """A mechanism, a path, and time laws on it."""
+
+    laws: list[LawSpec] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _unique_names(self) -> "_PathProblemConfig":
+        names = [law.name for law in self.laws]
+        duplicates = sorted({n for n in names if names.count(n) > 1})
+        if duplicates:
+            raise ValueError(f"law names must be unique, repeated: {duplicates}")
+        return self
+
+    def _build_problem(self) -> tuple[Mechanism, list[PathTrajectory], dict[str, dict]]:
+        mechanism, path = self._build_mechanism_path()
+        trajectories, annotations = [], {}
+        for k, spec in enumerate(self.laws):
+            law, notes = self._build_law(f"laws.{k}", spec, mechanism, path)
+            trajectories.append(
+                law if isinstance(law, PaperMethodRequest) else PathTrajectory(path, law, spec.name)
+            )
+            annotations[spec.name] = {"source": spec.source, **notes} if spec.source else notes
+        return mechanism, trajectories, annotations
+
+
+class InverseDynamicsConfig(_PathProblemConfig):
+    """Config of ``optsing inverse-dynamics``: a mechanism, a path, time laws on it."""
+
+    samples: Integer = Field(401, ge=2, le=1_000_000)
+
+    def build(self) -> dict[str, Any]:
+        """The keyword arguments of :func:`optsing.api.inverse_dynamics`."""
+        mechanism, trajectories, _ = self._build_problem()
+        return {
+            "mechanism": mechanism,
+            "trajectories": trajectories,
+            "samples": self.samples,
+            "config": self.source,
+        }
+
+
+class AnalyzeConfig(_PathProblemConfig, _LimitFields):
+    """Config of ``optsing analyze``: certify time laws on a path; map the loci. The
+    limits (top level) are what the verdicts are judged against."""
+
+    certification: CertificationSpec = Field(default_factory=CertificationSpec)
+    workspace: WorkspaceMapSpec | None = None
+
+    def build(self) -> dict[str, Any]:
+        """The keyword arguments of :func:`optsing.api.analyze`."""
+        mechanism, trajectories, annotations = self._build_problem()
+        return {
+            "mechanism": mechanism,
+            "trajectories": trajectories,
+            "limits": self.limits(mechanism),
+            "settings": self.certification.build(),
+            "workspace": None if self.workspace is None else self.workspace.build(mechanism),
+            "annotations": annotations,
+            "config": self.source,
+        }
+
+
+class OcpSpec(_LimitFields):
+    """The optimal-control problem along the path (see :class:`optsing.ocp.PathOcp`), its
+    limits (a torque limit is required) and its refinement."""
+
+    torque_limit: PositiveFloat | list[PositiveFloat]
+    objective: ObjectiveSpec = Field(default_factory=lambda: ObjectiveSpec(time=1.0))
+    final_time: PositiveFloat | None = None
+    nodes: Integer = Field(100, ge=8, le=20000)
+    condition_form: ConditionForm = ConditionForm.POINT
+    start: BoundaryStateSpec = Field(default_factory=BoundaryStateSpec)
+    end: BoundaryStateSpec = Field(default_factory=BoundaryStateSpec)
+    type1_margin: Number = Field(0.0, ge=0.0)
+    interior_points: Integer = Field(0, ge=0, le=8)
+    jerk_regularization: Number = Field(1e-7, ge=0.0)
+    refinement: RefinementSpec = Field(default_factory=RefinementSpec)
+    ipopt: dict[str, Union[int, float, str]] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _time_weight_if_free(self) -> "OcpSpec":
+        if self.final_time is None and self.objective.time == 0.0:
+            raise ValueError("with no final_time, the objective needs a positive time weight")
+        return self
+
+    def options(self) -> dict[str, Any]:
+        """The keyword arguments of :class:`~optsing.ocp.PathOcp` other than the limits."""
+        return {
+            "objective": Objective(self.objective.time, self.objective.effort, self.objective.jerk),
+            "final_time": self.final_time,
+            "nodes": self.nodes,
+            "condition_form": self.condition_form,
+            "start": BoundaryState(self.start.sd, self.start.sdd),
+            "end": BoundaryState(self.end.sd, self.end.sdd),
+            "type1_margin": self.type1_margin,
+            "interior_points": self.interior_points,
+            "jerk_regularization": self.jerk_regularization,
+            "ipopt_options": dict(self.ipopt),
+        }
+
+
+class FreePathSpec(_Spec):
+    """Free-path mode: the path between the line's start and goal is the optimiser's."""
+
+    crossings: Integer | None = Field(None, ge=0, le=4)
+    bows: list[Number] = Field(default_factory=lambda: [0.0, 0.25, -0.25], min_length=1)
+
+
+class SolveConfig(_MechanismPathConfig):
+    """Config of ``optsing solve``: the optimal time law along a path (or, with
+    ``free_path``, the optimal motion between its ends), certified."""
+
+    initial_guess: LawSpec
+    ocp: OcpSpec
+    free_path: FreePathSpec | None = None
+    certification: CertificationSpec = Field(default_factory=CertificationSpec)
+    workspace: WorkspaceMapSpec | None = None
+
+    def job(self):
+        """The API call this config asks for: solve along the path, or the free path."""
+        return solve if self.free_path is None else solve_free_path
+
+    def build(self) -> dict[str, Any]:
+        """The keyword arguments of :func:`optsing.api.solve` (or ``solve_free_path``)."""
+        mechanism, path = self._build_mechanism_path()
+        guess, _ = self._build_law("initial_guess", self.initial_guess, mechanism, path)
+        common = {
+            "mechanism": mechanism,
+            "initial_guess": guess,
+            "limits": self.ocp.limits(mechanism, "ocp."),
+            "settings": self.certification.build(),
+            "workspace": None if self.workspace is None else self.workspace.build(mechanism),
+            "refinement": self.ocp.refinement.build(),
+            "config": self.source,
+        }
+        if self.free_path is None:
+            return {**common, "path": path, "ocp_options": self.ocp.options()}
+        unsupported = [k for k in ("torque_rate_limit", "type1_margin", "interior_points",
+                                   "condition_form") if getattr(self.ocp, k) != OcpSpec.model_fields[k].default]
+        if unsupported:
+            raise ConfigError(f"ocp.{unsupported[0]}: not available in free-path mode")
+        if (self.ocp.start.sd, self.ocp.start.sdd, self.ocp.end.sd, self.ocp.end.sdd) != (0, 0, 0, 0):
+            raise ConfigError("ocp.start: free-path mode is rest to rest")
+        options = self.ocp.options()
+        free = {k: options[k] for k in ("objective", "final_time", "nodes", "jerk_regularization",
+                                        "ipopt_options")}
+        free["crossings"] = self.free_path.crossings
+        return {**common, "start": list(path.start), "goal": list(path.goal),
+                "ocp_options": free, "bows": list(self.free_path.bows)}
+
+
+class RetimeSpec(_LimitFields):
+    """Drive limits, grid and refinement of the re-timing (see :func:`optsing.retime.retime`)."""
+
+    grid: Integer = Field(400, ge=10, le=100_000)
+    refinement: RefinementSpec = Field(default_factory=RefinementSpec)
+
+    @model_validator(mode="after")
+    def _some_limit(self) -> "RetimeSpec":
+        if (self.torque_limit, self.joint_velocity_limit, self.joint_acceleration_limit) == (None,) * 3:
+            raise ValueError("give at least one of torque_limit, joint_velocity_limit, "
+                             "joint_acceleration_limit")
+        return self
+
+
+class RetimeConfig(_MechanismPathConfig):
+    """Config of ``optsing retime``: toppra along the path, through the crossings, certified."""
+
+    retime: RetimeSpec
+    certification: CertificationSpec = Field(default_factory=CertificationSpec)
+    workspace: WorkspaceMapSpec | None = None
+
+    def build(self) -> dict[str, Any]:
+        """The keyword arguments of :func:`optsing.api.retime`."""
+        mechanism, path = self._build_mechanism_path()
+        return {
+            "mechanism": mechanism,
+            "path": path,
+            "limits": self.retime.limits(mechanism, "retime."),
+            "grid": self.retime.grid,
+            "settings": self.certification.build(),
+            "workspace": None if self.workspace is None else self.workspace.build(mechanism),
+            "refinement": self.retime.refinement.build(),
+            "config": self.source,
+        }
+
+
+class SimulationRunSpec(_Spec):
+    """One simulated scenario: a plan, a controller, perturbations."""
+
+    name: Name
+    plan: LawSpec
+    controller: ControllerSpec = Field(default_factory=ControllerSpec)
+    #: Relative errors of the plant's parameters (e.g. ``{m2: 0.05}``: 5 % heavier).
+    parameter_errors: dict[str, Number] = Field(default_factory=dict)
+    torque_noise: Number = Field(0.0, ge=0.0)
+    initial_pose_error: list[Number] | None = None
+    seed: Integer = 0
+    passive: bool = False
+    start_time: Number = Field(0.0, ge=0.0)
+    duration: PositiveFloat | None = None
+
+
+class SimulateConfig(_MechanismPathConfig):
+    """Config of ``optsing simulate``: runs of planned motions on the mechanism."""
+
+    runs: list[SimulationRunSpec] = Field(min_length=1)
+    tolerance: PositiveFloat = 1e-3
+    animate: bool = True
+    workspace: WorkspaceMapSpec | None = None
+
+    @model_validator(mode="after")
+    def _unique_runs(self) -> "SimulateConfig":
+        names = [run.name for run in self.runs]
+        if len(set(names)) != len(names):
+            raise ValueError(f"run names must be unique: {names}")
+        return self
+
+    def build(self) -> dict[str, Any]:
+        """The keyword arguments of :func:`optsing.api.simulate`."""
+        mechanism, path = self._build_mechanism_path()
+        runs = []
+        for k, spec in enumerate(self.runs):
+            plan, _ = self._build_law(f"runs.{k}.plan", spec.plan, mechanism, path)
+            if not isinstance(plan, PaperMethodRequest):
+                plan = PathTrajectory(path, plan, spec.plan.name)
+            plant = None
+            if spec.parameter_errors:
+                values = {}
+                for name, error in spec.parameter_errors.items():
+                    value = mechanism.parameters.get(name)
+                    if isinstance(value, bool) or not isinstance(value, (int, float)):
+                        raise ConfigError(f"runs.{k}.parameter_errors.{name}: not a numeric "
+                                          f"parameter of {mechanism.name!r}")
+                    values[name] = value * (1.0 + error)
+                plant = self.mechanism.build(self.base_dir, values)
+            if spec.initial_pose_error is not None and len(spec.initial_pose_error) != mechanism.m:
+                raise ConfigError(f"runs.{k}.initial_pose_error: needs {mechanism.m} values")
+            runs.append(SimulationRun(
+                name=spec.name, plan=plan, plant=plant,
+                controller=spec.controller.build(mechanism.n),
+                perturbation=Perturbation(spec.torque_noise,
+                                          None if spec.initial_pose_error is None
+                                          else tuple(spec.initial_pose_error), spec.seed),
+                passive=spec.passive, duration=spec.duration, start_time=spec.start_time,
+            ))
+        return {
+            "mechanism": mechanism,
+            "runs": runs,
+            "tolerance": self.tolerance,
+            "workspace": None if self.workspace is None else self.workspace.build(mechanism),
+            "animate": self.animate,
+            "config": self.source,
+        }

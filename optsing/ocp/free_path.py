@@ -1,0 +1,303 @@
+"""Free-path optimal control: the best motion between two poses, through the locus.
+
+States ``(x, ẋ, ẍ)``, control the jerk ``x⃛`` (piecewise constant, integrated exactly:
+:mod:`optsing.ocp.transcription`). Phases split at the crossings; the sign of ``det A``
+is constrained per phase (alternating), so that no crossing hides between nodes. At
+each phase boundary the pose is on the locus, chosen by the optimiser, with decision
+vectors ``t_s`` (``A t_s = 0``, ``‖t_s‖ = 1``) and ``λ_c``: ``Aᵀλ_c = W_p`` (which holds
+only if ``t_sᵀW_p = 0``, the condition) and ``t_sᵀ(Ȧᵀλ_c − Ẇ_p) = 0`` (its time
+derivative, which fixes ``λ_c`` along the left null vector), so that ``τ_c = W_b +
+Bᵀλ_c`` is the torque's limit there, bounded like every node's. The jerk is continuous
+across it. Every node stays on its inverse-kinematics branch and away from Type-1
+(``det B`` keeps its sign, which also keeps it in reach). Joint ranges, actuated and
+passive, are constraints at the nodes; every bound also holds at interior points of the
+intervals that the node grid marks.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from ..errors import InputError
+from ..limits import DriveLimits
+from ..mechanism import Mechanism
+from ..singularity import find_crossings
+from ..trajectory import PiecewisePolynomialTrajectory, Trajectory
+from .path import REFINE_POINTS
+from .result import OcpNodes, OcpResult, OcpStatus
+from .terms import Objective, PhaseValues, bounds_for
+from .transcription import NodeGrid, Transcription, ipopt_options
+
+__all__ = ["FreePathOcp"]
+
+#: The limits a free-path OCP bounds.
+SUPPORTED = ("torque_limit", "joint_velocity_limit", "joint_acceleration_limit", "joint_range",
+             "passive_joint_range")
+
+
+class FreePathOcp:
+    """The best motion between two poses, the path and its crossing chosen by the optimiser.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+        With a closed-form inverse kinematics.
+    start, goal : sequence of float
+        Poses, shape (m,).
+    limits : DriveLimits, optional
+        Or the limits by name as keywords (``torque_limit=…``, ``joint_range=…``); a
+        torque limit is required.
+    crossings : int, optional
+        Number of crossings; by default the fewest that the signs of ``det A`` at
+        start and goal allow (0 or 1).
+    objective : Objective, optional
+    final_time : float, optional
+    nodes : int, optional
+        Total intervals over all phases (of the first, uniform grid).
+    start_state, end_state : tuple of (ẋ, ẍ) arrays, optional
+        Rest by default.
+    fixed_line : bool, optional
+        Keep every node on the straight line from start to goal (to compare with the
+        path-constrained problem).
+    jerk_regularization : float, optional
+    ipopt_options : dict, optional
+    **limit_values : Any
+        The limits by name, instead of ``limits``.
+    """
+
+    @property
+    def interior_limits(self) -> frozenset[str]:
+        """The limits that the node grid's marked intervals bound inside: all of them."""
+        return frozenset(self.bounds)
+
+    def __init__(self, mechanism: Mechanism, start, goal, limits: DriveLimits | None = None,
+                 crossings: int | None = None, objective: Objective | None = None,
+                 final_time: float | None = None, nodes: int = 100,
+                 start_state=None, end_state=None, fixed_line: bool = False,
+                 jerk_regularization: float = 1e-7, ipopt_options: dict | None = None,
+                 **limit_values: Any) -> None:
+        if mechanism.functions.closed_form_ik is None:
+            raise InputError(f"free-path optimal control needs a closed-form inverse kinematics; "
+                             f"{mechanism.name!r} declares none")
+        m = mechanism.m
+        self.mechanism = mechanism
+        self.start = np.asarray(start, dtype=float).ravel()
+        self.goal = np.asarray(goal, dtype=float).ravel()
+        if self.start.size != m or self.goal.size != m:
+            raise InputError(f"start and goal need {m} coordinates")
+        self.limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
+        if self.limits.torque_limit is None:
+            raise InputError("torque_limit: the optimal-control problem needs one")
+        self.bounds = bounds_for(self.limits, SUPPORTED, "free-path optimal control")
+        q0, qf = mechanism.inverse_kinematics(self.start), mechanism.inverse_kinematics(self.goal)
+        self.sign_start = float(np.sign(mechanism.det_A(self.start, q0)))
+        sign_goal = float(np.sign(mechanism.det_A(self.goal, qf)))
+        self.sign_B = float(np.sign(mechanism.det_B(self.start, q0)))
+        if self.sign_start == 0 or sign_goal == 0:
+            raise InputError("start and goal must not lie on the Type-2 locus")
+        fewest = 0 if self.sign_start == sign_goal else 1
+        self.crossings = fewest if crossings is None else int(crossings)
+        if self.crossings < 0 or (self.crossings - fewest) % 2:
+            raise InputError(f"with these signs of det A the number of crossings must be "
+                             f"{fewest} plus an even number, got {self.crossings}")
+        self.phases = self.crossings + 1
+        self.objective = objective or Objective(time=1.0)
+        self.final_time = None if final_time is None else float(final_time)
+        if self.final_time is None and self.objective.time == 0.0:
+            raise InputError("with a free final time the objective needs a positive time weight")
+        self.nodes = int(nodes)
+        if self.nodes < 4 * self.phases:
+            raise InputError(f"nodes must be at least {4 * self.phases}")
+        zero = np.zeros(m)
+        self.start_state = tuple(np.asarray(v, float) for v in (start_state or (zero, zero)))
+        self.end_state = tuple(np.asarray(v, float) for v in (end_state or (zero, zero)))
+        self.fixed_line = bool(fixed_line)
+        self.jerk_regularization = float(jerk_regularization)
+        self.ipopt_options = dict(ipopt_options or {})
+        self.det_B_scale = abs(float(mechanism.det_B(self.start, q0)))
+        self._model = self._symbolic_model()
+        self._built: dict[NodeGrid, Transcription] = {}
+
+    def _symbolic_model(self) -> dict[str, ca.Function]:
+        mech, F = self.mechanism, self.mechanism.functions
+        m = mech.m
+        x, xd, xdd, jerk = (ca.SX.sym(k, m) for k in ("x", "xd", "xdd", "jerk"))
+        h = ca.SX.sym("h")
+        ts, lam = ca.SX.sym("ts", m), ca.SX.sym("lam", m)
+        q = F.closed_form_ik(x)
+        dq = ca.jacobian(q, x)
+        qd = ca.mtimes(dq, xd)
+        qdd = ca.jtimes(qd, x, xd) + ca.mtimes(dq, xdd)
+        W_p = F.platform_wrench(x, xd, xdd, q, qd, qdd)
+        W_b = F.joint_wrench(x, xd, xdd, q, qd, qdd)
+        A, B = F.A(x, q), F.B(x, q)
+        tau = W_b + ca.mtimes(B.T, ca.solve(A.T, W_p))
+        W_p_dot = ca.jtimes(W_p, ca.vertcat(x, xd, xdd), ca.vertcat(xd, xdd, jerk))
+        A_dot = ca.reshape(ca.jtimes(ca.vec(A), x, xd), m, m)
+        passive = self._passive(x, q)
+        # Rows of a node: τ, det A, det B, q̇, q̈, q, the bounded passive joints.
+        common = ca.vertcat(ca.det(B), qd, qdd, q, passive)
+        node = ca.Function("free_node", [x, xd, xdd], [ca.cse(ca.vertcat(tau, ca.det(A), common))])
+        points = [node(*self._advance(x, xd, xdd, jerk, r / (REFINE_POINTS + 1) * h))
+                  for r in range(1, REFINE_POINTS + 1)]
+        return {
+            "node": node,
+            # The rows of a node at each interior point, side by side.
+            "refine": ca.Function("free_refine", [x, xd, xdd, jerk, h], [ca.horzcat(*points)]),
+            "crossing": ca.Function(
+                "free_crossing", [x, xd, xdd, jerk, ts, lam],
+                [ca.cse(ca.vertcat(
+                    ca.mtimes(A, ts), ca.dot(ts, ts) - 1.0,
+                    ca.mtimes(A.T, lam) - W_p,
+                    ca.dot(ts, ca.mtimes(A_dot.T, lam) - W_p_dot),
+                    W_b + ca.mtimes(B.T, lam), 0.0, common,
+                ))],
+            ),
+        }
+
+    @staticmethod
+    def _advance(x, xd, xdd, jerk, t):
+        return (x + t * xd + t**2 / 2 * xdd + t**3 / 6 * jerk, xd + t * xdd + t**2 / 2 * jerk,
+                xdd + t * jerk)
+
+    def _passive(self, x, q):
+        names = tuple(self.limits.passive_joint_range)
+        if not names:
+            return ca.SX(0, 1)
+        values = self.mechanism.functions.passive_joints(x, q)
+        return ca.vertcat(*[values[self.mechanism.passive_joint_names.index(j)] for j in names])
+
+    def _rows(self, out) -> dict[str, Any]:
+        """Named rows of a node block (see ``_symbolic_model``)."""
+        n, p = self.mechanism.n, len(self.limits.passive_joint_range)
+        offsets, rows = {}, 0
+        for name, size in (("torque_limit", n), ("det_A", 1), ("det_B", 1),
+                           ("joint_velocity_limit", n), ("joint_acceleration_limit", n),
+                           ("joint_range", n), ("passive_joint_range", p)):
+            offsets[name] = out[rows:rows + size, :]
+            rows += size
+        return offsets
+
+    def _transcription(self, grid: NodeGrid) -> Transcription:
+        """The NLP on one node grid, built once (building leaves the problem as it was)."""
+        if grid in self._built:
+            return self._built[grid]
+        m, P, model = self.mechanism.m, self.phases, self._model
+        extra = [(f"{k}{p}", m, 1) for p in range(P - 1) for k in ("ts", "lam")]
+        nlp = Transcription("free_path_ocp", m, grid, extra)
+        if self.fixed_line:
+            direction = (self.goal - self.start) / np.linalg.norm(self.goal - self.start)
+            normal = np.linalg.svd(direction[None, :])[2][1:]  # (m-1, m), orthonormal
+        terms = self.objective.terms(self.jerk_regularization)
+        objective, tau_crossing, torque_nodes = 0, None, []
+        for p, phase in enumerate(nlp.phases):
+            X, Xd, Xdd, J, N = phase.X, phase.Xd, phase.Xdd, phase.J, phase.N
+            idx = nlp.off_locus(p)
+            # (rows, whether det A's sign is bounded there): the nodes off the locus, the
+            # marked intervals' interior points, the crossing node ending the phase.
+            blocks = [(model["node"].map(idx.stop - idx.start)(X[:, idx], Xd[:, idx], Xdd[:, idx]),
+                       True)]
+            marked = list(grid.interior[p])
+            if marked:
+                inner = model["refine"].map(len(marked))(
+                    X[:, marked], Xd[:, marked], Xdd[:, marked], J[:, marked], phase.H[:, marked])
+                blocks.append((inner, True))
+            tau_nodes = [self._rows(blocks[0][0])["torque_limit"]]
+            if p > 0:
+                tau_nodes.insert(0, tau_crossing)
+            if p < P - 1:
+                ts, lam = nlp.get(f"ts{p}"), nlp.get(f"lam{p}")
+                c = model["crossing"](X[:, N], Xd[:, N], Xdd[:, N], J[:, N - 1], ts, lam)
+                nlp.constrain(c[: 2 * m + 2], 0, 0, f"crossing{p}")  # A t_s, ‖t_s‖, Aᵀλ − W_p, d/dt
+                blocks.append((c[2 * m + 2:], False))
+                tau_crossing = self._rows(blocks[-1][0])["torque_limit"]
+                tau_nodes.append(tau_crossing)
+                nlp.stitch(p)
+            phase_sign = self.sign_start * (-1) ** p
+            for k, (block, off_locus) in enumerate(blocks):
+                rows = self._rows(block)
+                if off_locus:
+                    nlp.constrain(phase_sign * rows["det_A"], 0, np.inf, f"det_A_sign{p}.{k}")
+                # det B keeps its sign: away from Type-1, hence inside the working mode's
+                # reachable set (its boundary is the Type-1 locus; the closed-form IK is
+                # exact inside it, so no closure constraint is needed).
+                nlp.constrain(self.sign_B * rows["det_B"] / self.det_B_scale, 1e-3, np.inf,
+                              f"det_B_sign{p}.{k}")
+                for key, bound in self.bounds.items():
+                    nlp.constrain(*bound.rows(rows[key], self.limits), f"{key}{p}.{k}")
+            if self.fixed_line:
+                nlp.constrain(ca.mtimes(ca.DM(normal), X - ca.repmat(ca.DM(self.start), 1, N + 1)),
+                              0, 0, f"on_line{p}")
+            tau = ca.horzcat(*tau_nodes)
+            objective += sum(term.cost(PhaseValues(phase.T, phase.H, J, tau)) for term in terms)
+            torque_nodes.extend(tau_nodes if p == 0 else tau_nodes[1:])
+        nlp.fix_ends((self.start, *self.start_state), (self.goal, *self.end_state))
+        if self.final_time is not None:
+            nlp.constrain(nlp.duration, self.final_time, self.final_time, "final_time")
+        nlp.expose("tau", ca.horzcat(*torque_nodes))
+        nlp.set_objective(objective, ipopt_options(self.ipopt_options))
+        self._built[grid] = nlp
+        return nlp
+
+    def solve(self, guess: Trajectory, grid: NodeGrid | None = None) -> OcpResult:
+        """Solve from an initial guess: any platform trajectory from start to goal whose
+        crossings of the locus match the problem's number (e.g. a path with a quintic).
+
+        Parameters
+        ----------
+        guess : Trajectory
+        grid : NodeGrid, optional
+            The node grid (its phases must match the guess's crossings); by default
+            ``nodes`` uniform intervals split as the guess spends its time.
+
+        Returns
+        -------
+        OcpResult
+            ``law`` is None; ``trajectory`` the optimal motion (cubic pieces).
+        """
+        mech = self.mechanism
+        samples = np.linspace(0.0, guess.duration, 801)
+        found = [c for c in find_crossings(mech, guess, samples) if c.kind == "transversal"]
+        if len(found) != self.crossings:
+            raise InputError(f"the initial guess crosses the locus {len(found)} time(s), the "
+                             f"problem asks {self.crossings}")
+        breaks = [0.0, *[c.u for c in found], guess.duration]
+        grid = grid or NodeGrid.proportional(self.nodes, np.diff(breaks))
+        nlp = self._transcription(grid)
+        w0 = np.zeros(nlp.layout.size)
+        for p, f in enumerate(grid.fractions):
+            t = breaks[p] + (breaks[p + 1] - breaks[p]) * np.concatenate([[0.0], np.cumsum(f)])
+            nlp.guess(w0, p, t, *(np.atleast_2d(guess(t, k)) for k in range(3)))
+            if p < self.phases - 1:
+                xc, xdc, xddc = (np.asarray(guess(breaks[p + 1], k), float) for k in range(3))
+                qc = mech.inverse_kinematics(xc)
+                A = np.asarray(mech.A(xc, qc))
+                nlp.layout.put(w0, f"ts{p}", np.linalg.svd(A)[2][-1])
+                qdc = mech.joint_velocity(xc, xdc, qc)
+                qddc = mech.joint_acceleration(xc, xdc, xddc, qc)
+                W_p = mech.platform_wrench(xc, xdc, xddc, qc, qdc, qddc)
+                nlp.layout.put(w0, f"lam{p}", np.linalg.lstsq(A.T, W_p, rcond=None)[0])
+        outcome = nlp.solve(w0)
+        breaks_out, coefficients, nodes = nlp.pieces(outcome.w)
+        T = nlp.phase_durations(outcome.w)
+        trajectory = None
+        if outcome.status is OcpStatus.SOLVED:
+            trajectory = PiecewisePolynomialTrajectory(breaks_out, coefficients, "free_path")
+        poses = [nlp.layout.read(outcome.w, f"x{p}")[:, -1] for p in range(self.phases - 1)]
+        return OcpResult(
+            status=outcome.status, success=outcome.status is OcpStatus.SOLVED,
+            message=outcome.message, ipopt_status=outcome.ipopt_status,
+            iterations=outcome.iterations, build_time=nlp.build_time,
+            solve_time=outcome.solve_time, objective=outcome.objective, duration=float(T.sum()),
+            phase_durations=T, law=None, trajectory=trajectory,
+            nodes=OcpNodes(t=nodes["t"], coordinate=nodes["coordinate"], rate=nodes["rate"],
+                           acceleration=nodes["acceleration"], jerk=nodes["jerk"],
+                           tau=nlp.output("tau", outcome.w).T,
+                           crossing_times=np.cumsum(T)[:-1],
+                           crossing_poses=np.array(poses).reshape(-1, self.mechanism.m)),
+            grid=grid, problem=self,
+            warm_start={"x": outcome.w, "lam_x": outcome.lam_x, "lam_g": outcome.lam_g},
+        )

@@ -1,0 +1,454 @@
+"""Optimal control along a fixed path, through its Type-2 crossings (CasADi + IPOPT).
+
+The platform follows a geometric path ``x(s)``; the time law ``s(t)`` is optimised.
+States ``(s, ṡ, s̈)``, control the jerk ``s⃛``, piecewise constant, each interval
+integrated exactly (:mod:`optsing.ocp.transcription`), so the planned ``s(t)`` between
+nodes is known exactly and is what the certificate evaluates.
+
+The horizon is split into phases at the path's crossings ``s*_c`` (found by
+:func:`~optsing.singularity.find_crossings`): the node between two phases lies on the
+locus, ``s = s*_c``, and the phase durations are free (DESIGN.md §3). At that node:
+
+- the condition ``t_sᵀ W_p = α s̈ + β ṡ² + γ = 0`` (point form, paper eq. 11);
+- the jerk is continuous across it, so the torque's two one-sided limits agree;
+- those limits are bounded by the torque limits (DESIGN.md §3, first trap). With the
+  condition satisfied, ``Aᵀ λ = W_p`` fixes ``λ`` up to ``μ u`` (``u`` the left null
+  vector of ``A``); differentiating it once in time along the motion fixes ``μ``:
+
+  .. math::
+
+      \\lambda = \\lambda_0 + \\mu u, \\quad \\lambda_0 = (A^T)^+ W_p, \\quad
+      \\mu = \\frac{t_s^T \\dot W_p - t_s^T \\dot A^T \\lambda_0}{t_s^T \\dot A^T u},
+      \\quad \\tau = W_b + B^T \\lambda,
+
+  which is L'Hôpital's limit of ``τ = N / det A`` written without an adjugate.
+
+Off the locus the torque is bounded at every node, either from ``τ = W_b + Bᵀ A⁻ᵀ W_p``
+(``ConditionForm.POINT``) or with ``λ`` as decision variables, ``Aᵀλ = W_p`` and
+``τ = W_b + Bᵀ λ`` (``ConditionForm.LAMBDA``, which does not divide by ``det A`` at the
+nodes). It is bounded at ``interior_points`` points inside every interval too if asked,
+and at points inside the intervals that the node grid marks (the certify-and-refine
+loop marks those where the certificate found an overshoot). Joint velocity and
+acceleration limits hold at every node, the crossings included, and at points inside
+the intervals; a torque-rate limit holds on the exact ``τ̇`` at both ends of every
+interval (with that interval's jerk) except at a crossing. Joint ranges are a property
+of the path: a path that leaves one is refused before anything is built.
+
+Symbolic construction happens once per problem: one SX Function per node kind,
+mapped over the nodes inside an MX NLP (DESIGN.md §4b).
+"""
+
+from __future__ import annotations
+
+from enum import Enum
+from typing import Any, Sequence
+
+import casadi as ca
+import numpy as np
+from scipy.optimize import brentq
+
+from ..errors import InputError
+from ..feasibility import check_path_ranges
+from ..limits import DriveLimits
+from ..mechanism import Mechanism
+from ..singularity import PathModel, find_crossings
+from ..trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw, Trajectory
+from .result import REST, BoundaryState, OcpNodes, OcpResult, OcpStatus
+from .terms import Objective, PhaseValues, bounds_for
+from .transcription import NodeGrid, Transcription, ipopt_options
+
+__all__ = ["ConditionForm", "PathOcp", "solve_path_ocp", "REFINE_POINTS"]
+
+#: Interior points of an interval that the node grid marks for interior bounds.
+REFINE_POINTS = 3
+#: The limits a fixed-path OCP bounds (joint ranges are checks of the path).
+SUPPORTED = ("torque_limit", "torque_rate_limit", "joint_velocity_limit",
+             "joint_acceleration_limit", "joint_range", "passive_joint_range")
+
+
+class ConditionForm(str, Enum):
+    """How the torque is formed at the nodes off the locus."""
+
+    POINT = "point"  #: τ = W_b + Bᵀ A⁻ᵀ W_p; the explicit residual at the crossing
+    LAMBDA = "lambda"  #: λ decision variables with Aᵀλ = W_p; the residual at the crossing
+
+
+class PathOcp:
+    """Time-optimal / minimum-effort / smoothest time law along a path through Type-2 crossings.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+        Needs a closed-form inverse kinematics (``q(s)`` is differentiated symbolically).
+    path : GeometricPath
+        With a ``symbolic(s)`` method giving ``x(s)`` as a CasADi expression.
+    limits : DriveLimits, optional
+        Or the limits by name as keywords (``torque_limit=0.3435`` …, see
+        :mod:`optsing.limits`); a torque limit is required. A joint range that the path
+        leaves is an input error.
+    objective : Objective, optional
+        Default: minimum time.
+    final_time : float, optional
+        Fixed total duration, s; free if omitted.
+    nodes : int, optional
+        Total number of intervals over all phases (of the first, uniform grid).
+    condition_form : ConditionForm, optional
+    start, end : BoundaryState, optional
+        Rest by default (``ṡ = s̈ = 0``).
+    type1_margin : float, optional
+        Minimum :meth:`Mechanism.type1_measure` along the path; checked before solving.
+    interior_points : int, optional
+        Points inside every interval where the torque limit is imposed too.
+    jerk_regularization : float, optional
+        Weight of ``∫ s⃛² dt`` added to every objective to keep the jerk finite where
+        the optimum is bang-bang (minimum time).
+    ipopt_options : dict, optional
+        Extra IPOPT options (``{"max_iter": 500}``).
+    **limit_values : Any
+        The limits by name, instead of ``limits``.
+
+    Examples
+    --------
+    >>> from optsing import LinePath, rest_to_rest_quintic
+    >>> from optsing_problems.five_bar import five_bar
+    >>> ocp = PathOcp(five_bar(), LinePath((0.1, 0.345), (-0.1, 0.145)), torque_limit=0.3435,
+    ...               nodes=40)
+    >>> result = ocp.solve(rest_to_rest_quintic(2.0))
+    >>> result.success, round(result.duration, 2) < 2.0
+    (True, True)
+    """
+
+    #: The limits that the node grid's marked intervals bound inside (the others have
+    #: interior points in every interval already, or none to add).
+    interior_limits = frozenset({"torque_limit"})
+
+    def __init__(
+        self,
+        mechanism: Mechanism,
+        path: GeometricPath,
+        limits: DriveLimits | None = None,
+        objective: Objective | None = None,
+        final_time: float | None = None,
+        nodes: int = 100,
+        condition_form: ConditionForm | str = ConditionForm.POINT,
+        start: BoundaryState = REST,
+        end: BoundaryState = REST,
+        type1_margin: float = 0.0,
+        interior_points: int = 0,
+        jerk_regularization: float = 1e-7,
+        ipopt_options: dict[str, Any] | None = None,
+        **limit_values: Any,
+    ) -> None:
+        if mechanism.functions.closed_form_ik is None:
+            raise InputError(
+                f"optimal control along a path needs a closed-form inverse kinematics; "
+                f"{mechanism.name!r} declares none"
+            )
+        if not hasattr(path, "symbolic"):
+            raise InputError("the path needs a symbolic(s) method (a CasADi expression of s)")
+        self.mechanism, self.path = mechanism, path
+        self.limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
+        if self.limits.torque_limit is None:
+            raise InputError("torque_limit: the optimal-control problem needs one")
+        self.bounds = bounds_for(self.limits, SUPPORTED, "optimal control along a path")
+        self.objective = objective or Objective(time=1.0)
+        self.final_time = None if final_time is None else float(final_time)
+        if self.final_time is not None and self.final_time <= 0:
+            raise InputError("final_time must be positive")
+        if self.final_time is None and self.objective.time == 0.0:
+            raise InputError("with a free final time the objective needs a positive time weight")
+        self.nodes = int(nodes)
+        self.condition_form = ConditionForm(condition_form)
+        self.start, self.end = start, end
+        self.interior_points = int(interior_points)
+        #: Points inside each interval where joint velocity/acceleration limits apply.
+        self.kinematic_points = max(3, self.interior_points)
+        self.jerk_regularization = float(jerk_regularization)
+        self.ipopt_options = dict(ipopt_options or {})
+
+        grid = np.linspace(0.0, 1.0, 401)
+        xs = np.atleast_2d(path(grid))
+        qs = mechanism.joint_path(xs)
+        measure = mechanism.type1_measure(xs, qs)
+        if measure.min() < type1_margin:
+            k = int(np.argmin(measure))
+            raise InputError(
+                f"the path comes within Type-1 measure {measure[k]:.3g} of a Type-1 singularity "
+                f"at s = {grid[k]:.4g}, below the margin {type1_margin:g}"
+            )
+        check_path_ranges(mechanism, path, self.limits)
+        crossings = find_crossings(mechanism, path, grid, joints=qs)
+        for c in crossings:
+            if c.kind != "transversal" or c.corank != 1:
+                raise InputError(
+                    f"the path meets the Type-2 locus at s = {c.u:.6g} as a {c.kind} with corank "
+                    f"{c.corank}: one condition is not enough there"
+                )
+        self.crossings = [c.u for c in crossings]
+        self.phases = len(self.crossings) + 1
+        if self.nodes < 4 * self.phases:
+            raise InputError(f"nodes must be at least {4 * self.phases} for {self.phases} phase(s)")
+        self._model = self._symbolic_model()
+        self._built: dict[NodeGrid, Transcription] = {}
+
+    # ------------------------------------------------------------------ symbolic model
+
+    def _symbolic_model(self) -> dict[str, ca.Function]:
+        mech = self.mechanism
+        path_model = PathModel(mech, self.path)
+        s, sd, sdd = path_model.s, path_model.sd, path_model.sdd
+        jerk, h = ca.SX.sym("jerk"), ca.SX.sym("h")
+        lam = ca.SX.sym("lam", mech.m)
+        qd, qdd = path_model.qd, path_model.qdd
+        W_p, W_b, A, B = path_model.W_p, path_model.W_b, path_model.A, path_model.B
+        tau_point = W_b + ca.mtimes(B.T, ca.solve(A.T, W_p))
+        node_point = ca.Function("tau_point", [s, sd, sdd], [tau_point])
+        node_kinematics = ca.Function("kinematics", [s, sd, sdd], [ca.vertcat(qd, qdd)])
+
+        def advance(fraction):
+            t = fraction * h
+            return (s + t * sd + t**2 / 2 * sdd + t**3 / 6 * jerk,
+                    sd + t * sdd + t**2 / 2 * jerk, sdd + t * jerk)
+
+        def inside(function, points):
+            rows = [function(*advance(r / (points + 1))) for r in range(1, points + 1)]
+            return ca.Function(f"{function.name()}_inside", [s, sd, sdd, jerk, h],
+                               [ca.cse(ca.vertcat(*rows)) if rows else ca.SX(0, 1)])
+
+        rate = ca.Function("rate", [s, sd, sdd, jerk], [ca.jtimes(
+            tau_point, ca.vertcat(s, sd, sdd), ca.vertcat(sd, sdd, jerk))])
+        model = {
+            "interior": inside(node_point, self.interior_points),
+            "refine": inside(node_point, REFINE_POINTS),
+            "interval_kinematics": inside(node_kinematics, self.kinematic_points),
+            # τ̇ at both ends of an interval, with the interval's jerk.
+            "interval_rate": ca.Function("interval_rate", [s, sd, sdd, jerk, h], [ca.cse(
+                ca.horzcat(rate(s, sd, sdd, jerk), rate(*advance(1.0), jerk)))]),
+            "node_kinematics": node_kinematics,
+            "point": ca.Function("node_point", [s, sd, sdd], [ca.cse(tau_point)]),
+            "lambda": ca.Function("node_lambda", [s, sd, sdd, lam],
+                                  [ca.cse(ca.mtimes(A.T, lam) - W_p),
+                                   ca.cse(W_b + ca.mtimes(B.T, lam))]),
+        }
+        # At each crossing s*: the condition and L'Hôpital's one-sided torque (module doc).
+        for index, s_star in enumerate(self.crossings):
+            x_star = np.asarray(self.path(s_star), dtype=float)
+            q_star = mech.inverse_kinematics(x_star)
+            U, S, Vt = np.linalg.svd(np.asarray(mech.A(x_star, q_star)))
+            u, t_s = ca.DM(U[:, -1]), ca.DM(Vt[-1])
+            pinv_AT = U[:, :-1] @ np.diag(1.0 / S[:-1]) @ Vt[:-1, :]
+            W_p_dot = ca.jtimes(W_p, ca.vertcat(s, sd, sdd), ca.vertcat(sd, sdd, jerk))
+            A_dot = ca.reshape(ca.jacobian(ca.vec(A), s) * sd, mech.m, mech.m)
+            lam0 = ca.mtimes(ca.DM(pinv_AT), W_p)
+            mu = (ca.dot(t_s, W_p_dot) - ca.dot(t_s, ca.mtimes(A_dot.T, lam0))) / ca.dot(
+                t_s, ca.mtimes(A_dot.T, u))
+            model[f"crossing{index}"] = ca.Function(
+                f"crossing{index}", [s, sd, sdd, jerk],
+                [ca.dot(t_s, W_p), ca.cse(W_b + ca.mtimes(B.T, lam0 + mu * u))])
+        return model
+
+    # ------------------------------------------------------------------ transcription
+
+    def _transcription(self, grid: NodeGrid) -> Transcription:
+        """The NLP on one node grid, built once (building leaves the problem as it was)."""
+        if grid in self._built:
+            return self._built[grid]
+        model, n, P = self._model, self.mechanism.n, self.phases
+        lam_form = self.condition_form is ConditionForm.LAMBDA
+        extra = [(f"lam{p}", self.mechanism.m, N + 1) for p, N in enumerate(grid.split)] if lam_form else []
+        nlp = Transcription("path_ocp", 1, grid, extra)
+        edges = [0.0, *self.crossings, 1.0]
+        terms = self.objective.terms(self.jerk_regularization)
+        objective, tau_crossing, torque_nodes = 0, None, []
+        for p, phase in enumerate(nlp.phases):
+            S, Sd, Sdd, J, H, N = phase.X, phase.Xd, phase.Xdd, phase.J, phase.H, phase.N
+            nlp.bound(f"x{p}", edges[p], edges[p + 1])  # s within the phase
+            nlp.bound(f"xd{p}", 0.0, np.inf)  # ṡ ≥ 0
+            starts = (S[:, :-1], Sd[:, :-1], Sdd[:, :-1], J, H)
+            idx = nlp.off_locus(p)
+            if lam_form:
+                lam = nlp.get(f"lam{p}")[:, idx]
+                residual, tau = model["lambda"].map(idx.stop - idx.start)(
+                    S[:, idx], Sd[:, idx], Sdd[:, idx], lam)
+                nlp.constrain(residual, 0, 0, f"lambda{p}")
+            else:
+                tau = model["point"].map(idx.stop - idx.start)(S[:, idx], Sd[:, idx], Sdd[:, idx])
+            values: dict[str, list[Any]] = {"torque_limit": [tau]}
+            if self.interior_points:
+                values["torque_limit"].append(model["interior"].map(N)(*starts))
+            marked = list(grid.interior[p])
+            if marked:
+                values["torque_limit"].append(model["refine"].map(len(marked))(
+                    *(v[:, marked] for v in starts)))
+            kinematic = ("joint_velocity_limit", "joint_acceleration_limit")
+            if any(k in self.bounds for k in kinematic):
+                # Every node, the crossings included (joint rates need only B), and inside.
+                at_nodes = model["node_kinematics"].map(N + 1)(S, Sd, Sdd)
+                inner = model["interval_kinematics"].map(N)(*starts)
+                for offset, key in enumerate(kinematic):
+                    rows = [at_nodes[offset * n:(offset + 1) * n, :]]
+                    rows += [inner[(2 * r + offset) * n:(2 * r + offset + 1) * n, :]
+                             for r in range(self.kinematic_points)]
+                    values[key] = rows
+            if "torque_rate_limit" in self.bounds:
+                rate = model["interval_rate"].map(N)(*starts)
+                begin, finish = rate[:, 0::2], rate[:, 1::2]
+                values["torque_rate_limit"] = [begin[:, 1:] if p > 0 else begin,
+                                               finish[:, :-1] if p < P - 1 else finish]
+            tau_nodes = [tau]
+            if p > 0:
+                tau_nodes.insert(0, tau_crossing)
+            if p < P - 1:  # the crossing node that ends this phase
+                residual, tau_crossing = model[f"crossing{p}"](S[:, N], Sd[:, N], Sdd[:, N], J[:, N - 1])
+                # The phase ends on the locus: an equality (IPOPT relaxes bounds slightly).
+                nlp.constrain(S[:, N], self.crossings[p], self.crossings[p], f"on_locus{p}")
+                nlp.constrain(residual, 0, 0, f"condition{p}")
+                values["torque_limit"].append(tau_crossing)
+                tau_nodes.append(tau_crossing)
+                nlp.stitch(p)
+            for key, rows in values.items():
+                if key in self.bounds:
+                    for k, row in enumerate(rows):
+                        nlp.constrain(*self.bounds[key].rows(row, self.limits), f"{key}{p}.{k}")
+            phase_values = PhaseValues(phase.T, H, J, ca.horzcat(*tau_nodes))
+            objective += sum(term.cost(phase_values) for term in terms)
+            # One column per node of the motion: a phase after the first starts on the
+            # crossing that ended the one before.
+            torque_nodes.extend(tau_nodes if p == 0 else tau_nodes[1:])
+        nlp.fix_ends((0.0, self.start.sd, self.start.sdd), (1.0, self.end.sd, self.end.sdd))
+        if self.final_time is not None:
+            nlp.constrain(nlp.duration, self.final_time, self.final_time, "final_time")
+        nlp.expose("tau", ca.horzcat(*torque_nodes))
+        nlp.set_objective(objective, ipopt_options(self.ipopt_options))
+        self._built[grid] = nlp
+        return nlp
+
+    # ------------------------------------------------------------------ solve
+
+    def solve(
+        self,
+        initial_guess: Trajectory | None = None,
+        warm_start: OcpResult | None = None,
+        grid: NodeGrid | None = None,
+    ) -> OcpResult:
+        """Solve the problem.
+
+        Parameters
+        ----------
+        initial_guess : Trajectory, optional
+            A time law ``s(t)`` (one degree of freedom, from 0 to 1), e.g. the paper's
+            method or a rest-to-rest quintic; sampled at the nodes.
+        warm_start : OcpResult, optional
+            A previous result: its primal and dual values start the solver (same node
+            grid), or its law is the initial guess (another grid).
+        grid : NodeGrid, optional
+            The node grid; by default the warm start's, else ``nodes`` uniform intervals
+            split between the phases as the guess spends its time.
+
+        Returns
+        -------
+        OcpResult
+            Check ``success``; a failed solve carries IPOPT's status and no trajectory.
+        """
+        if warm_start is not None and warm_start.law is not None and initial_guess is None:
+            initial_guess = warm_start.law
+        if initial_guess is None:
+            raise InputError("give an initial guess (a time law s(t)) or a warm start")
+        if initial_guess.dof != 1:
+            raise InputError("the initial guess must be a time law s(t), one degree of freedom")
+        breaks = [0.0, *self._crossing_times(initial_guess), initial_guess.duration]
+        if grid is None:
+            grid = warm_start.grid if warm_start is not None else NodeGrid.proportional(
+                self.nodes, np.diff(breaks))
+        nlp = self._transcription(grid)
+        w0 = self._guess_vector(nlp, initial_guess, breaks)
+        warm = warm_start.warm_start if warm_start is not None and warm_start.grid == grid else None
+        return self._result(nlp, nlp.solve(w0, warm))
+
+    def split_for(self, guess_phase_durations: Sequence[float]) -> tuple[int, ...]:
+        """Intervals per phase, in proportion to a guess's phase durations (at least 4 each)."""
+        return NodeGrid.proportional(self.nodes, guess_phase_durations).split
+
+    def _crossing_times(self, law: Trajectory) -> list[float]:
+        t = np.linspace(0.0, law.duration, 2001)
+        s = law(t)[:, 0]
+        if abs(s[0]) > 1e-6 or abs(s[-1] - 1.0) > 1e-3:
+            raise InputError("the initial guess must go from s = 0 to s = 1")
+        times = []
+        for s_star in self.crossings:  # the first time the guess reaches each crossing
+            k = int(np.argmax(s >= s_star))
+            if k == 0:
+                raise InputError(f"the initial guess never reaches the crossing s = {s_star:.6g}")
+            times.append(brentq(lambda v: law(v)[0] - s_star, t[k - 1], t[k]))
+        return times
+
+    def _guess_vector(self, nlp: Transcription, law, breaks) -> np.ndarray:
+        w0 = np.zeros(nlp.layout.size)
+        mech, edges = self.mechanism, [0.0, *self.crossings, 1.0]
+        for p, f in enumerate(nlp.grid.fractions):
+            t = breaks[p] + (breaks[p + 1] - breaks[p]) * np.concatenate([[0.0], np.cumsum(f)])
+            s = np.clip(law(t, 0)[:, 0], edges[p], edges[p + 1])
+            sd, sdd = law(t, 1)[:, 0], law(t, 2)[:, 0]
+            nlp.guess(w0, p, t, s, np.maximum(sd, 0.0), sdd)
+            if self.condition_form is ConditionForm.LAMBDA:
+                xs = np.atleast_2d(self.path(s))
+                dx, ddx = np.atleast_2d(self.path(s, 1)), np.atleast_2d(self.path(s, 2))
+                xd, xdd = dx * sd[:, None], ddx * sd[:, None] ** 2 + dx * sdd[:, None]
+                qs = mech.joint_path(xs)
+                qd = mech.joint_velocity(xs, xd, qs)
+                qdd = mech.joint_acceleration(xs, xd, xdd, qs)
+                W_p = mech.platform_wrench(xs, xd, xdd, qs, qd, qdd)
+                A = mech.A(xs, qs)  # least squares: exact off the locus, defined on it
+                lam = np.array([np.linalg.lstsq(A[k].T, W_p[k], rcond=None)[0] for k in range(s.size)])
+                nlp.layout.put(w0, f"lam{p}", lam.T)
+        return w0
+
+    def _result(self, nlp: Transcription, outcome) -> OcpResult:
+        breaks, coefficients, nodes = nlp.pieces(outcome.w)
+        T = nlp.phase_durations(outcome.w)
+        crossing_times = np.cumsum(T)[:-1]
+        law = trajectory = None
+        if outcome.status is OcpStatus.SOLVED:
+            law = PiecewisePolynomialLaw(breaks, tuple(map(tuple, coefficients[:, :, 0])), "optimal")
+            trajectory = PathTrajectory(self.path, law, "optimal")
+        return OcpResult(
+            status=outcome.status, success=outcome.status is OcpStatus.SOLVED,
+            message=outcome.message, ipopt_status=outcome.ipopt_status,
+            iterations=outcome.iterations, build_time=nlp.build_time,
+            solve_time=outcome.solve_time, objective=outcome.objective, duration=float(T.sum()),
+            phase_durations=T, law=law, trajectory=trajectory,
+            nodes=OcpNodes(
+                t=nodes["t"], coordinate=nodes["coordinate"], rate=nodes["rate"],
+                acceleration=nodes["acceleration"], jerk=nodes["jerk"],
+                tau=nlp.output("tau", outcome.w).T, crossing_times=crossing_times,
+                crossing_poses=np.atleast_2d(self.path(np.asarray(self.crossings))).reshape(
+                    len(self.crossings), self.mechanism.m)),
+            grid=nlp.grid, problem=self,
+            warm_start={"x": outcome.w, "lam_x": outcome.lam_x, "lam_g": outcome.lam_g},
+        )
+
+
+def solve_path_ocp(
+    mechanism: Mechanism,
+    path: GeometricPath,
+    initial_guess: Trajectory,
+    torque_limit: float | Sequence[float],
+    **options: Any,
+) -> OcpResult:
+    """Build a :class:`PathOcp` and solve it: one call.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    path : GeometricPath
+    initial_guess : Trajectory
+        A time law ``s(t)``.
+    torque_limit : float or sequence of float
+    **options : Any
+        The other keyword arguments of :class:`PathOcp` (unknown ones are errors).
+
+    Returns
+    -------
+    OcpResult
+    """
+    return PathOcp(mechanism, path, torque_limit=torque_limit, **options).solve(initial_guess)

@@ -1,0 +1,458 @@
+"""The direct transcription that both optimal-control problems share.
+
+A motion is split into phases at its Type-2 crossings (DESIGN.md §3). Each phase has
+``N_p`` intervals; the states are a coordinate vector (``s`` on a fixed path, ``x`` in
+free-path mode), its rate and acceleration at the nodes, and the control is the jerk,
+piecewise constant, so that each interval is integrated exactly (a cubic in time).
+
+Steps are decision variables, one per interval, tied to fixed fractions of their
+phase's duration (``h_j / f_j`` equal along a phase: a banded Hessian, where one shared
+duration would couple every interval). The fractions come from a :class:`NodeGrid`:
+uniform at first, and refined locally between rounds of the certify-and-refine loop,
+which can also ask for interior bounds on single intervals.
+
+:class:`Transcription` owns the decision layout (named blocks, no hand-computed
+strides), the constraint set with a name per block of rows, the phases and their
+continuity across a crossing node, the ends of the motion, IPOPT and the mapping of its
+return status. The problems (``path``, ``free_path``) add what is their own: their
+model's Functions at the nodes, the crossing conditions, the bounds and objectives
+(:mod:`optsing.ocp.terms`).
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import casadi as ca
+import numpy as np
+
+from .result import OcpStatus
+
+__all__ = ["Layout", "NodeGrid", "Phase", "SolverOutcome", "Transcription", "ipopt_options"]
+
+#: Smallest step, as a fraction of its interval's share of the phase (keeps h > 0).
+MIN_STEP = 1e-3
+
+
+class Layout:
+    """Named blocks of the decision vector (no hand-computed strides)."""
+
+    def __init__(self) -> None:
+        self.blocks: dict[str, tuple[int, tuple[int, int]]] = {}
+        self.size = 0
+
+    def add(self, name: str, rows: int, cols: int = 1) -> None:
+        self.blocks[name] = (self.size, (rows, cols))
+        self.size += rows * cols
+
+    def get(self, w, name: str):
+        start, (rows, cols) = self.blocks[name]
+        return ca.reshape(w[start : start + rows * cols], rows, cols)
+
+    def span(self, name: str) -> slice:
+        start, (rows, cols) = self.blocks[name]
+        return slice(start, start + rows * cols)
+
+    def put(self, vector: np.ndarray, name: str, value) -> None:
+        start, (rows, cols) = self.blocks[name]
+        vector[self.span(name)] = np.asarray(value, float).reshape(rows, cols).ravel(order="F")
+
+    def read(self, vector: np.ndarray, name: str) -> np.ndarray:
+        start, (rows, cols) = self.blocks[name]
+        return np.asarray(vector[self.span(name)]).reshape(rows, cols, order="F")
+
+
+@dataclass(frozen=True)
+class NodeGrid:
+    """Where the nodes are: per phase, each interval's fraction of the phase's duration,
+    and the intervals whose interior is bounded too.
+
+    Attributes
+    ----------
+    fractions : tuple of tuple of float
+        Per phase, the intervals' shares of its duration (each row sums to 1).
+    interior : tuple of tuple of int
+        Per phase, the intervals with bounds at interior points (sorted).
+    """
+
+    fractions: tuple[tuple[float, ...], ...]
+    interior: tuple[tuple[int, ...], ...] = ()
+
+    def __post_init__(self) -> None:
+        if not self.interior:
+            object.__setattr__(self, "interior", tuple(() for _ in self.fractions))
+
+    @classmethod
+    def uniform(cls, split: Sequence[int]) -> "NodeGrid":
+        """Equal intervals: ``split[p]`` of them in phase ``p``."""
+        return cls(tuple(tuple([1.0 / N] * N) for N in split))
+
+    @classmethod
+    def proportional(cls, nodes: int, durations: Sequence[float]) -> "NodeGrid":
+        """``nodes`` equal-length intervals shared by phases of these durations (at least
+        4 each)."""
+        d = np.asarray(durations, dtype=float)
+        raw = np.maximum(4, np.round(nodes * d / d.sum())).astype(int)
+        raw[np.argmax(raw)] += nodes - raw.sum()
+        return cls.uniform([int(v) for v in raw])
+
+    @property
+    def split(self) -> tuple[int, ...]:
+        """Intervals per phase."""
+        return tuple(len(f) for f in self.fractions)
+
+    @property
+    def intervals(self) -> int:
+        return sum(self.split)
+
+    def node_times(self, durations: Sequence[float]) -> list[np.ndarray]:
+        """Per phase, its node times (absolute, s). Shape (N_p + 1,) each."""
+        times, offset = [], 0.0
+        for f, T in zip(self.fractions, durations):
+            times.append(offset + T * np.concatenate([[0.0], np.cumsum(f)]))
+            offset += T
+        return times
+
+    def locate(self, t: float, durations: Sequence[float]) -> tuple[int, int]:
+        """The (phase, interval) that holds time ``t``."""
+        for p, nodes in enumerate(self.node_times(durations)):
+            if t <= nodes[-1] or p == len(self.fractions) - 1:
+                j = int(np.clip(np.searchsorted(nodes, t, side="right") - 1, 0, nodes.size - 2))
+                return p, j
+        raise AssertionError("unreachable")
+
+    def next_to_crossing(self, p: int, j: int) -> bool:
+        """Whether interval ``j`` of phase ``p`` touches a crossing node."""
+        return (p > 0 and j == 0) or (p < len(self.fractions) - 1 and j == len(self.fractions[p]) - 1)
+
+    def refined(self, split: dict[int, set[int]] | None = None,
+                bound: dict[int, set[int]] | None = None) -> "NodeGrid":
+        """A grid with the given intervals halved and the given ones bounded inside."""
+        split, bound = split or {}, bound or {}
+        fractions, interior = [], []
+        for p, (f, inner) in enumerate(zip(self.fractions, self.interior)):
+            halves = split.get(p, set())
+            new_f, new_inner, index = [], [], 0
+            for j, share in enumerate(f):
+                parts = 2 if j in halves else 1
+                for _ in range(parts):
+                    if j in inner or j in bound.get(p, set()):
+                        new_inner.append(index)
+                    new_f.append(share / parts)
+                    index += 1
+            fractions.append(tuple(new_f))
+            interior.append(tuple(new_inner))
+        return NodeGrid(tuple(fractions), tuple(interior))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"intervals": list(self.split),
+                "interior_bounded": [len(i) for i in self.interior],
+                "smallest_fraction": min(min(f) for f in self.fractions)}
+
+
+@dataclass(frozen=True)
+class Phase:
+    """The decision blocks of one phase, as CasADi MX.
+
+    Attributes
+    ----------
+    X, Xd, Xdd : casadi.MX
+        Coordinates, rates and accelerations at the nodes. Shape (dim, N + 1).
+    J : casadi.MX
+        Jerk per interval. Shape (dim, N).
+    H : casadi.MX
+        Step per interval, s. Shape (1, N).
+    T : casadi.MX
+        The phase's duration, s.
+    fractions : ndarray
+        Shape (N,).
+    """
+
+    X: Any
+    Xd: Any
+    Xdd: Any
+    J: Any
+    H: Any
+    T: Any
+    fractions: np.ndarray
+
+    @property
+    def N(self) -> int:
+        return self.fractions.size
+
+
+@dataclass(frozen=True)
+class SolverOutcome:
+    """What IPOPT returned, read into named fields.
+
+    Attributes
+    ----------
+    status : OcpStatus
+    ipopt_status : str
+    message : str
+        One line; on failure it names the constraint groups that were violated most.
+    w, lam_x, lam_g : ndarray
+        Primal solution and multipliers.
+    objective : float
+    iterations : int
+    solve_time : float
+        s.
+    """
+
+    status: OcpStatus
+    ipopt_status: str
+    message: str
+    w: np.ndarray = field(repr=False)
+    lam_x: np.ndarray = field(repr=False)
+    lam_g: np.ndarray = field(repr=False)
+    objective: float
+    iterations: int
+    solve_time: float
+
+
+def ipopt_options(extra: dict[str, Any]) -> dict[str, Any]:
+    """IPOPT's options for every transcription, with the user's on top (``max_iter`` …)."""
+    options = {
+        "print_time": False,
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "ipopt.mu_strategy": "adaptive",
+        "ipopt.tol": 1e-9,
+        "ipopt.max_iter": 3000,
+    }
+    options.update({f"ipopt.{k}": v for k, v in extra.items()})
+    return options
+
+
+#: On top of :func:`ipopt_options` when primal and dual values of a solve on the same
+#: transcription start the next one.
+WARM_OPTIONS = {
+    "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-8,
+    "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9,
+    "ipopt.warm_start_slack_bound_push": 1e-9, "ipopt.mu_strategy": "monotone",
+}
+
+
+def _cubic_step(dim: int) -> ca.Function:
+    """One interval of the triple integrator, integrated exactly over ``h``."""
+    x, xd, xdd, jerk = (ca.SX.sym(k, dim) for k in ("x", "xd", "xdd", "jerk"))
+    h = ca.SX.sym("h")
+    return ca.Function("cubic_step", [x, xd, xdd, jerk, h], [ca.vertcat(
+        x + h * xd + h**2 / 2 * xdd + h**3 / 6 * jerk, xd + h * xdd + h**2 / 2 * jerk,
+        xdd + h * jerk)], ["x", "xd", "xdd", "jerk", "h"], ["next"])
+
+
+class Transcription:
+    """Decision layout, constraints and IPOPT for one node grid of one problem.
+
+    Parameters
+    ----------
+    name : str
+        Names the NLP.
+    dim : int
+        Size of the coordinate vector.
+    grid : NodeGrid
+    extra : sequence of (str, int, int), optional
+        Further decision blocks ``(name, rows, cols)`` (crossing directions, λ …).
+    """
+
+    def __init__(self, name: str, dim: int, grid: NodeGrid,
+                 extra: Sequence[tuple[str, int, int]] = ()) -> None:
+        started = time.perf_counter()
+        self.name, self.dim, self.grid = name, dim, grid
+        layout = self.layout = Layout()
+        for p, N in enumerate(grid.split):
+            for block in ("x", "xd", "xdd"):
+                layout.add(f"{block}{p}", dim, N + 1)
+            layout.add(f"jerk{p}", dim, N)
+            layout.add(f"h{p}", 1, N)
+        for block, rows, cols in extra:
+            layout.add(block, rows, cols)
+        self.w = ca.MX.sym("w", layout.size)
+        self.lbw, self.ubw = np.full(layout.size, -np.inf), np.full(layout.size, np.inf)
+        self._g: list[Any] = []
+        self._lbg: list[np.ndarray] = []
+        self._ubg: list[np.ndarray] = []
+        self.names: list[tuple[str, int]] = []
+        step = _cubic_step(dim)
+        self.phases: list[Phase] = []
+        for p, fractions in enumerate(grid.fractions):
+            f = np.asarray(fractions)
+            X, Xd, Xdd = (self.get(f"{k}{p}") for k in ("x", "xd", "xdd"))
+            J, H = self.get(f"jerk{p}"), self.get(f"h{p}")
+            self.lbw[layout.span(f"h{p}")] = MIN_STEP * f
+            if f.size > 1:  # h_j / f_j equal along the phase (rows h_{j+1} − h_j if uniform)
+                self.constrain(H[:, 1:] - H[:, :-1] * ca.DM(f[1:] / f[:-1]).T, 0, 0, f"steps{p}")
+            nxt = step.map(f.size)(X[:, :-1], Xd[:, :-1], Xdd[:, :-1], J, H)
+            self.constrain(ca.vertcat(X[:, 1:], Xd[:, 1:], Xdd[:, 1:]) - nxt, 0, 0, f"dynamics{p}")
+            self.phases.append(Phase(X, Xd, Xdd, J, H, H[:, 0] / f[0], f))
+        self._solvers: dict[bool, Any] = {}
+        self._outputs: dict[str, Any] = {}
+        self._objective = None
+        self._options: dict[str, Any] = {}
+        self.build_time = time.perf_counter() - started
+
+    # ------------------------------------------------------------------ building
+
+    def get(self, block: str):
+        return self.layout.get(self.w, block)
+
+    def constrain(self, expr, lo, hi, name: str) -> None:
+        """``lo ≤ expr ≤ hi`` (broadcast), a block of rows named ``name``."""
+        expr = ca.vec(expr)
+        k = expr.numel()
+        if k == 0:
+            return
+        self._g.append(expr)
+        self._lbg.append(np.broadcast_to(lo, (k,)).astype(float))
+        self._ubg.append(np.broadcast_to(hi, (k,)).astype(float))
+        self.names.append((name, k))
+
+    def bound(self, block: str, lo, hi) -> None:
+        """Bounds on a decision block."""
+        span = self.layout.span(block)
+        self.lbw[span], self.ubw[span] = lo, hi
+
+    def off_locus(self, p: int) -> slice:
+        """The nodes of phase ``p`` that are not crossing nodes (a phase ends and the next
+        starts on the locus)."""
+        first = 1 if p > 0 else 0
+        last = self.phases[p].N if p < len(self.phases) - 1 else self.phases[p].N + 1
+        return slice(first, last)
+
+    def stitch(self, p: int) -> None:
+        """Phase ``p + 1`` starts where ``p`` ends, with the same jerk on both sides of the
+        crossing node (so the torque's one-sided limits agree)."""
+        a, b = self.phases[p], self.phases[p + 1]
+        for name, left, right in (("x", a.X, b.X), ("xd", a.Xd, b.Xd), ("xdd", a.Xdd, b.Xdd)):
+            self.constrain(right[:, 0] - left[:, -1], 0, 0, f"continuity_{name}{p}")
+        self.constrain(a.J[:, -1] - b.J[:, 0], 0, 0, f"jerk_continuity{p}")
+
+    def fix_ends(self, start: Sequence[Any], end: Sequence[Any]) -> None:
+        """Values of (coordinate, rate, acceleration) at the start and the end; ``None``
+        leaves one free."""
+        first, last = self.phases[0], self.phases[-1]
+        for where, values, phase, k in (("start", start, first, 0), ("end", end, last, -1)):
+            for name, value, block in zip(("x", "xd", "xdd"), values,
+                                          (phase.X, phase.Xd, phase.Xdd)):
+                if value is not None:
+                    self.constrain(block[:, k], value, value, f"{where}_{name}")
+
+    def expose(self, name: str, expr) -> None:
+        """Name an expression of the decision vector, to be read from a solution."""
+        self._outputs[name] = ca.Function(name, [self.w], [expr])
+
+    def output(self, name: str, w: np.ndarray) -> np.ndarray:
+        return np.asarray(self._outputs[name](w))
+
+    @property
+    def duration(self):
+        return sum(phase.T for phase in self.phases)
+
+    # ------------------------------------------------------------------ solving
+
+    def set_objective(self, objective, options: dict[str, Any]) -> None:
+        self._objective, self._options = objective, dict(options)
+
+    def _solver(self, warm: bool):
+        if warm not in self._solvers:
+            nlp = {"x": self.w, "f": self._objective, "g": ca.vertcat(*self._g)}
+            options = {**self._options, **(WARM_OPTIONS if warm else {})}
+            self._solvers[warm] = ca.nlpsol(f"{self.name}{'_warm' if warm else ''}", "ipopt",
+                                            nlp, options)
+        return self._solvers[warm]
+
+    def solve(self, w0: np.ndarray, warm: dict[str, np.ndarray] | None = None) -> SolverOutcome:
+        """Run IPOPT from ``w0`` (or from a warm start's primal and dual values)."""
+        started = time.perf_counter()
+        solver = self._solver(warm is not None)
+        args = {"x0": w0, "lbx": self.lbw, "ubx": self.ubw,
+                "lbg": np.concatenate(self._lbg), "ubg": np.concatenate(self._ubg)}
+        if warm is not None:
+            args.update(x0=warm["x"], lam_x0=warm["lam_x"], lam_g0=warm["lam_g"])
+        solution = solver(**args)
+        solve_time = time.perf_counter() - started
+        stats = solver.stats()
+        text = stats.get("return_status", "unknown")
+        w = np.asarray(solution["x"]).ravel()
+        # Only a converged solve counts ("Solved_To_Acceptable_Level" may leave the
+        # constraints violated by 1e-2); only IPOPT's proof counts as infeasibility.
+        if text == "Solve_Succeeded":
+            status, message = OcpStatus.SOLVED, f"IPOPT: {text}"
+        elif text == "Infeasible_Problem_Detected":
+            status = OcpStatus.INFEASIBLE
+            message = f"the problem is infeasible (IPOPT: {text}){self._violated(solution)}"
+        else:
+            status = OcpStatus.FAILED
+            message = f"the solver failed (IPOPT: {text}){self._violated(solution)}"
+        return SolverOutcome(status, text, message, w, np.asarray(solution["lam_x"]).ravel(),
+                             np.asarray(solution["lam_g"]).ravel(), float(solution["f"]),
+                             int(stats.get("iter_count", -1)), solve_time)
+
+    def _violated(self, solution) -> str:
+        """The constraint groups violated most at IPOPT's last iterate (rows are scaled by
+        their limits, so violations compare)."""
+        g = np.asarray(solution["g"]).ravel()
+        excess = np.maximum(np.concatenate(self._lbg) - g, g - np.concatenate(self._ubg))
+        worst: dict[str, float] = {}
+        start = 0
+        for name, k in self.names:
+            value = float(np.max(excess[start : start + k], initial=0.0))
+            group = re.sub(r"[\d.]+$", "", name)
+            if value > 1e-6:
+                worst[group] = max(worst.get(group, 0.0), value)
+            start += k
+        if not worst:
+            return ""
+        top = sorted(worst.items(), key=lambda kv: -kv[1])[:3]
+        return "; violated most: " + ", ".join(f"{name} by {value:.3g}" for name, value in top)
+
+    # ------------------------------------------------------------------ reading
+
+    def phase_durations(self, w: np.ndarray) -> np.ndarray:
+        return np.array([self.layout.read(w, f"h{p}")[0, 0] / ph.fractions[0]
+                         for p, ph in enumerate(self.phases)])
+
+    def pieces(self, w: np.ndarray) -> tuple[tuple[float, ...], np.ndarray, dict[str, np.ndarray]]:
+        """The exact cubic pieces of the solution.
+
+        Returns
+        -------
+        breaks : tuple of float
+            Shape (intervals + 1,).
+        coefficients : ndarray
+            ``c0 + c1 τ + c2 τ² + c3 τ³`` per interval and coordinate. Shape
+            (intervals, 4, dim).
+        nodes : dict
+            ``t`` (K,) and ``coordinate, rate, acceleration`` (K, dim), ``jerk``
+            (K − 1, dim) at the K distinct nodes of the motion.
+        """
+        read = self.layout.read
+        T = self.phase_durations(w)
+        times = self.grid.node_times(T)
+        pieces, t, values = [], [], {"coordinate": [], "rate": [], "acceleration": [], "jerk": []}
+        for p in range(len(self.phases)):
+            X, Xd, Xdd, J = (read(w, f"{k}{p}") for k in ("x", "xd", "xdd", "jerk"))
+            pieces.append(np.stack([X[:, :-1].T, Xd[:, :-1].T, Xdd[:, :-1].T / 2, J.T / 6], axis=1))
+            keep = slice(0, None) if p == 0 else slice(1, None)
+            t.append(times[p][keep])
+            for key, block in (("coordinate", X), ("rate", Xd), ("acceleration", Xdd)):
+                values[key].append(block.T[keep])
+            values["jerk"].append(J.T)
+        breaks = tuple(np.concatenate(t))
+        nodes = {"t": np.asarray(breaks), **{k: np.concatenate(v) for k, v in values.items()}}
+        return breaks, np.concatenate(pieces), nodes
+
+    def guess(self, w0: np.ndarray, p: int, t: np.ndarray, X, Xd, Xdd) -> None:
+        """Put a guess sampled at phase ``p``'s node times ``t`` (values of shape
+        (N + 1, dim)) into ``w0``; the jerk by differences, the steps from the times."""
+        put = self.layout.put
+        X, Xd, Xdd = (np.asarray(v, float).reshape(t.size, self.dim) for v in (X, Xd, Xdd))
+        put(w0, f"x{p}", X.T)
+        put(w0, f"xd{p}", Xd.T)
+        put(w0, f"xdd{p}", Xdd.T)
+        put(w0, f"jerk{p}", (np.diff(Xdd, axis=0) / np.diff(t)[:, None]).T)
+        put(w0, f"h{p}", np.diff(t))

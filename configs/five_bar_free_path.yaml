@@ -20,6 +20,9 @@ ocp:
   torque_limit: 0.3435
   objective: {time: 1.0}
   nodes: 100
+  refinement:               # where the certificate finds tau_max exceeded between nodes:
+    mode: interior          # bound those intervals inside (the 100 nodes stay); `nodes`
+    max_rounds: 4           # halves them instead (configs/five_bar_free_path_refined.yaml)
 certification:
   samples: 4001
 workspace:

@@ -415,7 +415,7 @@ def check_path_ranges(mechanism: Mechanism, path: GeometricPath, limits: DriveLi
         lo, hi = outside["range"]
         raise InputError(
             f"the path leaves the range of joint {outside['joint']} at s = {outside['s']:.4g}, "
-            f"pose {_fmt_pose(outside['pose'])}: {outside['value']:.4g} outside [{lo:.4g}, {hi:.4g}]")
+            f"pose {_fmt_pose(outside['pose'])}: {outside['value']:.6g} outside [{lo:.6g}, {hi:.6g}]")
 
 
 def _torque_limit(mechanism: Mechanism, value) -> np.ndarray:

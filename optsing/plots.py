@@ -17,12 +17,14 @@ from matplotlib.figure import Figure
 from .mechanism import Mechanism
 from .simulate import SimulationResult
 from .singularity import WorkspaceMap
-from .verify import Certificate
+from .verify import Certificate, Verdict
 
 __all__ = ["torque_figure", "workspace_figure", "profile_figure", "simulation_figure",
            "save_animation", "save"]
 
-_VERDICT_STYLE = {"passable": "-", "no_crossing": "-", "limits_exceeded": "--", "not_passable": ":"}
+#: Line style of a certified trajectory, by verdict.
+_VERDICT_STYLE = {Verdict.PASSABLE: "-", Verdict.NO_CROSSING: "-", Verdict.LIMITS_EXCEEDED: "--",
+                  Verdict.NOT_PASSABLE: ":", Verdict.JOINT_RANGE_EXCEEDED: "-."}
 
 
 def save(figure: Figure, path: str | Path, dpi: int = 130) -> None:
@@ -51,7 +53,7 @@ def torque_figure(mechanism: Mechanism, certificates: Sequence[Certificate]) -> 
     for i, ax in enumerate(axes):
         top = float(tops[i])
         for c in certificates:
-            style = _VERDICT_STYLE.get(c.verdict.value, "-")
+            style = _VERDICT_STYLE.get(c.verdict, "-")
             (line,) = ax.plot(c.motion.t, c.motion.tau[:, i], style, lw=1.4,
                               label=f"{c.name} ({c.verdict.value})")
             for report in c.crossings:

@@ -46,7 +46,7 @@ from toppra.interpolator import AbstractGeometricPath
 from .errors import InputError, OptsingError
 from .limits import DriveLimits
 from .mechanism import Mechanism
-from .singularity import PathModel, find_crossings
+from .singularity import CrossingKind, PathModel, find_crossings
 from .trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw
 
 __all__ = ["PathCoefficients", "path_coefficients", "RetimeResult", "RetimeFailure", "retime",
@@ -158,7 +158,7 @@ def path_coefficients(
     crossings = (find_crossings(mechanism, path, base, twist_jacobian=model.twist_jacobian)
                  if crossings_on_grid else [])
     for c in crossings:
-        if c.kind != "transversal" or c.corank != 1:
+        if c.kind is not CrossingKind.TRANSVERSAL or c.corank != 1:
             raise InputError(f"the path meets the locus at s = {c.u:.6g} as a {c.kind} "
                              f"(corank {c.corank}): one condition is not enough there")
     s = base
@@ -252,27 +252,34 @@ def _box(values_a, values_b, values_c, lower, upper):
     return values_a, values_b, values_c, np.broadcast_to(F, (K, 2 * k, k)).copy(), g
 
 
-def _torque_constraint(coeff: PathCoefficients, tau_max: np.ndarray) -> _TabulatedConstraint:
-    """Rows: the torque (n) and the condition (1).
+def _torque_constraint(coeff: PathCoefficients, tau_max: np.ndarray | None) -> _TabulatedConstraint:
+    """Rows: the torque (n, none without a torque limit) and the condition (1).
 
     Off the crossings the torque rows are ``|N| ≤ τ_max |det A|`` and the condition row
     is idle (``0 ∈ [−1, 1]``); at a crossing the torque rows are the one-sided torque
     ``τ(s*) = lim_a u + lim_b x + lim_c`` within ``±τ_max`` and the condition row is
-    ``|α u + β x + γ| ≤ band`` (normalised by the coefficients' size).
+    ``|α u + β x + γ| ≤ band`` (normalised by the coefficients' size). The condition
+    is imposed whatever the limits: without it a plan limited only in its joint rates
+    would cross with unbounded torques (and restoring it afterwards would move the
+    neighbours' ṡ² far from what toppra bounded).
     """
-    K, n = coeff.a_N.shape
+    K = coeff.a_N.shape[0]
+    n = 0 if tau_max is None else coeff.a_N.shape[1]
     a, b, c = np.zeros((K, n + 1)), np.zeros((K, n + 1)), np.zeros((K, n + 1))
     lower, upper = np.full((K, n + 1), -1.0), np.full((K, n + 1), 1.0)
-    bound = tau_max[None, :] * np.abs(coeff.det_A)[:, None]
-    a[:, :n], b[:, :n], c[:, :n] = coeff.a_N, coeff.b_N, coeff.c_N
-    lower[:, :n], upper[:, :n] = -bound, bound
+    if n:
+        bound = tau_max[None, :] * np.abs(coeff.det_A)[:, None]
+        a[:, :n], b[:, :n], c[:, :n] = coeff.a_N, coeff.b_N, coeff.c_N
+        lower[:, :n], upper[:, :n] = -bound, bound
     for k, row in zip(coeff.crossing_index, coeff.crossing_rows):
-        a[k, :n], b[k, :n], c[k, :n] = row["lim_a"], row["lim_b"], row["lim_c"]
-        lower[k, :n], upper[k, :n] = -tau_max, tau_max
+        if n:
+            a[k, :n], b[k, :n], c[k, :n] = row["lim_a"], row["lim_b"], row["lim_c"]
+            lower[k, :n], upper[k, :n] = -tau_max, tau_max
         scale = max(abs(row["alpha"]), abs(row["beta"]), abs(row["gamma"]))
         a[k, n], b[k, n], c[k, n] = row["alpha"] / scale, row["beta"] / scale, row["gamma"] / scale
         lower[k, n], upper[k, n] = -CONDITION_BAND, CONDITION_BAND
-    return _TabulatedConstraint(coeff.s, *_box(a, b, c, lower, upper), name="torque")
+    return _TabulatedConstraint(coeff.s, *_box(a, b, c, lower, upper),
+                                name="torque" if n else "condition")
 
 
 def _acceleration_constraint(coeff, accel, decel) -> _TabulatedConstraint:
@@ -410,9 +417,11 @@ def retime(
     coeff = path_coefficients(mechanism, path, grid, crossings_on_grid=not stock_torque,
                               model=model)
     constraints = []
-    if tau_max is not None:
-        constraints.append(stock_torque_constraint(mechanism, tau_max) if stock_torque
-                           else _torque_constraint(coeff, tau_max))
+    if stock_torque:
+        if tau_max is not None:
+            constraints.append(stock_torque_constraint(mechanism, tau_max))
+    elif tau_max is not None or coeff.crossing_index:
+        constraints.append(_torque_constraint(coeff, tau_max))
     if vel is not None:
         with np.errstate(divide="ignore"):
             bound = np.min(np.where(np.abs(coeff.dq) > 0, (vel / np.abs(coeff.dq)) ** 2, np.inf), axis=1)

@@ -34,6 +34,7 @@ from .errors import InputError
 from .limits import RANGE_LIMITS, DriveLimits
 from .mechanism import Mechanism, MotionSamples
 from .singularity import (
+    CrossingKind,
     PathCondition,
     condition_residual,
     find_crossings,
@@ -115,8 +116,7 @@ class CrossingReport:
         Pose and joints there.
     s : float or None
         Path parameter there, for a trajectory on a path.
-    kind : str
-        ``"transversal"`` or ``"tangent"``.
+    kind : CrossingKind
     corank : int
         Rank deficiency of ``A_t`` there.
     t_s : ndarray
@@ -139,7 +139,7 @@ class CrossingReport:
     x: np.ndarray
     q: np.ndarray
     s: float | None
-    kind: str
+    kind: CrossingKind
     corank: int
     t_s: np.ndarray
     residual: float
@@ -156,7 +156,8 @@ class CrossingReport:
         return self.torque_after - self.torque_before
 
     def to_dict(self) -> dict[str, Any]:
-        out = {key: getattr(self, key) for key in ("t", "s", "kind", "corank", "residual", "bounded")}
+        out = {key: getattr(self, key) for key in ("t", "s", "corank", "residual", "bounded")}
+        out["kind"] = CrossingKind(self.kind).value
         for key in ("x", "q", "t_s", "singular_coefficient", "torque_before", "torque_after",
                     "torque_jump"):
             value = getattr(self, key)
@@ -508,7 +509,7 @@ def _crossing_report(mechanism, trajectory, crossing, deltas, threshold) -> Cros
         s = float(trajectory.path_parameter(t_c))
         condition = path_condition(mechanism, trajectory.path, s, t_s)
 
-    tangent = crossing.kind != "transversal"
+    tangent = crossing.kind is not CrossingKind.TRANSVERSAL
     k_sides, finite_part, k2_sides = [], {}, []
     breaks = _breaks(trajectory)
     for label, sign in (("before", -1.0), ("after", 1.0)):

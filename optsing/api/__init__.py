@@ -18,7 +18,7 @@ from ..output import check_output_folder, motion_table, staged_output, versions,
 from .common import PaperMethodRequest, WorkspaceSpec
 from .evaluate import AnalysisReport, InverseDynamicsReport, analyze, inverse_dynamics
 from .plan import PlanReport, solve, solve_free_path
-from .refine import (Change, PlanFailure, RefineMode, Refinement, RefinementPolicy, Round,
+from .refine import (Change, PlanFailure, PlanStatus, RefineMode, Refinement, RefinementPolicy, Round,
                      certify_and_refine)
 from .retiming import retime
 from .simulation import SimulationReport, SimulationRun, simulate
@@ -27,6 +27,6 @@ __all__ = [
     "PaperMethodRequest", "WorkspaceSpec", "InverseDynamicsReport", "inverse_dynamics",
     "AnalysisReport", "analyze", "PlanReport", "solve", "solve_free_path", "retime",
     "SimulationRun", "SimulationReport", "simulate", "RefineMode", "RefinementPolicy",
-    "Refinement", "Round", "Change", "PlanFailure", "certify_and_refine", "versions",
+    "Refinement", "Round", "PlanStatus", "Change", "PlanFailure", "certify_and_refine", "versions",
     "motion_table", "check_output_folder", "staged_output", "write_csv", "write_json",
 ]

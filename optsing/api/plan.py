@@ -16,7 +16,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from .. import plots
-from ..errors import InputError
+from ..errors import InfeasibleError, InputError
 from ..feasibility import check_rest_ends
 from ..limits import DriveLimits
 from ..mechanism import Mechanism
@@ -27,7 +27,7 @@ from ..trajectory import BowedPath, GeometricPath, LinePath, PathTrajectory, Tra
 from ..verify import CertificationSettings, Certificate, certify
 from .common import (PaperMethodRequest, WorkspaceSpec, certification_settings, key_poses,
                      map_workspace, result_header, sampled_paths)
-from .refine import Change, RefinementPolicy, Refinement, RefineMode, backed_off, certify_and_refine
+from .refine import Change, PlanStatus, RefinementPolicy, Refinement, RefineMode, backed_off, certify_and_refine
 
 __all__ = ["PlanReport", "solve", "solve_free_path"]
 
@@ -40,9 +40,7 @@ class PlanReport:
     ----------
     success : bool
         Solved and certified (``passable`` or ``no_crossing``).
-    status : str
-        ``"solved"``, ``"infeasible"``, ``"failed"`` (the solver) or ``"rejected"`` (the
-        certificate).
+    status : PlanStatus
     reason : str
         One line: why it failed, or what was done.
     result : OcpResult or RetimeResult or None
@@ -60,7 +58,7 @@ class PlanReport:
     """
 
     success: bool
-    status: str
+    status: PlanStatus
     reason: str
     result: Any
     certificate: Certificate | None
@@ -102,7 +100,7 @@ def plan_report(command: str, mechanism: Mechanism, refinement: Refinement, summ
     """The shared tail of the planning commands: the summary, and the files."""
     success = refinement.success
     certificate = refinement.certificate if success else None
-    summary = {**result_header(command, mechanism, config), "status": refinement.status,
+    summary = {**result_header(command, mechanism, config), "status": refinement.status.value,
                "reason": refinement.reason, **summary, "limits": limits.to_dict(),
                "planned_limits": None if planned is None else planned.to_dict(),
                "refinement": [r.to_dict() for r in refinement.rounds],
@@ -180,10 +178,8 @@ class OcpPlanner:
         for name, check in certificate.exceeded.items():
             cells = sorted({grid.locate(float(t), durations) for t in check.overshoot_times})
             inside = name in problem.interior_limits and self.policy.mode is RefineMode.INTERIOR
-            # Interior bounds next to a crossing would divide by det A → 0 inside the NLP:
-            # those intervals are halved instead, as are those bounded inside already.
-            to_bound = [c for c in cells if inside and c[1] not in grid.interior[c[0]]
-                        and not grid.next_to_crossing(*c)]
+            # Intervals bounded inside already are halved.
+            to_bound = [c for c in cells if inside and c[1] not in grid.interior[c[0]]]
             to_split = [c for c in cells if c not in to_bound]
             span = f"t = {check.overshoot_times.min():.4g}…{check.overshoot_times.max():.4g} s"
             if not cells or added + len(to_split) > budget:
@@ -297,8 +293,11 @@ def solve(
     limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
     options, policy = dict(ocp_options or {}), _policy(refinement)
     law = _guess_law(mechanism, initial_guess)
-    _check_rest(mechanism, limits, path(0.0), path(1.0), options.get("start"), options.get("end"))
     first = PathOcp(mechanism, path, limits, **options)
+    cause = _rest_cause(mechanism, limits, path(0.0), path(1.0), options.get("start"),
+                        options.get("end"))
+    if cause is not None:
+        return plan_report("solve", mechanism, cause, {}, limits, None, None, out_dir, config)
     planner = OcpPlanner(mechanism, lambda planned: first if planned == limits else
                          PathOcp(mechanism, path, planned, **options),
                          limits, certification_settings(settings), policy, "optimal")
@@ -307,14 +306,21 @@ def solve(
                        limits, outcome.settings.limits, workspace, out_dir, config)
 
 
-def _check_rest(mechanism, limits, start, goal, start_state=None, end_state=None) -> None:
-    """Before any solve: a rest end must be holdable within the torque limit."""
+def _rest_cause(mechanism, limits, start, goal, start_state=None, end_state=None
+                ) -> Refinement | None:
+    """Before any solve: a rest end must be holdable within the torque limit; if it is
+    not, the infeasible outcome that says which drive needs what where."""
     ends = {}
     if start_state is None or (start_state.sd == 0 and start_state.sdd == 0):
         ends["start"] = np.asarray(start, float)
     if end_state is None or (end_state.sd == 0 and end_state.sdd == 0):
         ends["goal"] = np.asarray(goal, float)
-    check_rest_ends(mechanism, ends, limits.torque_limit)
+    try:
+        check_rest_ends(mechanism, ends, limits.torque_limit)
+    except InfeasibleError as exc:
+        return Refinement(None, None, None, [], PlanStatus.INFEASIBLE,
+                          f"the problem is infeasible: {exc}")
+    return None
 
 
 def _ocp_summary(outcome: Refinement, problem) -> dict[str, Any]:
@@ -391,7 +397,10 @@ def solve_free_path(
     limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
     options, policy = dict(ocp_options or {}), _policy(refinement)
     law = getattr(_guess_law(mechanism, initial_guess), "law", _guess_law(mechanism, initial_guess))
-    _check_rest(mechanism, limits, start, goal)
+    cause = _rest_cause(mechanism, limits, start, goal)
+    if cause is not None:
+        return plan_report("solve", mechanism, cause, {"mode": "free_path"}, limits, None, None,
+                           out_dir, config)
     checked = certification_settings(settings)
     planner = OcpPlanner(mechanism, lambda planned: FreePathOcp(mechanism, start, goal, planned,
                                                                  **options),
@@ -406,7 +415,7 @@ def solve_free_path(
             optima.append({"bow": bow, "status": "skipped", "reason": str(exc)})
             continue
         result, ok = outcome.result, outcome.success
-        optima.append({"bow": bow, "status": outcome.status, "ipopt_status": result.ipopt_status,
+        optima.append({"bow": bow, "status": outcome.status.value, "ipopt_status": result.ipopt_status,
                        "iterations": outcome.iterations, "duration": result.duration if ok else None,
                        "objective": result.objective if ok else None,
                        "rounds": len(outcome.rounds), "backoffs": outcome.backoffs,
@@ -417,15 +426,15 @@ def solve_free_path(
             best = outcome
     if best is None:
         failed = [o for o in optima if o["status"] != "skipped"]
-        status, reason = "failed", "no initial path led to a certified motion"
-        if failed and all(o["status"] == "infeasible" for o in failed):
-            status, reason = "infeasible", "the problem is infeasible from every initial path"
+        status, reason = PlanStatus.FAILED, "no initial path led to a certified motion"
+        if failed and all(o["status"] == PlanStatus.INFEASIBLE.value for o in failed):
+            status, reason = PlanStatus.INFEASIBLE, "the problem is infeasible from every initial path"
         best = Refinement(None, None, None, [], status, reason)
     summary = {
         "mode": "free_path",
         **_ocp_summary(best, None),
         "local_optima": optima,
-        "distinct_optima": _distinct_optima([o for o in optima if o["status"] == "solved"],
+        "distinct_optima": _distinct_optima([o for o in optima if o["status"] == PlanStatus.SOLVED.value],
                                             float(np.linalg.norm(np.subtract(goal, start)))),
         "joinable_without_crossing": (None if workspace is None else
                                       _joinable_without_crossing(mechanism, workspace, start, goal)),

@@ -24,7 +24,7 @@ import numpy as np
 from ..limits import RATE_LIMITS, DriveLimits
 from ..verify import Certificate, Verdict
 
-__all__ = ["RefineMode", "RefinementPolicy", "PlanFailure", "Change", "Round", "Refinement", "Planner", "certify_and_refine", "backed_off"]
+__all__ = ["PlanStatus", "RefineMode", "RefinementPolicy", "PlanFailure", "Change", "Round", "Refinement", "Planner", "certify_and_refine", "backed_off"]
 
 logger = logging.getLogger(__name__)
 
@@ -32,6 +32,15 @@ Settings = TypeVar("Settings")
 
 #: Relative margin a backed-off limit keeps below the overshoot it corrects.
 BACKOFF_MARGIN = 1e-4
+
+
+class PlanStatus(str, Enum):
+    """How a plan ended (``result.json``'s ``status``)."""
+
+    SOLVED = "solved"  #: planned and certified (passable or no crossing)
+    INFEASIBLE = "infeasible"  #: the planner proved that no plan exists, or a check did
+    FAILED = "failed"  #: the planner failed (IPOPT did not converge …)
+    REJECTED = "rejected"  #: planned, but the certificate rejects it
 
 
 class RefineMode(str, Enum):
@@ -70,7 +79,7 @@ class RefinementPolicy:
 class PlanFailure:
     """A planner that made no plan: its status (``"infeasible"``, ``"failed"``) and why."""
 
-    status: str
+    status: PlanStatus
     message: str
     success: bool = False
     trajectory: None = None
@@ -153,9 +162,7 @@ class Refinement(Generic[Settings]):
     settings : Any
         The settings of the last plan.
     rounds : list of Round
-    status : str
-        ``"solved"`` (certified passable or no crossing), ``"rejected"`` (by the
-        certificate), or the planner's failure status.
+    status : PlanStatus
     reason : str
         One line.
     """
@@ -164,12 +171,12 @@ class Refinement(Generic[Settings]):
     certificate: Certificate | None
     settings: Any
     rounds: list[Round] = field(default_factory=list)
-    status: str = "failed"
+    status: PlanStatus = PlanStatus.FAILED
     reason: str = ""
 
     @property
     def success(self) -> bool:
-        return self.status == "solved"
+        return self.status is PlanStatus.SOLVED
 
     @property
     def backoffs(self) -> int:
@@ -226,10 +233,10 @@ def certify_and_refine(planner: Planner[Settings], settings: Settings,
     rounds: list[Round] = []
     while True:
         result = planner.plan(settings)
-        status = str(getattr(result.status, "value", result.status))
+        status = PlanStatus(getattr(result.status, "value", result.status))
         stats = {key: getattr(result, key, 0) for key in ("iterations", "build_time", "solve_time")}
         if not result.success:
-            rounds.append(Round(len(rounds), status, None, None, {}, **stats))
+            rounds.append(Round(len(rounds), status.value, None, None, {}, **stats))
             return Refinement(result, None, settings, rounds, status, result.message)
         certificate = planner.certify(result)
         overshoots = {name: {"peak": check.peak.tolist(), "limit": check.limit.tolist(),
@@ -237,7 +244,7 @@ def certify_and_refine(planner: Planner[Settings], settings: Settings,
                                        float(check.overshoot_times.max())]
                              if check.overshoot_times.size else None}
                       for name, check in certificate.exceeded.items()}
-        this = Round(len(rounds), status, float(result.duration), certificate.verdict.value,
+        this = Round(len(rounds), status.value, float(result.duration), certificate.verdict.value,
                      overshoots, **stats)
         # A planner may refine a certified plan too (more nodes where they pay), not one
         # whose crossing is unbounded: no refinement of the nodes makes that bounded.
@@ -254,14 +261,14 @@ def certify_and_refine(planner: Planner[Settings], settings: Settings,
         settings = change.settings
 
 
-def _judge(certificate: Certificate, rounds: list[Round]) -> tuple[str, str]:
+def _judge(certificate: Certificate, rounds: list[Round]) -> tuple[PlanStatus, str]:
     if not certificate.passable:
         exceeded = ", ".join(certificate.exceeded) or "a crossing is unbounded"
-        return "rejected", (f"the certificate rejects the plan: {certificate.verdict.value} "
+        return PlanStatus.REJECTED, (f"the certificate rejects the plan: {certificate.verdict.value} "
                             f"({exceeded}; peak |tau| {np.round(certificate.peak_torque, 6).tolist()})")
     changed = [r for r in rounds if r.change]
     added = sum(r.nodes_added for r in rounds)
-    return "solved", (f"solved and certified {certificate.verdict.value}"
+    return PlanStatus.SOLVED, (f"solved and certified {certificate.verdict.value}"
                       + (f" after {len(changed)} refinement round(s)" if changed else "")
                       + (f", {added} node(s) added" if added else ""))
 

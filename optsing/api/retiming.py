@@ -8,6 +8,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ..feasibility import check_path_ranges, check_slow_motion
 from ..limits import DriveLimits
 from ..mechanism import Mechanism
 from ..retime import RetimeFailure, RetimeResult, retime as retime_path
@@ -16,7 +17,7 @@ from ..trajectory import GeometricPath
 from ..verify import CertificationSettings, Certificate, certify
 from .common import WorkspaceSpec, certification_settings
 from .plan import PlanReport, _policy, plan_report
-from .refine import Change, PlanFailure, RefinementPolicy, backed_off, certify_and_refine
+from .refine import Change, PlanFailure, PlanStatus, RefinementPolicy, backed_off, certify_and_refine
 
 __all__ = ["retime"]
 
@@ -46,7 +47,10 @@ class RetimePlanner:
             return retime_path(self.mechanism, self.path, settings.limits, settings.grid,
                                model=self.model)
         except RetimeFailure as exc:
-            return PlanFailure("infeasible", str(exc))
+            slow = (None if settings.limits.torque_limit is None else
+                    check_slow_motion(self.mechanism, self.path, settings.limits.torque_limit))
+            why = f"; {slow.message}" if slow is not None and slow.exceeded else ""
+            return PlanFailure(PlanStatus.INFEASIBLE, f"{exc}{why}")
 
     def certify(self, result: RetimeResult) -> Certificate:
         return certify(self.mechanism, result.trajectory, self.limits, self.settings,
@@ -118,8 +122,6 @@ def retime(
     -------
     PlanReport
     """
-    from ..feasibility import check_path_ranges
-
     limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
     check_path_ranges(mechanism, path, limits)
     policy = _policy(refinement)

@@ -24,12 +24,12 @@ import numpy as np
 from ..errors import InputError
 from ..limits import DriveLimits
 from ..mechanism import Mechanism
-from ..singularity import find_crossings
+from ..singularity import CrossingKind, find_crossings
 from ..trajectory import PiecewisePolynomialTrajectory, Trajectory
-from .path import REFINE_POINTS
+from .guess import multipliers
 from .result import OcpNodes, OcpResult, OcpStatus
 from .terms import Objective, PhaseValues, bounds_for
-from .transcription import NodeGrid, Transcription, ipopt_options
+from .transcription import NodeGrid, Transcription, inside_interval, ipopt_options
 
 __all__ = ["FreePathOcp"]
 
@@ -125,7 +125,6 @@ class FreePathOcp:
         mech, F = self.mechanism, self.mechanism.functions
         m = mech.m
         x, xd, xdd, jerk = (ca.SX.sym(k, m) for k in ("x", "xd", "xdd", "jerk"))
-        h = ca.SX.sym("h")
         ts, lam = ca.SX.sym("ts", m), ca.SX.sym("lam", m)
         q = F.closed_form_ik(x)
         dq = ca.jacobian(q, x)
@@ -141,12 +140,13 @@ class FreePathOcp:
         # Rows of a node: τ, det A, det B, q̇, q̈, q, the bounded passive joints.
         common = ca.vertcat(ca.det(B), qd, qdd, q, passive)
         node = ca.Function("free_node", [x, xd, xdd], [ca.cse(ca.vertcat(tau, ca.det(A), common))])
-        points = [node(*self._advance(x, xd, xdd, jerk, r / (REFINE_POINTS + 1) * h))
-                  for r in range(1, REFINE_POINTS + 1)]
         return {
             "node": node,
-            # The rows of a node at each interior point, side by side.
-            "refine": ca.Function("free_refine", [x, xd, xdd, jerk, h], [ca.horzcat(*points)]),
+            # Inside a marked interval the same rows, with τ in the λ-form (Aᵀλ = W_p,
+            # τ = W_b + Bᵀλ): a marked interval may touch the locus, where A⁻ᵀ blows up.
+            "lambda": ca.Function("free_lambda", [x, xd, xdd, lam], [
+                ca.vertcat(W_b + ca.mtimes(B.T, lam), ca.det(A), common),
+                ca.mtimes(A.T, lam) - W_p]),
             "crossing": ca.Function(
                 "free_crossing", [x, xd, xdd, jerk, ts, lam],
                 [ca.cse(ca.vertcat(
@@ -158,10 +158,13 @@ class FreePathOcp:
             ),
         }
 
-    @staticmethod
-    def _advance(x, xd, xdd, jerk, t):
-        return (x + t * xd + t**2 / 2 * xdd + t**3 / 6 * jerk, xd + t * xdd + t**2 / 2 * jerk,
-                xdd + t * jerk)
+    def _inside(self, points: int) -> ca.Function:
+        """A node's rows (τ in the λ-form) and the residual at ``points`` points inside an
+        interval."""
+        key = f"inside{points}"
+        if key not in self._model:  # one Function per density, made when first asked for
+            self._model[key] = inside_interval(self._model["lambda"], points)
+        return self._model[key]
 
     def _passive(self, x, q):
         names = tuple(self.limits.passive_joint_range)
@@ -187,6 +190,8 @@ class FreePathOcp:
             return self._built[grid]
         m, P, model = self.mechanism.m, self.phases, self._model
         extra = [(f"{k}{p}", m, 1) for p in range(P - 1) for k in ("ts", "lam")]
+        extra += [(f"lam_inside{p}", m, sum(points for _, points in marked))
+                  for p, marked in enumerate(grid.interior) if marked]
         nlp = Transcription("free_path_ocp", m, grid, extra)
         if self.fixed_line:
             direction = (self.goal - self.start) / np.linalg.norm(self.goal - self.start)
@@ -200,10 +205,13 @@ class FreePathOcp:
             # marked intervals' interior points, the crossing node ending the phase.
             blocks = [(model["node"].map(idx.stop - idx.start)(X[:, idx], Xd[:, idx], Xdd[:, idx]),
                        True)]
-            marked = list(grid.interior[p])
-            if marked:
-                inner = model["refine"].map(len(marked))(
-                    X[:, marked], Xd[:, marked], Xdd[:, marked], J[:, marked], phase.H[:, marked])
+            column = 0
+            for points, marked in grid.marked(p):
+                lam = nlp.get(f"lam_inside{p}")[:, column:column + points * len(marked)]
+                column += points * len(marked)
+                inner, residual = self._inside(points).map(len(marked))(
+                    X[:, marked], Xd[:, marked], Xdd[:, marked], J[:, marked], phase.H[:, marked], lam)
+                nlp.constrain(residual, 0, 0, f"lambda_inside{p}")
                 blocks.append((inner, True))
             tau_nodes = [self._rows(blocks[0][0])["torque_limit"]]
             if p > 0:
@@ -260,7 +268,7 @@ class FreePathOcp:
         """
         mech = self.mechanism
         samples = np.linspace(0.0, guess.duration, 801)
-        found = [c for c in find_crossings(mech, guess, samples) if c.kind == "transversal"]
+        found = [c for c in find_crossings(mech, guess, samples) if c.kind is CrossingKind.TRANSVERSAL]
         if len(found) != self.crossings:
             raise InputError(f"the initial guess crosses the locus {len(found)} time(s), the "
                              f"problem asks {self.crossings}")
@@ -271,15 +279,14 @@ class FreePathOcp:
         for p, f in enumerate(grid.fractions):
             t = breaks[p] + (breaks[p + 1] - breaks[p]) * np.concatenate([[0.0], np.cumsum(f)])
             nlp.guess(w0, p, t, *(np.atleast_2d(guess(t, k)) for k in range(3)))
+            if grid.interior[p]:
+                inside = grid.interior_times(p, breaks[p], breaks[p + 1] - breaks[p])
+                nlp.layout.put(w0, f"lam_inside{p}", multipliers(mech, guess, inside).T)
             if p < self.phases - 1:
-                xc, xdc, xddc = (np.asarray(guess(breaks[p + 1], k), float) for k in range(3))
-                qc = mech.inverse_kinematics(xc)
-                A = np.asarray(mech.A(xc, qc))
+                xc = np.asarray(guess(breaks[p + 1]), float)
+                A = np.asarray(mech.A(xc, mech.inverse_kinematics(xc)))
                 nlp.layout.put(w0, f"ts{p}", np.linalg.svd(A)[2][-1])
-                qdc = mech.joint_velocity(xc, xdc, qc)
-                qddc = mech.joint_acceleration(xc, xdc, xddc, qc)
-                W_p = mech.platform_wrench(xc, xdc, xddc, qc, qdc, qddc)
-                nlp.layout.put(w0, f"lam{p}", np.linalg.lstsq(A.T, W_p, rcond=None)[0])
+                nlp.layout.put(w0, f"lam{p}", multipliers(mech, guess, [breaks[p + 1]])[0])
         outcome = nlp.solve(w0)
         breaks_out, coefficients, nodes = nlp.pieces(outcome.w)
         T = nlp.phase_durations(outcome.w)

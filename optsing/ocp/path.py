@@ -51,16 +51,14 @@ from ..errors import InputError
 from ..feasibility import check_path_ranges
 from ..limits import DriveLimits
 from ..mechanism import Mechanism
-from ..singularity import PathModel, find_crossings
+from ..singularity import CrossingKind, PathModel, find_crossings
 from ..trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw, Trajectory
+from .guess import multipliers
 from .result import REST, BoundaryState, OcpNodes, OcpResult, OcpStatus
 from .terms import Objective, PhaseValues, bounds_for
-from .transcription import NodeGrid, Transcription, ipopt_options
+from .transcription import NodeGrid, Transcription, advance, inside_interval, ipopt_options
 
-__all__ = ["ConditionForm", "PathOcp", "solve_path_ocp", "REFINE_POINTS"]
-
-#: Interior points of an interval that the node grid marks for interior bounds.
-REFINE_POINTS = 3
+__all__ = ["ConditionForm", "PathOcp", "solve_path_ocp"]
 #: The limits a fixed-path OCP bounds (joint ranges are checks of the path).
 SUPPORTED = ("torque_limit", "torque_rate_limit", "joint_velocity_limit",
              "joint_acceleration_limit", "joint_range", "passive_joint_range")
@@ -179,7 +177,7 @@ class PathOcp:
         check_path_ranges(mechanism, path, self.limits)
         crossings = find_crossings(mechanism, path, grid, joints=qs)
         for c in crossings:
-            if c.kind != "transversal" or c.corank != 1:
+            if c.kind is not CrossingKind.TRANSVERSAL or c.corank != 1:
                 raise InputError(
                     f"the path meets the Type-2 locus at s = {c.u:.6g} as a {c.kind} with corank "
                     f"{c.corank}: one condition is not enough there"
@@ -204,31 +202,20 @@ class PathOcp:
         tau_point = W_b + ca.mtimes(B.T, ca.solve(A.T, W_p))
         node_point = ca.Function("tau_point", [s, sd, sdd], [tau_point])
         node_kinematics = ca.Function("kinematics", [s, sd, sdd], [ca.vertcat(qd, qdd)])
-
-        def advance(fraction):
-            t = fraction * h
-            return (s + t * sd + t**2 / 2 * sdd + t**3 / 6 * jerk,
-                    sd + t * sdd + t**2 / 2 * jerk, sdd + t * jerk)
-
-        def inside(function, points):
-            rows = [function(*advance(r / (points + 1))) for r in range(1, points + 1)]
-            return ca.Function(f"{function.name()}_inside", [s, sd, sdd, jerk, h],
-                               [ca.cse(ca.vertcat(*rows)) if rows else ca.SX(0, 1)])
-
         rate = ca.Function("rate", [s, sd, sdd, jerk], [ca.jtimes(
             tau_point, ca.vertcat(s, sd, sdd), ca.vertcat(sd, sdd, jerk))])
         model = {
-            "interior": inside(node_point, self.interior_points),
-            "refine": inside(node_point, REFINE_POINTS),
-            "interval_kinematics": inside(node_kinematics, self.kinematic_points),
+            "interior": inside_interval(node_point, self.interior_points),
+            "interval_kinematics": inside_interval(node_kinematics, self.kinematic_points),
             # τ̇ at both ends of an interval, with the interval's jerk.
             "interval_rate": ca.Function("interval_rate", [s, sd, sdd, jerk, h], [ca.cse(
-                ca.horzcat(rate(s, sd, sdd, jerk), rate(*advance(1.0), jerk)))]),
+                ca.horzcat(rate(s, sd, sdd, jerk), rate(*advance(s, sd, sdd, jerk, h), jerk)))]),
             "node_kinematics": node_kinematics,
             "point": ca.Function("node_point", [s, sd, sdd], [ca.cse(tau_point)]),
-            "lambda": ca.Function("node_lambda", [s, sd, sdd, lam],
-                                  [ca.cse(ca.mtimes(A.T, lam) - W_p),
-                                   ca.cse(W_b + ca.mtimes(B.T, lam))]),
+            # τ in the λ-form, at the nodes (ConditionForm.LAMBDA) and inside the marked
+            # intervals, which may touch the locus, where A⁻ᵀ would blow up.
+            "lambda": ca.Function("node_lambda", [s, sd, sdd, lam], [
+                ca.cse(W_b + ca.mtimes(B.T, lam)), ca.cse(ca.mtimes(A.T, lam) - W_p)]),
         }
         # At each crossing s*: the condition and L'Hôpital's one-sided torque (module doc).
         for index, s_star in enumerate(self.crossings):
@@ -247,6 +234,13 @@ class PathOcp:
                 [ca.dot(t_s, W_p), ca.cse(W_b + ca.mtimes(B.T, lam0 + mu * u))])
         return model
 
+    def _inside(self, points: int) -> ca.Function:
+        """τ in the λ-form and its residual at ``points`` points inside an interval."""
+        key = f"inside{points}"
+        if key not in self._model:  # one Function per density, made when first asked for
+            self._model[key] = inside_interval(self._model["lambda"], points)
+        return self._model[key]
+
     # ------------------------------------------------------------------ transcription
 
     def _transcription(self, grid: NodeGrid) -> Transcription:
@@ -255,7 +249,10 @@ class PathOcp:
             return self._built[grid]
         model, n, P = self._model, self.mechanism.n, self.phases
         lam_form = self.condition_form is ConditionForm.LAMBDA
-        extra = [(f"lam{p}", self.mechanism.m, N + 1) for p, N in enumerate(grid.split)] if lam_form else []
+        m = self.mechanism.m
+        extra = [(f"lam{p}", m, N + 1) for p, N in enumerate(grid.split)] if lam_form else []
+        extra += [(f"lam_inside{p}", m, sum(points for _, points in marked))
+                  for p, marked in enumerate(grid.interior) if marked]
         nlp = Transcription("path_ocp", 1, grid, extra)
         edges = [0.0, *self.crossings, 1.0]
         terms = self.objective.terms(self.jerk_regularization)
@@ -268,7 +265,7 @@ class PathOcp:
             idx = nlp.off_locus(p)
             if lam_form:
                 lam = nlp.get(f"lam{p}")[:, idx]
-                residual, tau = model["lambda"].map(idx.stop - idx.start)(
+                tau, residual = model["lambda"].map(idx.stop - idx.start)(
                     S[:, idx], Sd[:, idx], Sdd[:, idx], lam)
                 nlp.constrain(residual, 0, 0, f"lambda{p}")
             else:
@@ -276,20 +273,21 @@ class PathOcp:
             values: dict[str, list[Any]] = {"torque_limit": [tau]}
             if self.interior_points:
                 values["torque_limit"].append(model["interior"].map(N)(*starts))
-            marked = list(grid.interior[p])
-            if marked:
-                values["torque_limit"].append(model["refine"].map(len(marked))(
-                    *(v[:, marked] for v in starts)))
+            column = 0
+            for points, marked in grid.marked(p):
+                lam = nlp.get(f"lam_inside{p}")[:, column:column + points * len(marked)]
+                column += points * len(marked)
+                inner, residual = self._inside(points).map(len(marked))(
+                    *(v[:, marked] for v in starts), lam)
+                nlp.constrain(residual, 0, 0, f"lambda_inside{p}")
+                values["torque_limit"].append(inner)
             kinematic = ("joint_velocity_limit", "joint_acceleration_limit")
             if any(k in self.bounds for k in kinematic):
                 # Every node, the crossings included (joint rates need only B), and inside.
                 at_nodes = model["node_kinematics"].map(N + 1)(S, Sd, Sdd)
                 inner = model["interval_kinematics"].map(N)(*starts)
                 for offset, key in enumerate(kinematic):
-                    rows = [at_nodes[offset * n:(offset + 1) * n, :]]
-                    rows += [inner[(2 * r + offset) * n:(2 * r + offset + 1) * n, :]
-                             for r in range(self.kinematic_points)]
-                    values[key] = rows
+                    values[key] = [block[offset * n:(offset + 1) * n, :] for block in (at_nodes, inner)]
             if "torque_rate_limit" in self.bounds:
                 rate = model["interval_rate"].map(N)(*starts)
                 begin, finish = rate[:, 0::2], rate[:, 1::2]
@@ -384,23 +382,18 @@ class PathOcp:
 
     def _guess_vector(self, nlp: Transcription, law, breaks) -> np.ndarray:
         w0 = np.zeros(nlp.layout.size)
-        mech, edges = self.mechanism, [0.0, *self.crossings, 1.0]
+        edges = [0.0, *self.crossings, 1.0]
+        motion = PathTrajectory(self.path, law)
         for p, f in enumerate(nlp.grid.fractions):
             t = breaks[p] + (breaks[p + 1] - breaks[p]) * np.concatenate([[0.0], np.cumsum(f)])
             s = np.clip(law(t, 0)[:, 0], edges[p], edges[p + 1])
             sd, sdd = law(t, 1)[:, 0], law(t, 2)[:, 0]
             nlp.guess(w0, p, t, s, np.maximum(sd, 0.0), sdd)
             if self.condition_form is ConditionForm.LAMBDA:
-                xs = np.atleast_2d(self.path(s))
-                dx, ddx = np.atleast_2d(self.path(s, 1)), np.atleast_2d(self.path(s, 2))
-                xd, xdd = dx * sd[:, None], ddx * sd[:, None] ** 2 + dx * sdd[:, None]
-                qs = mech.joint_path(xs)
-                qd = mech.joint_velocity(xs, xd, qs)
-                qdd = mech.joint_acceleration(xs, xd, xdd, qs)
-                W_p = mech.platform_wrench(xs, xd, xdd, qs, qd, qdd)
-                A = mech.A(xs, qs)  # least squares: exact off the locus, defined on it
-                lam = np.array([np.linalg.lstsq(A[k].T, W_p[k], rcond=None)[0] for k in range(s.size)])
-                nlp.layout.put(w0, f"lam{p}", lam.T)
+                nlp.layout.put(w0, f"lam{p}", multipliers(self.mechanism, motion, t).T)
+            if nlp.grid.interior[p]:
+                inside = nlp.grid.interior_times(p, breaks[p], breaks[p + 1] - breaks[p])
+                nlp.layout.put(w0, f"lam_inside{p}", multipliers(self.mechanism, motion, inside).T)
         return w0
 
     def _result(self, nlp: Transcription, outcome) -> OcpResult:

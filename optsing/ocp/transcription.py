@@ -31,7 +31,8 @@ import numpy as np
 
 from .result import OcpStatus
 
-__all__ = ["Layout", "NodeGrid", "Phase", "SolverOutcome", "Transcription", "ipopt_options"]
+__all__ = ["Layout", "NodeGrid", "Phase", "SolverOutcome", "Transcription", "ipopt_options",
+           "advance", "inside_interval"]
 
 #: Smallest step, as a fraction of its interval's share of the phase (keeps h > 0).
 MIN_STEP = 1e-3
@@ -65,21 +66,27 @@ class Layout:
         return np.asarray(vector[self.span(name)]).reshape(rows, cols, order="F")
 
 
+#: Interior points of an interval marked once; each further mark doubles the spacing's
+#: density (3, 7, 15 …: the earlier points stay among them).
+FIRST_MARK_POINTS = 3
+
+
 @dataclass(frozen=True)
 class NodeGrid:
     """Where the nodes are: per phase, each interval's fraction of the phase's duration,
-    and the intervals whose interior is bounded too.
+    and the intervals whose interior is bounded too, with how many points.
 
     Attributes
     ----------
     fractions : tuple of tuple of float
         Per phase, the intervals' shares of its duration (each row sums to 1).
-    interior : tuple of tuple of int
-        Per phase, the intervals with bounds at interior points (sorted).
+    interior : tuple of tuple of (int, int)
+        Per phase, ``(interval, points)`` of the intervals with bounds at ``points``
+        equally spaced interior points (sorted by interval).
     """
 
     fractions: tuple[tuple[float, ...], ...]
-    interior: tuple[tuple[int, ...], ...] = ()
+    interior: tuple[tuple[tuple[int, int], ...], ...] = ()
 
     def __post_init__(self) -> None:
         if not self.interior:
@@ -124,25 +131,39 @@ class NodeGrid:
                 return p, j
         raise AssertionError("unreachable")
 
-    def next_to_crossing(self, p: int, j: int) -> bool:
-        """Whether interval ``j`` of phase ``p`` touches a crossing node."""
-        return (p > 0 and j == 0) or (p < len(self.fractions) - 1 and j == len(self.fractions[p]) - 1)
+    def marked(self, p: int) -> list[tuple[int, list[int]]]:
+        """Phase ``p``'s marked intervals grouped by their number of interior points:
+        ``[(points, [interval, …]), …]``, in the order the decision blocks follow."""
+        groups: dict[int, list[int]] = {}
+        for j, points in self.interior[p]:
+            groups.setdefault(points, []).append(j)
+        return sorted(groups.items())
+
+    def interior_times(self, p: int, start: float, duration: float) -> np.ndarray:
+        """Times of the interior points of phase ``p``'s marked intervals (the phase starts
+        at ``start`` and lasts ``duration``), in the order of :meth:`marked`."""
+        edges = start + duration * np.concatenate([[0.0], np.cumsum(self.fractions[p])])
+        times = [edges[j] + np.arange(1, points + 1) / (points + 1) * (edges[j + 1] - edges[j])
+                 for points, group in self.marked(p) for j in group]
+        return np.concatenate(times or [np.zeros(0)])
 
     def refined(self, split: dict[int, set[int]] | None = None,
                 bound: dict[int, set[int]] | None = None) -> "NodeGrid":
-        """A grid with the given intervals halved and the given ones bounded inside."""
+        """A grid with the given intervals halved (their halves keep their marks) and the
+        given ones bounded inside (more densely if they were already)."""
         split, bound = split or {}, bound or {}
         fractions, interior = [], []
         for p, (f, inner) in enumerate(zip(self.fractions, self.interior)):
-            halves = split.get(p, set())
-            new_f, new_inner, index = [], [], 0
+            points = dict(inner)
+            for j in bound.get(p, set()):
+                points[j] = 2 * points[j] + 1 if j in points else FIRST_MARK_POINTS
+            new_f, new_inner = [], []
             for j, share in enumerate(f):
-                parts = 2 if j in halves else 1
+                parts = 2 if j in split.get(p, set()) else 1
                 for _ in range(parts):
-                    if j in inner or j in bound.get(p, set()):
-                        new_inner.append(index)
+                    if j in points:
+                        new_inner.append((len(new_f), points[j]))
                     new_f.append(share / parts)
-                    index += 1
             fractions.append(tuple(new_f))
             interior.append(tuple(new_inner))
         return NodeGrid(tuple(fractions), tuple(interior))
@@ -150,6 +171,7 @@ class NodeGrid:
     def to_dict(self) -> dict[str, Any]:
         return {"intervals": list(self.split),
                 "interior_bounded": [len(i) for i in self.interior],
+                "interior_points": [sum(points for _, points in i) for i in self.interior],
                 "smallest_fraction": min(min(f) for f in self.fractions)}
 
 
@@ -236,13 +258,37 @@ WARM_OPTIONS = {
 }
 
 
+def advance(x, xd, xdd, jerk, t):
+    """The triple integrator's state after ``t`` with constant jerk (exact)."""
+    return (x + t * xd + t**2 / 2 * xdd + t**3 / 6 * jerk, xd + t * xdd + t**2 / 2 * jerk,
+            xdd + t * jerk)
+
+
 def _cubic_step(dim: int) -> ca.Function:
     """One interval of the triple integrator, integrated exactly over ``h``."""
     x, xd, xdd, jerk = (ca.SX.sym(k, dim) for k in ("x", "xd", "xdd", "jerk"))
     h = ca.SX.sym("h")
-    return ca.Function("cubic_step", [x, xd, xdd, jerk, h], [ca.vertcat(
-        x + h * xd + h**2 / 2 * xdd + h**3 / 6 * jerk, xd + h * xdd + h**2 / 2 * jerk,
-        xdd + h * jerk)], ["x", "xd", "xdd", "jerk", "h"], ["next"])
+    return ca.Function("cubic_step", [x, xd, xdd, jerk, h], [ca.vertcat(*advance(x, xd, xdd, jerk, h))],
+                       ["x", "xd", "xdd", "jerk", "h"], ["next"])
+
+
+def inside_interval(node: ca.Function, points: int) -> ca.Function:
+    """``node(x, xd, xdd, *extra)`` at ``points`` equally spaced points inside an interval.
+
+    Returns a Function of ``(x, xd, xdd, jerk, h, *extra)``, each extra input with one
+    column per point; each output is the node's, one column per point side by side (so
+    that, mapped over K intervals, it has ``points · K`` columns).
+    """
+    dim = node.size1_in(0)
+    x, xd, xdd, jerk = (ca.SX.sym(k, dim) for k in ("x", "xd", "xdd", "jerk"))
+    h = ca.SX.sym("h")
+    extra = [ca.SX.sym(f"extra{i}", node.size1_in(i), points) for i in range(3, node.n_in())]
+    outs = [node(*advance(x, xd, xdd, jerk, r / (points + 1) * h), *(e[:, r - 1] for e in extra))
+            for r in range(1, points + 1)]
+    outs = [out if isinstance(out, (list, tuple)) else [out] for out in outs]
+    return ca.Function(f"{node.name()}_inside{points}", [x, xd, xdd, jerk, h, *extra],
+                       [ca.cse(ca.horzcat(*[out[k] for out in outs])) if points else
+                        ca.SX(node.size1_out(k), 0) for k in range(node.n_out())])
 
 
 class Transcription:
@@ -393,22 +439,30 @@ class Transcription:
                              int(stats.get("iter_count", -1)), solve_time)
 
     def _violated(self, solution) -> str:
-        """The constraint groups violated most at IPOPT's last iterate (rows are scaled by
-        their limits, so violations compare)."""
+        """The inequality groups (limits, signs of det A and det B …) at or beyond their
+        bounds at IPOPT's last iterate, worst first: what made the problem infeasible.
+        Rows are scaled by their limits, so the excesses compare."""
         g = np.asarray(solution["g"]).ravel()
-        excess = np.maximum(np.concatenate(self._lbg) - g, g - np.concatenate(self._ubg))
-        worst: dict[str, float] = {}
+        lo, hi = np.concatenate(self._lbg), np.concatenate(self._ubg)
+        groups: dict[str, list[float]] = {}
         start = 0
         for name, k in self.names:
-            value = float(np.max(excess[start : start + k], initial=0.0))
-            group = re.sub(r"[\d.]+$", "", name)
-            if value > 1e-6:
-                worst[group] = max(worst.get(group, 0.0), value)
+            rows = slice(start, start + k)
             start += k
-        if not worst:
+            inequality = lo[rows] < hi[rows]
+            if not inequality.any():
+                continue
+            excess = np.maximum(lo[rows] - g[rows], g[rows] - hi[rows])[inequality]
+            active = int(np.count_nonzero(excess > -1e-6))
+            if active:
+                group = groups.setdefault(re.sub(r"[\d.]+$", "", name), [0, -np.inf])
+                group[0] += active
+                group[1] = max(group[1], float(excess.max()))
+        if not groups:
             return ""
-        top = sorted(worst.items(), key=lambda kv: -kv[1])[:3]
-        return "; violated most: " + ", ".join(f"{name} by {value:.3g}" for name, value in top)
+        top = sorted(groups.items(), key=lambda kv: (-kv[1][1], -kv[1][0]))[:3]
+        return "; at or over their bounds: " + ", ".join(
+            f"{name} ({count} rows, by up to {max(excess, 0.0):.3g})" for name, (count, excess) in top)
 
     # ------------------------------------------------------------------ reading
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
+from enum import Enum
 from typing import Callable, Sequence
 
 import numpy as np
@@ -61,7 +62,7 @@ def type2_measures(mechanism: Mechanism, x, q) -> tuple[np.ndarray, np.ndarray, 
     return np.linalg.det(A_t), sigma[:, -1], sigma[:, 0]
 
 
-class CrossingKind:
+class CrossingKind(str, Enum):
     """How a motion meets the Type-2 locus."""
 
     TRANSVERSAL = "transversal"  #: det A changes sign
@@ -76,7 +77,7 @@ class DetectedCrossing:
     ----------
     u : float
         The motion's parameter there (time, or path parameter).
-    kind : str
+    kind : CrossingKind
         :class:`CrossingKind`.
     sigma_min : float
         ``σ_min(A_t)`` at ``u``.
@@ -86,7 +87,7 @@ class DetectedCrossing:
     """
 
     u: float
-    kind: str
+    kind: CrossingKind
     sigma_min: float
     corank: int
 
@@ -181,7 +182,7 @@ def find_crossings(
     return found
 
 
-def _crossing(u: float, kind: str, s_min: float, sigma: np.ndarray, scale: float) -> DetectedCrossing:
+def _crossing(u: float, kind: CrossingKind, s_min: float, sigma: np.ndarray, scale: float) -> DetectedCrossing:
     corank = max(1, int(np.count_nonzero(sigma < TANGENCY_TOLERANCE * scale)))
     return DetectedCrossing(float(u), kind, float(s_min), corank)
 

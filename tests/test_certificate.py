@@ -163,3 +163,14 @@ def test_the_peak_is_found_between_coarse_grid_points(five_bar_rigid, laws):
     grid_peak = np.abs(coarse.motion.tau).max(axis=0)
     np.testing.assert_allclose(coarse.peak_torque, fine.peak_torque, rtol=1e-9)
     assert np.all(coarse.peak_torque >= grid_peak)
+
+
+def test_a_law_that_ends_short_of_the_goal_says_so(five_bar_rigid):
+    """s(t) = 0.6 t² − 0.2 t³ stops at rest at s = 0.8 after 2 s: a finding, not silence."""
+    from optsing import PolynomialLaw, api
+
+    law = PathTrajectory(LINE, PolynomialLaw((0.0, 0.0, 0.6, -0.2), 2.0, "short"), "short")
+    report = api.analyze(five_bar_rigid, [law], settings={"samples": 401})
+    (entry,) = report.summary["trajectories"]
+    assert entry["notes"] == ["ends at s = 0.8, short of the path's goal (s = 1)"]
+    assert entry["verdict"] == "not_passable"  # it crosses s* = 0.5003 at no particular rate

@@ -219,3 +219,36 @@ def test_slow_motion_without_gravity_is_zero_torque(five_bar_rigid):
 def test_bad_arguments(pendulum, call, message):
     with pytest.raises(InputError, match=message):
         call(pendulum)
+
+
+# ------------------------------------------------------------------------ through the API
+
+
+def test_solve_names_the_cause_of_an_infeasible_rest_end(loaded_five_bar, tmp_path):
+    """The issue's case: no IPOPT run of 16 s ending in 'Infeasible_Problem_Detected', but
+    the drive, the end and the torque it needs; only result.json is written."""
+    import json
+
+    from optsing import LinePath, api, rest_to_rest_quintic
+
+    report = api.solve(loaded_five_bar, LinePath(*LINE), rest_to_rest_quintic(2.0),
+                       torque_limit=6.0, out_dir=tmp_path / "out")
+    assert report.status.value == "infeasible" and not report.success
+    assert "holding the goal (-0.06, 0.14) at rest needs 38.9 N·m on q1" in report.reason
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["result.json"]
+    written = json.loads((tmp_path / "out" / "result.json").read_text())
+    assert written["status"] == "infeasible" and "q1" in written["reason"]
+    free = api.solve_free_path(loaded_five_bar, *LINE, rest_to_rest_quintic(2.0), torque_limit=6.0)
+    assert free.status.value == "infeasible" and "on q1" in free.reason
+
+
+def test_an_infeasible_solve_names_the_limits_at_their_bounds(five_bar_rigid):
+    from optsing import LinePath, paper_method_law
+    from optsing.ocp import Objective, PathOcp
+
+    line = LinePath((0.1, 0.345), (-0.1, 0.145))
+    guess = paper_method_law(five_bar_rigid, line, 2.0, 1.0, 1.0).law
+    result = PathOcp(five_bar_rigid, line, torque_limit=0.05, nodes=40,
+                     objective=Objective(effort=1.0), final_time=2.0).solve(guess)
+    assert result.status.value == "infeasible"
+    assert "at or over their bounds: torque_limit (" in result.message

@@ -234,10 +234,13 @@ class OcpPlanner:
         return sorted(c for c, peak in cells.items() if peak < 1.0 - SWITCH_SLACK)
 
 
-def _guess_law(mechanism: Mechanism, initial_guess):
+def _inputs(mechanism, limits, limit_values, ocp_options, refinement, initial_guess):
+    """The planning commands' inputs, validated: limits, OCP options, refinement policy,
+    and the guess's time law (a law built on a path gives its ``s(t)``)."""
     if isinstance(initial_guess, PaperMethodRequest):
-        return initial_guess.resolve(mechanism)[0].law
-    return initial_guess
+        initial_guess = initial_guess.resolve(mechanism)[0].law
+    return (DriveLimits.resolve(mechanism, limits=limits, **limit_values), dict(ocp_options or {}),
+            _policy(refinement), getattr(initial_guess, "law", initial_guess))
 
 
 def _policy(refinement: RefinementPolicy | Mapping[str, Any] | None) -> RefinementPolicy:
@@ -290,9 +293,8 @@ def solve(
     -------
     PlanReport
     """
-    limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
-    options, policy = dict(ocp_options or {}), _policy(refinement)
-    law = _guess_law(mechanism, initial_guess)
+    limits, options, policy, law = _inputs(mechanism, limits, limit_values, ocp_options,
+                                           refinement, initial_guess)
     first = PathOcp(mechanism, path, limits, **options)
     cause = _rest_cause(mechanism, limits, path(0.0), path(1.0), options.get("start"),
                         options.get("end"))
@@ -394,9 +396,8 @@ def solve_free_path(
     -------
     PlanReport
     """
-    limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
-    options, policy = dict(ocp_options or {}), _policy(refinement)
-    law = getattr(_guess_law(mechanism, initial_guess), "law", _guess_law(mechanism, initial_guess))
+    limits, options, policy, law = _inputs(mechanism, limits, limit_values, ocp_options,
+                                           refinement, initial_guess)
     cause = _rest_cause(mechanism, limits, start, goal)
     if cause is not None:
         return plan_report("solve", mechanism, cause, {"mode": "free_path"}, limits, None, None,

@@ -27,9 +27,9 @@ from ..mechanism import Mechanism
 from ..singularity import CrossingKind, find_crossings
 from ..trajectory import PiecewisePolynomialTrajectory, Trajectory
 from .guess import multipliers
-from .result import OcpNodes, OcpResult, OcpStatus
-from .terms import Objective, PhaseValues, bounds_for
-from .transcription import NodeGrid, Transcription, inside_interval, ipopt_options
+from .result import OcpResult, OcpStatus
+from .terms import Objective, bounds_for
+from .transcription import NodeGrid, Transcription, inside_interval
 
 __all__ = ["FreePathOcp"]
 
@@ -197,7 +197,7 @@ class FreePathOcp:
             direction = (self.goal - self.start) / np.linalg.norm(self.goal - self.start)
             normal = np.linalg.svd(direction[None, :])[2][1:]  # (m-1, m), orthonormal
         terms = self.objective.terms(self.jerk_regularization)
-        objective, tau_crossing, torque_nodes = 0, None, []
+        tau_crossing = None
         for p, phase in enumerate(nlp.phases):
             X, Xd, Xdd, J, N = phase.X, phase.Xd, phase.Xdd, phase.J, phase.N
             idx = nlp.off_locus(p)
@@ -239,14 +239,9 @@ class FreePathOcp:
             if self.fixed_line:
                 nlp.constrain(ca.mtimes(ca.DM(normal), X - ca.repmat(ca.DM(self.start), 1, N + 1)),
                               0, 0, f"on_line{p}")
-            tau = ca.horzcat(*tau_nodes)
-            objective += sum(term.cost(PhaseValues(phase.T, phase.H, J, tau)) for term in terms)
-            torque_nodes.extend(tau_nodes if p == 0 else tau_nodes[1:])
+            nlp.account(phase, terms, tau_nodes, p == 0)
         nlp.fix_ends((self.start, *self.start_state), (self.goal, *self.end_state))
-        if self.final_time is not None:
-            nlp.constrain(nlp.duration, self.final_time, self.final_time, "final_time")
-        nlp.expose("tau", ca.horzcat(*torque_nodes))
-        nlp.set_objective(objective, ipopt_options(self.ipopt_options))
+        nlp.close(self.final_time, self.ipopt_options)
         self._built[grid] = nlp
         return nlp
 
@@ -288,23 +283,10 @@ class FreePathOcp:
                 nlp.layout.put(w0, f"ts{p}", np.linalg.svd(A)[2][-1])
                 nlp.layout.put(w0, f"lam{p}", multipliers(mech, guess, [breaks[p + 1]])[0])
         outcome = nlp.solve(w0)
-        breaks_out, coefficients, nodes = nlp.pieces(outcome.w)
-        T = nlp.phase_durations(outcome.w)
         trajectory = None
         if outcome.status is OcpStatus.SOLVED:
+            breaks_out, coefficients, _ = nlp.pieces(outcome.w)
             trajectory = PiecewisePolynomialTrajectory(breaks_out, coefficients, "free_path")
         poses = [nlp.layout.read(outcome.w, f"x{p}")[:, -1] for p in range(self.phases - 1)]
-        return OcpResult(
-            status=outcome.status, success=outcome.status is OcpStatus.SOLVED,
-            message=outcome.message, ipopt_status=outcome.ipopt_status,
-            iterations=outcome.iterations, build_time=nlp.build_time,
-            solve_time=outcome.solve_time, objective=outcome.objective, duration=float(T.sum()),
-            phase_durations=T, law=None, trajectory=trajectory,
-            nodes=OcpNodes(t=nodes["t"], coordinate=nodes["coordinate"], rate=nodes["rate"],
-                           acceleration=nodes["acceleration"], jerk=nodes["jerk"],
-                           tau=nlp.output("tau", outcome.w).T,
-                           crossing_times=np.cumsum(T)[:-1],
-                           crossing_poses=np.array(poses).reshape(-1, self.mechanism.m)),
-            grid=grid, problem=self,
-            warm_start={"x": outcome.w, "lam_x": outcome.lam_x, "lam_g": outcome.lam_g},
-        )
+        return nlp.result(outcome, self, None, trajectory,
+                          np.array(poses).reshape(-1, self.mechanism.m))

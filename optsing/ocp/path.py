@@ -54,9 +54,9 @@ from ..mechanism import Mechanism
 from ..singularity import CrossingKind, PathModel, find_crossings
 from ..trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw, Trajectory
 from .guess import multipliers
-from .result import REST, BoundaryState, OcpNodes, OcpResult, OcpStatus
-from .terms import Objective, PhaseValues, bounds_for
-from .transcription import NodeGrid, Transcription, advance, inside_interval, ipopt_options
+from .result import REST, BoundaryState, OcpResult, OcpStatus
+from .terms import Objective, bounds_for
+from .transcription import NodeGrid, Transcription, advance, inside_interval
 
 __all__ = ["ConditionForm", "PathOcp", "solve_path_ocp"]
 #: The limits a fixed-path OCP bounds (joint ranges are checks of the path).
@@ -256,7 +256,7 @@ class PathOcp:
         nlp = Transcription("path_ocp", 1, grid, extra)
         edges = [0.0, *self.crossings, 1.0]
         terms = self.objective.terms(self.jerk_regularization)
-        objective, tau_crossing, torque_nodes = 0, None, []
+        tau_crossing = None
         for p, phase in enumerate(nlp.phases):
             S, Sd, Sdd, J, H, N = phase.X, phase.Xd, phase.Xdd, phase.J, phase.H, phase.N
             nlp.bound(f"x{p}", edges[p], edges[p + 1])  # s within the phase
@@ -308,16 +308,9 @@ class PathOcp:
                 if key in self.bounds:
                     for k, row in enumerate(rows):
                         nlp.constrain(*self.bounds[key].rows(row, self.limits), f"{key}{p}.{k}")
-            phase_values = PhaseValues(phase.T, H, J, ca.horzcat(*tau_nodes))
-            objective += sum(term.cost(phase_values) for term in terms)
-            # One column per node of the motion: a phase after the first starts on the
-            # crossing that ended the one before.
-            torque_nodes.extend(tau_nodes if p == 0 else tau_nodes[1:])
+            nlp.account(phase, terms, tau_nodes, p == 0)
         nlp.fix_ends((0.0, self.start.sd, self.start.sdd), (1.0, self.end.sd, self.end.sdd))
-        if self.final_time is not None:
-            nlp.constrain(nlp.duration, self.final_time, self.final_time, "final_time")
-        nlp.expose("tau", ca.horzcat(*torque_nodes))
-        nlp.set_objective(objective, ipopt_options(self.ipopt_options))
+        nlp.close(self.final_time, self.ipopt_options)
         self._built[grid] = nlp
         return nlp
 
@@ -397,28 +390,14 @@ class PathOcp:
         return w0
 
     def _result(self, nlp: Transcription, outcome) -> OcpResult:
-        breaks, coefficients, nodes = nlp.pieces(outcome.w)
-        T = nlp.phase_durations(outcome.w)
-        crossing_times = np.cumsum(T)[:-1]
         law = trajectory = None
         if outcome.status is OcpStatus.SOLVED:
+            breaks, coefficients, _ = nlp.pieces(outcome.w)
             law = PiecewisePolynomialLaw(breaks, tuple(map(tuple, coefficients[:, :, 0])), "optimal")
             trajectory = PathTrajectory(self.path, law, "optimal")
-        return OcpResult(
-            status=outcome.status, success=outcome.status is OcpStatus.SOLVED,
-            message=outcome.message, ipopt_status=outcome.ipopt_status,
-            iterations=outcome.iterations, build_time=nlp.build_time,
-            solve_time=outcome.solve_time, objective=outcome.objective, duration=float(T.sum()),
-            phase_durations=T, law=law, trajectory=trajectory,
-            nodes=OcpNodes(
-                t=nodes["t"], coordinate=nodes["coordinate"], rate=nodes["rate"],
-                acceleration=nodes["acceleration"], jerk=nodes["jerk"],
-                tau=nlp.output("tau", outcome.w).T, crossing_times=crossing_times,
-                crossing_poses=np.atleast_2d(self.path(np.asarray(self.crossings))).reshape(
-                    len(self.crossings), self.mechanism.m)),
-            grid=nlp.grid, problem=self,
-            warm_start={"x": outcome.w, "lam_x": outcome.lam_x, "lam_g": outcome.lam_g},
-        )
+        poses = np.atleast_2d(self.path(np.asarray(self.crossings))).reshape(
+            len(self.crossings), self.mechanism.m)
+        return nlp.result(outcome, self, law, trajectory, poses)
 
 
 def solve_path_ocp(

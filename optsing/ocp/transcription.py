@@ -29,7 +29,8 @@ from typing import Any, Sequence
 import casadi as ca
 import numpy as np
 
-from .result import OcpStatus
+from .result import OcpNodes, OcpResult, OcpStatus
+from .terms import PhaseValues
 
 __all__ = ["Layout", "NodeGrid", "Phase", "SolverOutcome", "Transcription", "ipopt_options",
            "advance", "inside_interval"]
@@ -307,7 +308,7 @@ class Transcription:
 
     def __init__(self, name: str, dim: int, grid: NodeGrid,
                  extra: Sequence[tuple[str, int, int]] = ()) -> None:
-        started = time.perf_counter()
+        self._started = time.perf_counter()
         self.name, self.dim, self.grid = name, dim, grid
         layout = self.layout = Layout()
         for p, N in enumerate(grid.split):
@@ -337,9 +338,10 @@ class Transcription:
             self.phases.append(Phase(X, Xd, Xdd, J, H, H[:, 0] / f[0], f))
         self._solvers: dict[bool, Any] = {}
         self._outputs: dict[str, Any] = {}
-        self._objective = None
+        self._objective: Any = 0
+        self._torque_nodes: list[Any] = []
         self._options: dict[str, Any] = {}
-        self.build_time = time.perf_counter() - started
+        self.build_time = 0.0  #: s, from here to close()
 
     # ------------------------------------------------------------------ building
 
@@ -400,21 +402,39 @@ class Transcription:
 
     # ------------------------------------------------------------------ solving
 
-    def set_objective(self, objective, options: dict[str, Any]) -> None:
-        self._objective, self._options = objective, dict(options)
+    def account(self, phase: Phase, terms: Sequence[Any], tau_nodes: Sequence[Any], first: bool) -> None:
+        """Add a phase's objective terms, and its efforts at its nodes (``tau_nodes``, one
+        block per run of nodes, the crossing nodes' one-sided limits included) to the
+        motion's; a phase after the first starts on the crossing node that ended the one
+        before, counted once."""
+        self._objective += sum(term.cost(PhaseValues(phase.T, phase.H, phase.J, ca.horzcat(*tau_nodes)))
+                               for term in terms)
+        self._torque_nodes.extend(tau_nodes if first else tau_nodes[1:])
+
+    def close(self, final_time: float | None, options: dict[str, Any]) -> None:
+        """The last rows (a fixed duration) and IPOPT's options: the NLP is complete."""
+        if final_time is not None:
+            self.constrain(self.duration, final_time, final_time, "final_time")
+        self.expose("tau", ca.horzcat(*self._torque_nodes))
+        self._options = ipopt_options(options)
+        self.build_time = time.perf_counter() - self._started
 
     def _solver(self, warm: bool):
+        """IPOPT on this NLP, made once (and once more with warm-start options); the time
+        it takes counts as building."""
         if warm not in self._solvers:
+            started = time.perf_counter()
             nlp = {"x": self.w, "f": self._objective, "g": ca.vertcat(*self._g)}
             options = {**self._options, **(WARM_OPTIONS if warm else {})}
             self._solvers[warm] = ca.nlpsol(f"{self.name}{'_warm' if warm else ''}", "ipopt",
                                             nlp, options)
+            self.build_time += time.perf_counter() - started
         return self._solvers[warm]
 
     def solve(self, w0: np.ndarray, warm: dict[str, np.ndarray] | None = None) -> SolverOutcome:
         """Run IPOPT from ``w0`` (or from a warm start's primal and dual values)."""
-        started = time.perf_counter()
         solver = self._solver(warm is not None)
+        started = time.perf_counter()
         args = {"x0": w0, "lbx": self.lbw, "ubx": self.ubw,
                 "lbg": np.concatenate(self._lbg), "ubg": np.concatenate(self._ubg)}
         if warm is not None:
@@ -499,6 +519,23 @@ class Transcription:
         breaks = tuple(np.concatenate(t))
         nodes = {"t": np.asarray(breaks), **{k: np.concatenate(v) for k, v in values.items()}}
         return breaks, np.concatenate(pieces), nodes
+
+    def result(self, outcome: SolverOutcome, problem, law, trajectory, crossing_poses) -> OcpResult:
+        """The problem's result from IPOPT's outcome (``law`` and ``trajectory`` None
+        unless it converged)."""
+        _, _, nodes = self.pieces(outcome.w)
+        T = self.phase_durations(outcome.w)
+        return OcpResult(
+            status=outcome.status, success=outcome.status is OcpStatus.SOLVED,
+            message=outcome.message, ipopt_status=outcome.ipopt_status,
+            iterations=outcome.iterations, build_time=self.build_time,
+            solve_time=outcome.solve_time, objective=outcome.objective, duration=float(T.sum()),
+            phase_durations=T, law=law, trajectory=trajectory,
+            nodes=OcpNodes(tau=self.output("tau", outcome.w).T, crossing_times=np.cumsum(T)[:-1],
+                           crossing_poses=crossing_poses, **nodes),
+            grid=self.grid, problem=problem,
+            warm_start={"x": outcome.w, "lam_x": outcome.lam_x, "lam_g": outcome.lam_g},
+        )
 
     def guess(self, w0: np.ndarray, p: int, t: np.ndarray, X, Xd, Xdd) -> None:
         """Put a guess sampled at phase ``p``'s node times ``t`` (values of shape

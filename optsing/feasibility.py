@@ -358,7 +358,7 @@ def check_slow_motion(
 
 
 def path_range_violation(mechanism: Mechanism, path: GeometricPath, limits: DriveLimits,
-                      samples: int = 2001) -> dict[str, Any] | None:
+                         samples: int = 2001, tolerance: float = 1e-3) -> dict[str, Any] | None:
     """Where a fixed path first leaves a joint range, or None if it stays inside them all.
 
     Parameters
@@ -369,6 +369,9 @@ def path_range_violation(mechanism: Mechanism, path: GeometricPath, limits: Driv
         Its ``joint_range`` and ``passive_joint_range`` are checked.
     samples : int, optional
         Uniform samples of ``s``.
+    tolerance : float, optional
+        A value is outside when beyond a bound by more than this fraction of the range's
+        width (the certificate's default limit tolerance).
 
     Returns
     -------
@@ -388,7 +391,8 @@ def path_range_violation(mechanism: Mechanism, path: GeometricPath, limits: Driv
         for name, bounds in limits.passive_joint_range.items():
             columns.append((name, values[:, mechanism.passive_joint_names.index(name)], bounds))
     for name, value, (lo, hi) in columns:
-        outside = np.flatnonzero((value < lo) | (value > hi))
+        slack = tolerance * (hi - lo)  # as the certificate judges a range
+        outside = np.flatnonzero((value < lo - slack) | (value > hi + slack))
         if outside.size:
             k = outside[0]
             return {"joint": name, "s": float(s[k]), "pose": xs[k], "value": float(value[k]),

@@ -43,10 +43,24 @@ RANGE_LIMITS = ("joint_range", "passive_joint_range")
 LIMIT_NAMES = RATE_LIMITS + RANGE_LIMITS
 
 
+def _numbers(value, name: str) -> np.ndarray:
+    """A copy of ``value`` as floats (booleans are not numbers here), or InputError."""
+    flat = np.ravel(np.asarray(value, dtype=object))
+    if any(isinstance(v, (bool, np.bool_)) for v in flat):
+        raise InputError(f"{name}: expected numbers, got a boolean")
+    try:
+        return np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: expected numbers, got {value!r}") from None
+
+
 def _rate(value, name: str, n: int) -> np.ndarray | None:
     if value is None:
         return None
-    array = np.asarray(value, dtype=float).ravel()
+    array = _numbers(value, name)
+    if array.ndim > 1:
+        raise InputError(f"{name}: one number, or one per drive (got shape {list(array.shape)})")
+    array = array.ravel()
     if array.size == 1:
         array = np.full(n, float(array[0]))
     if array.size != n:
@@ -58,14 +72,14 @@ def _rate(value, name: str, n: int) -> np.ndarray | None:
 
 
 def _range(value, name: str, count: int, what: str) -> np.ndarray:
-    array = np.asarray(value, dtype=float)
+    array = _numbers(value, name)
     if array.shape == (2,):
         array = np.tile(array, (count, 1))
     if array.shape != (count, 2):
         raise InputError(f"{name}: give [min, max] or one [min, max] per {what} "
                          f"({count}), got shape {list(array.shape)}")
-    if np.any(np.isnan(array)) or np.any(array[:, 0] >= array[:, 1]):
-        raise InputError(f"{name}: each range needs min < max, got {array.tolist()}")
+    if not np.all(np.isfinite(array)) or np.any(array[:, 0] >= array[:, 1]):
+        raise InputError(f"{name}: each range needs finite min < max, got {array.tolist()}")
     array.setflags(write=False)
     return array
 
@@ -153,7 +167,10 @@ class DriveLimits:
         if values.get("joint_range") is not None:
             resolved["joint_range"] = _range(values["joint_range"], "joint_range", n, "drive")
         passive = {}
-        for joint, value in dict(values.get("passive_joint_range") or {}).items():
+        ranges = values.get("passive_joint_range") or {}
+        if not isinstance(ranges, Mapping):
+            raise InputError("passive_joint_range: a mapping {passive joint: [min, max]}")
+        for joint, value in ranges.items():
             if joint not in passive_joints:
                 known = ", ".join(passive_joints) or "none declared"
                 raise InputError(f"passive_joint_range.{joint}: not a passive joint of the "

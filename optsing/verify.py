@@ -372,11 +372,12 @@ def certify(
             keep &= np.abs(grid - report.t) >= window_half
             windows.append((max(0.0, report.t - window_half), min(T, report.t + window_half)))
     peak, peak_times = _refined_peak(mechanism, trajectory, grid, motion.tau, keep)
-    for report in reports:
-        if report.bounded:
-            for limit_value in (report.torque_before, report.torque_after):
-                if limit_value is not None:
-                    peak = np.maximum(peak, np.abs(limit_value))
+    for report in reports:  # a bounded crossing's one-sided limits count, at its time
+        for limit_value in (report.torque_before, report.torque_after):
+            if report.bounded and limit_value is not None:
+                higher = np.abs(limit_value) > peak
+                peak, peak_times = np.where(higher, np.abs(limit_value), peak), np.where(
+                    higher, report.t, peak_times)
     torque = np.where(keep[:, None], np.abs(np.nan_to_num(motion.tau)), 0.0)
     checks = _limit_checks(mechanism, trajectory, limits, settings, motion, detected,
                            torque, peak, peak_times)

@@ -389,7 +389,7 @@ RETIME_BAD = {
     "old-backoffs": ({"retime.max_backoffs": 2},
                      r"'max_backoffs' is now 'refinement: \{max_rounds: \.\.\.\}'"),
     "bad-range": ({"retime.joint_range": [[0.0, 1.0], [2.0, 1.0]]},
-                  r"retime\.joint_range: each range needs min < max"),
+                  r"retime\.joint_range: each range needs finite min < max"),
     "limit-length": ({"retime.torque_limit": [1.0, 1.0, 1.0]}, r"retime\.torque_limit: 3 values for 2 drives"),
     "tiny-grid": ({"retime.grid": 2}, r"retime\.grid: Input should be greater than or equal to 10"),
 }

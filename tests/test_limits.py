@@ -48,7 +48,13 @@ def test_a_mechanism_names_its_drives_and_passive_joints(five_bar_rigid):
     ({"joint_velocity_limit": [1.0, 1.0, 1.0]}, r"joint_velocity_limit: 3 values for 2 drives"),
     ({"joint_acceleration_limit": np.inf}, r"joint_acceleration_limit: every value"),
     ({"joint_deceleration_limit": 1.0}, r"joint_deceleration_limit needs joint_acceleration_limit"),
-    ({"joint_range": [[0.0, 1.0], [1.0, 1.0]]}, r"joint_range: each range needs min < max"),
+    ({"joint_range": [[0.0, 1.0], [1.0, 1.0]]}, r"joint_range: each range needs finite min < max"),
+    ({"joint_range": [-np.inf, 2.5]}, r"joint_range: each range needs finite min < max"),
+    ({"joint_range": [[0, 1], [2]]}, r"joint_range: expected numbers"),
+    ({"torque_limit": "abc"}, r"torque_limit: expected numbers, got 'abc'"),
+    ({"torque_limit": True}, r"torque_limit: expected numbers, got a boolean"),
+    ({"torque_limit": [[1.0, 2.0]]}, r"torque_limit: one number, or one per drive"),
+    ({"passive_joint_range": "elbow_D"}, r"passive_joint_range: a mapping"),
     ({"joint_range": [[0.0, 1.0]]}, r"joint_range: give \[min, max\] or one \[min, max\] per drive"),
     ({"passive_joint_range": {"knee": [0, 1]}}, r"passive_joint_range\.knee: not a passive joint"),
     ({"velocity_limit": 1.0}, r"velocity_limit: not a limit"),
@@ -56,6 +62,13 @@ def test_a_mechanism_names_its_drives_and_passive_joints(five_bar_rigid):
 def test_bad_limits_name_the_field(values, match):
     with pytest.raises(InputError, match=match):
         DriveLimits.resolve(DRIVES, **values)
+
+
+def test_limits_are_copies():
+    values, ranges = np.array([1.0, 2.0]), np.array([[0.0, 1.0], [0.0, 2.0]])
+    limits = DriveLimits.resolve(DRIVES, torque_limit=values, joint_range=ranges)
+    values[0], ranges[0, 0] = 9.0, -5.0  # the caller's arrays stay theirs, and writable
+    assert limits.torque_limit.tolist() == [1.0, 2.0] and limits.joint_range[0, 0] == 0.0
 
 
 def test_back_off_changes_one_limit_alone():
@@ -242,3 +255,81 @@ def test_joint_range_config_cli(tmp_path, capsys):
     assert checks["passive_joint_range"]["margin"][0] >= -1e-3 * width
     assert min(checks["joint_range"]["margin"]) > 0
     assert result["refinement"] and result["planned_limits"] == result["limits"]
+
+
+# ------------------------------------------------------------------------ the loop itself
+
+
+class _StubPlanner:
+    """Plans whose success and certificate a test dictates, round by round."""
+
+    def __init__(self, script):
+        self.script, self.lasts = list(script), []
+
+    def plan(self, settings):
+        from types import SimpleNamespace
+
+        ok, verdict = self.script[settings]
+        return SimpleNamespace(success=ok, status="solved" if ok else "failed", message="stub",
+                               duration=2.0 - 0.1 * settings, trajectory=None, verdict=verdict)
+
+    def certify(self, result):
+        from types import SimpleNamespace
+
+        exceeded = {} if result.verdict is not Verdict.LIMITS_EXCEEDED else {"torque_limit": SimpleNamespace(
+            peak=np.array([1.1]), limit=np.array([1.0]), overshoot_times=np.array([0.5]))}
+        return SimpleNamespace(verdict=result.verdict, exceeded=exceeded, crossings=[],
+                               passable=result.verdict is Verdict.PASSABLE,
+                               peak_torque=np.array([1.0]))
+
+    def refine(self, settings, result, certificate, last=False):
+        from optsing.api import Change
+
+        self.lasts.append(last)
+        return Change(settings + 1, f"round {settings + 1}") if settings + 1 < len(self.script) else None
+
+
+def test_a_failed_later_round_keeps_the_certified_plan():
+    stub = _StubPlanner([(True, Verdict.PASSABLE), (True, Verdict.PASSABLE), (False, None)])
+    outcome = api.certify_and_refine(stub, 0, max_rounds=4)
+    assert outcome.success and outcome.result.duration == pytest.approx(1.9)
+    assert "round 1" in outcome.reason and len(outcome.rounds) == 3
+    assert outcome.rounds[-1].status == "failed"
+
+
+def test_the_last_change_is_told_so():
+    stub = _StubPlanner([(True, Verdict.LIMITS_EXCEEDED)] * 5)
+    outcome = api.certify_and_refine(stub, 0, max_rounds=3)
+    assert stub.lasts == [False, False, True]
+    assert outcome.status.value == "rejected" and len(outcome.rounds) == 4
+
+
+@pytest.mark.parametrize("grid, refinement", [(40, None), (40, {"max_added_nodes": 10})])
+def test_retime_splits_a_segment_where_a_drive_turns(grid, refinement):
+    """Where q'_i changes sign inside a segment, |q̇_i| turns from shrinking (bound d_i) to
+    growing (bound a_i) between grid points: one grid point at the zero certifies it."""
+    from optsing.config import SolveConfig, load_config
+
+    robot, path = load_config("configs/three_rpr_min_time.yaml", SolveConfig)._build_mechanism_path()
+    report = api.retime(robot, path, grid=grid, joint_acceleration_limit=2.0,
+                        joint_deceleration_limit=0.5, refinement=refinement)
+    assert report.success and report.backoffs == 0 and report.summary["nodes_added"] == 1
+
+
+def test_a_warm_start_from_another_problem_starts_from_its_law(five_bar_rigid):
+    guess = paper_method_law(five_bar_rigid, LINE, 2.0, 1.0, 1.0).law
+    other = PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, nodes=30).solve(guess)
+    limited = PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, nodes=30, joint_velocity_limit=5.0)
+    again = limited.solve(warm_start=other)  # other rows: its duals do not fit
+    # Its law's phase durations split the 30 nodes anew (the velocity limit does not bind).
+    assert again.success and again.duration == pytest.approx(other.duration, rel=2e-4)
+    assert again.grid != other.grid or again.duration == pytest.approx(other.duration, rel=1e-8)
+
+
+def test_free_path_input_errors_are_input_errors(tmp_path, capsys):
+    data = yaml.safe_load(open("configs/five_bar_free_path.yaml"))
+    data["free_path"]["crossings"] = 2
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(data))
+    assert main(["solve", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "o")]) == 2
+    assert "must be 1 plus an even number, got 2" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()

@@ -166,50 +166,57 @@ class OcpPlanner:
     def certify(self, result: OcpResult) -> Certificate:
         return certify(self.mechanism, result.trajectory, self.limits, self.settings, name=self.name)
 
-    def refine(self, settings: OcpSettings, result: OcpResult, certificate: Certificate) -> Change | None:
+    def refine(self, settings: OcpSettings, result: OcpResult, certificate: Certificate,
+               last: bool = False) -> Change | None:
         grid, durations = result.grid, result.phase_durations
         problem = self.problem(settings.limits)
-        first = getattr(problem, "nodes")
-        budget = first if self.policy.max_added_nodes is None else self.policy.max_added_nodes
-        added = grid.intervals - first
-        split: dict[int, set[int]] = {}
-        bound: dict[int, set[int]] = {}
+        budget = problem.nodes if self.policy.max_added_nodes is None else self.policy.max_added_nodes
+        added = grid.intervals - problem.nodes
+        split: set[tuple[int, int]] = set()
+        bound: set[tuple[int, int]] = set()
         done, stuck = [], []
         for name, check in certificate.exceeded.items():
             cells = sorted({grid.locate(float(t), durations) for t in check.overshoot_times})
             inside = name in problem.interior_limits and self.policy.mode is RefineMode.INTERIOR
-            # Intervals bounded inside already are halved.
-            to_bound = [c for c in cells if inside and c[1] not in grid.interior[c[0]]]
+            # Intervals bounded inside already are bounded more densely (interior mode),
+            # the others halved.
+            to_bound = [c for c in cells if inside]
             to_split = [c for c in cells if c not in to_bound]
+            fresh = set(to_split) - split
             span = f"t = {check.overshoot_times.min():.4g}…{check.overshoot_times.max():.4g} s"
-            if not cells or added + len(to_split) > budget:
+            if last or not cells or added + len(fresh) > budget:
                 stuck.append(name)
                 continue
-            for p, j in to_bound:
-                bound.setdefault(p, set()).add(j)
-            for p, j in to_split:
-                split.setdefault(p, set()).add(j)
-            added += len(to_split)
+            bound.update(to_bound)
+            split.update(fresh)
+            added += len(fresh)
             done.append(f"{name} exceeded in {len(cells)} interval(s) ({span}): "
                         + ", ".join(part for part in (
                             f"bounded inside {len(to_bound)}" if to_bound else "",
                             f"halved {len(to_split)}" if to_split else "") if part))
-        switched = None
-        if not certificate.exceeded and self.policy.mode is RefineMode.NODES:
-            switches = self._switches(problem, result, certificate, settings)
-            switched = result.duration
+        switched = settings.switched_from
+        if not certificate.exceeded and self.policy.mode is RefineMode.NODES and not last:
+            switches = set(self._switches(problem, result, certificate, settings))
             if switches and added + len(switches) <= budget:
-                for p, j in switches:
-                    split.setdefault(p, set()).add(j)
+                split.update(switches)
+                switched = result.duration
                 done.append(f"no drive at its limit in {len(switches)} interval(s) (the "
                             "switches): halved")
         planned, tightened = backed_off(settings.limits, certificate, stuck)
         if not done and not tightened:
             return None
-        new_grid = grid.refined(split, bound)
+
+        def by_phase(cells):
+            out: dict[int, set[int]] = {}
+            for p, j in cells:
+                out.setdefault(p, set()).add(j)
+            return out
+
+        new_grid = grid.refined(by_phase(split), by_phase(bound))
         guess = result.law if result.law is not None else result.trajectory
         return Change(OcpSettings(new_grid, planned, guess, switched),
-                      "; ".join(done + tightened), new_grid.intervals - grid.intervals, tuple(stuck))
+                      "; ".join(done + list(tightened.values())),
+                      new_grid.intervals - grid.intervals, tuple(tightened))
 
     @staticmethod
     def _switches(problem, result: OcpResult, certificate: Certificate, settings: OcpSettings
@@ -402,10 +409,10 @@ def solve_free_path(
     if cause is not None:
         return plan_report("solve", mechanism, cause, {"mode": "free_path"}, limits, None, None,
                            out_dir, config)
-    checked = certification_settings(settings)
-    planner = OcpPlanner(mechanism, lambda planned: FreePathOcp(mechanism, start, goal, planned,
-                                                                 **options),
-                         limits, checked, policy, "free_path")
+    first = FreePathOcp(mechanism, start, goal, limits, **options)  # bad input: before any bow
+    planner = OcpPlanner(mechanism, lambda planned: first if planned == limits else
+                         FreePathOcp(mechanism, start, goal, planned, **options),
+                         limits, certification_settings(settings), policy, "free_path")
     optima, best = [], None
     for bow in bows:
         path = LinePath(tuple(start), tuple(goal)) if bow == 0 else BowedPath(tuple(start), tuple(goal), bow)

@@ -21,6 +21,7 @@ from typing import Any, Generic, Protocol, TypeVar
 
 import numpy as np
 
+from ..errors import InputError
 from ..limits import RATE_LIMITS, DriveLimits
 from ..verify import Certificate, Verdict
 
@@ -209,14 +210,22 @@ class Planner(Protocol[Settings]):
     def certify(self, result: Any) -> Certificate:
         """The certificate of a plan, against the limits the user asked for."""
 
-    def refine(self, settings: Settings, result: Any, certificate: Certificate) -> Change | None:
+    def refine(self, settings: Settings, result: Any, certificate: Certificate,
+               last: bool = False) -> Change | None:
         """Settings that fix the certificate's overshoots (or, for a certified plan, that
-        improve it where the certificate shows it pays), or None to stop."""
+        improve it where the certificate shows it pays), or None to stop. With ``last``,
+        no round follows the change's: back the exceeded limits off rather than refine."""
 
 
 def certify_and_refine(planner: Planner[Settings], settings: Settings,
                        max_rounds: int = 4) -> Refinement[Settings]:
     """Plan, certify, and refine where the certificate asks, up to ``max_rounds`` times.
+
+    The last change allowed is told so (``last=True``): a planner then backs off what it
+    would refine, so that the rounds end in a certified plan where one exists. A later
+    round that fails (the solver, or a guess the refined problem refuses) or ends
+    uncertified never replaces a certified plan of an earlier round: that one is returned,
+    with the later rounds reported.
 
     Parameters
     ----------
@@ -231,13 +240,20 @@ def certify_and_refine(planner: Planner[Settings], settings: Settings,
     Refinement
     """
     rounds: list[Round] = []
+    best: tuple[int, Refinement] | None = None  # the latest certified plan and its round
     while True:
-        result = planner.plan(settings)
+        try:
+            result = planner.plan(settings)
+        except InputError as exc:
+            if best is None:  # the first round's input is the user's: bad input
+                raise
+            result = PlanFailure(PlanStatus.FAILED, f"a refined problem was refused: {exc}")
         status = PlanStatus(getattr(result.status, "value", result.status))
         stats = {key: getattr(result, key, 0) for key in ("iterations", "build_time", "solve_time")}
         if not result.success:
             rounds.append(Round(len(rounds), status.value, None, None, {}, **stats))
-            return Refinement(result, None, settings, rounds, status, result.message)
+            return _ended(best, rounds) or Refinement(result, None, settings, rounds, status,
+                                                      result.message)
         certificate = planner.certify(result)
         overshoots = {name: {"peak": check.peak.tolist(), "limit": check.limit.tolist(),
                              "where": [float(check.overshoot_times.min()),
@@ -247,18 +263,33 @@ def certify_and_refine(planner: Planner[Settings], settings: Settings,
         this = Round(len(rounds), status.value, float(result.duration), certificate.verdict.value,
                      overshoots, **stats)
         # A planner may refine a certified plan too (more nodes where they pay), not one
-        # whose crossing is unbounded: no refinement of the nodes makes that bounded.
+        # with an unbounded crossing: no refinement of the nodes makes that bounded.
         change = None
-        if certificate.verdict is not Verdict.NOT_PASSABLE and len(rounds) < max_rounds:
-            change = planner.refine(settings, result, certificate)
+        bounded = all(c.bounded for c in certificate.crossings)
+        if bounded and len(rounds) < max_rounds:
+            change = planner.refine(settings, result, certificate,
+                                    last=len(rounds) == max_rounds - 1)
         if change is None:
             rounds.append(this)
             status, reason = _judge(certificate, rounds)
-            return Refinement(result, certificate, settings, rounds, status, reason)
+            outcome = Refinement(result, certificate, settings, rounds, status, reason)
+            return outcome if outcome.success else (_ended(best, rounds) or outcome)
+        if certificate.passable:
+            best = (this.index, Refinement(result, certificate, settings, [],
+                                           *_judge(certificate, rounds + [this])))
         logger.info("round %d: %s", this.index, change.description)
         rounds.append(Round(**{**this.__dict__, "change": change.description,
                                "nodes_added": change.nodes_added}))
         settings = change.settings
+
+
+def _ended(best: tuple[int, Refinement] | None, rounds: list[Round]) -> Refinement | None:
+    """The latest certified plan, with every round (the later, worse ones included)."""
+    if best is None:
+        return None
+    index, kept = best
+    return Refinement(kept.result, kept.certificate, kept.settings, rounds, kept.status,
+                      f"{kept.reason} (round {index}; the rounds after it did not improve it)")
 
 
 def _judge(certificate: Certificate, rounds: list[Round]) -> tuple[PlanStatus, str]:
@@ -273,15 +304,16 @@ def _judge(certificate: Certificate, rounds: list[Round]) -> tuple[PlanStatus, s
                       + (f", {added} node(s) added" if added else ""))
 
 
-def backed_off(planned: DriveLimits, certificate: Certificate, names) -> tuple[DriveLimits, list[str]]:
+def backed_off(planned: DriveLimits, certificate: Certificate, names
+               ) -> tuple[DriveLimits, dict[str, str]]:
     """The planned limits with each of ``names`` (rate limits the certificate finds
-    exceeded) tightened by its overshoot; and what was tightened."""
-    tightened = []
+    exceeded) tightened by its overshoot; and what was tightened, by name."""
+    tightened = {}
     for name in names:
         check = certificate.checks.get(name)
         if name not in RATE_LIMITS or check is None or not check.exceeded:
             continue
         ratio = np.maximum(check.peak / check.limit, 1.0)
         planned = planned.with_limit(name, getattr(planned, name) / ratio * (1.0 - BACKOFF_MARGIN))
-        tightened.append(f"{name} backed off by {float(ratio.max()):.6g}")
+        tightened[name] = f"{name} backed off by {float(ratio.max()):.6g}"
     return planned, tightened

@@ -7,9 +7,10 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
+from scipy.optimize import brentq
 
 from ..feasibility import check_path_ranges, check_slow_motion
-from ..limits import DriveLimits
+from ..limits import RATE_LIMITS, DriveLimits
 from ..mechanism import Mechanism
 from ..retime import RetimeFailure, RetimeResult, retime as retime_path
 from ..singularity import PathModel
@@ -24,10 +25,12 @@ __all__ = ["retime"]
 
 @dataclass(frozen=True)
 class RetimeSettings:
-    """One round of a re-timing: the grid in ``s`` and the planned limits."""
+    """One round of a re-timing: the grid in ``s`` (intervals, or the points), the planned
+    limits, and how many grid points the rounds before added."""
 
     grid: Any
     limits: DriveLimits
+    added: int = 0
 
 
 class RetimePlanner:
@@ -56,31 +59,42 @@ class RetimePlanner:
         return certify(self.mechanism, result.trajectory, self.limits, self.settings,
                        name="retimed")
 
-    def refine(self, settings: RetimeSettings, result: RetimeResult, certificate: Certificate
-               ) -> Change | None:
+    def _split_point(self, s: np.ndarray, k: int, limit: str) -> float:
+        """Where segment ``k`` is split: for an acceleration or deceleration limit, at a
+        zero of some ``q'_i`` inside it (there ``|q̇_i|`` turns from shrinking to growing,
+        and the bound from ``d_i`` to ``a_i``: toppra sees the sign only at grid points);
+        else, and without one, at its middle."""
+        if limit in ("joint_acceleration_limit", "joint_deceleration_limit"):
+            dq = self.model.evaluate(s[k:k + 2])["dq"]
+            for i in np.flatnonzero(np.sign(dq[0]) * np.sign(dq[1]) < 0):
+                return float(brentq(lambda v: self.model.evaluate([v])["dq"][0, i], s[k], s[k + 1]))
+        return 0.5 * (s[k] + s[k + 1])
+
+    def refine(self, settings: RetimeSettings, result: RetimeResult, certificate: Certificate,
+               last: bool = False) -> Change | None:
         s, crossings = result.grid, result.coefficients.crossing_index
-        first = self.budget
-        added = s.size - 1 - first - len(crossings)
-        new_points, done, stuck = [], [], []
+        new_points: set[float] = set()
+        done, stuck = [], []
         for name, check in certificate.exceeded.items():
             where = np.asarray(result.trajectory.path_parameter(check.overshoot_times))
             segments = sorted({int(np.clip(np.searchsorted(s, v) - 1, 0, s.size - 2))
                                for v in np.atleast_1d(where)})
             near = [k for k in segments if any(k in (c - 1, c) for c in crossings)]
-            if segments and not near and added + len(segments) <= first:
-                new_points.extend(0.5 * (s[k] + s[k + 1]) for k in segments)
-                added += len(segments)
-                done.append(f"{name} exceeded in {len(segments)} segment(s) (s = "
-                            f"{s[segments[0]]:.4g}…{s[segments[-1] + 1]:.4g}): halved")
-            else:
+            points = {self._split_point(s, k, name) for k in segments} - new_points
+            if (last or not segments or near or name not in RATE_LIMITS
+                    or settings.added + len(new_points) + len(points) > self.budget):
                 stuck.append(name)
+                continue
+            new_points |= points
+            done.append(f"{name} exceeded in {len(segments)} segment(s) (s = "
+                        f"{s[segments[0]]:.4g}…{s[segments[-1] + 1]:.4g}): split")
         planned_limits, tightened = backed_off(settings.limits, certificate, stuck)
         if not done and not tightened:
             return None
         grid = np.delete(s, crossings)  # the crossings are inserted again
-        grid = np.unique(np.concatenate([grid, new_points]))
-        return Change(RetimeSettings(grid, planned_limits), "; ".join(done + tightened),
-                      len(new_points), tuple(stuck))
+        grid = np.unique(np.concatenate([grid, sorted(new_points)]))
+        return Change(RetimeSettings(grid, planned_limits, settings.added + len(new_points)),
+                      "; ".join(done + list(tightened.values())), len(new_points), tuple(tightened))
 
 
 def retime(

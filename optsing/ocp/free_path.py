@@ -106,6 +106,8 @@ class FreePathOcp:
         self.phases = self.crossings + 1
         self.objective = objective or Objective(time=1.0)
         self.final_time = None if final_time is None else float(final_time)
+        if self.final_time is not None and self.final_time <= 0:
+            raise InputError("final_time must be positive")
         if self.final_time is None and self.objective.time == 0.0:
             raise InputError("with a free final time the objective needs a positive time weight")
         self.nodes = int(nodes)

@@ -349,11 +349,13 @@ class PathOcp:
             raise InputError("the initial guess must be a time law s(t), one degree of freedom")
         breaks = [0.0, *self._crossing_times(initial_guess), initial_guess.duration]
         if grid is None:
-            grid = warm_start.grid if warm_start is not None else NodeGrid.proportional(
-                self.nodes, np.diff(breaks))
+            grid = (warm_start.grid if warm_start is not None and warm_start.problem is self
+                    else NodeGrid.proportional(self.nodes, np.diff(breaks)))
         nlp = self._transcription(grid)
         w0 = self._guess_vector(nlp, initial_guess, breaks)
-        warm = warm_start.warm_start if warm_start is not None and warm_start.grid == grid else None
+        # Primal and dual values fit only the same NLP: this problem, this grid.
+        same = warm_start is not None and warm_start.problem is self and warm_start.grid == grid
+        warm = warm_start.warm_start if same else None
         return self._result(nlp, nlp.solve(w0, warm))
 
     def split_for(self, guess_phase_durations: Sequence[float]) -> tuple[int, ...]:

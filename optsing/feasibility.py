@@ -423,14 +423,10 @@ def check_path_ranges(mechanism: Mechanism, path: GeometricPath, limits: DriveLi
 
 
 def _torque_limit(mechanism: Mechanism, value) -> np.ndarray:
-    """``τ_max`` for every drive, shape (n,): positive and finite, or InputError."""
-    try:
-        limit = np.broadcast_to(np.asarray(value, dtype=float), (mechanism.n,)).copy()
-    except (TypeError, ValueError):
-        raise InputError(f"torque_limit: give one positive number or {mechanism.n}, "
-                         f"got {value!r}") from None
-    if not (np.all(np.isfinite(limit)) and np.all(limit > 0)):
-        raise InputError(f"torque_limit must be positive numbers, got {value!r}")
+    """``τ_max`` for every drive, shape (n,), validated as every limit is."""
+    limit = DriveLimits.resolve(mechanism, torque_limit=value).torque_limit
+    if limit is None:
+        raise InputError("torque_limit: needed for this check")
     return limit
 
 

@@ -210,8 +210,8 @@ def test_slow_motion_without_gravity_is_zero_torque(five_bar_rigid):
 
 
 @pytest.mark.parametrize("call, message", [
-    (lambda m: check_rest_ends(m, {"goal": [0.5]}, -1.0), r"torque_limit must be positive"),
-    (lambda m: check_rest_ends(m, {"goal": [0.5]}, [1.0, 2.0]), r"torque_limit: give one positive number or 1"),
+    (lambda m: check_rest_ends(m, {"goal": [0.5]}, -1.0), r"torque_limit: every value must be a positive number"),
+    (lambda m: check_rest_ends(m, {"goal": [0.5]}, [1.0, 2.0]), r"torque_limit: 2 values for 1 drives"),
     (lambda m: check_rest_ends(m, {"goal": [0.5]}, 1.0, units=["N·m", "N"]), r"units: 2 for 1 drives"),
     (lambda m: check_slow_motion(m, LinePath((0.0,), (1.0,)), 1.0, samples=2), r"samples must be an integer of at least 3"),
     (lambda m: check_slow_motion(m, LinePath((0.0,), (1.0,)), 1.0, crossing_window=0.5), r"crossing_window must lie in \[0, 0\.5\)"),

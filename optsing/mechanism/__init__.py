@@ -42,7 +42,7 @@ from typing import Callable, Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from ..errors import InputError, MechanismDeclarationError, UnreachablePoseError
+from ..errors import MechanismDeclarationError, UnreachablePoseError
 from ..trajectory import Trajectory
 from .bodies import Body, Expression, PlanarRigidBody, PointMass, RigidBody, WorkingMode
 from .derive import MechanismFunctions, build_newton, derive, evaluate
@@ -397,21 +397,6 @@ class Mechanism(Kinematics):
         if np.ndim(x) == 1:
             return [o[0] for o in outputs]
         return outputs
-
-    def per_drive(self, value, name: str) -> np.ndarray | None:
-        """A limit for every drive: a scalar or a sequence of n positive numbers.
-
-        Returns None for None; raises :class:`InputError` naming ``name`` otherwise.
-        """
-        if value is None:
-            return None
-        try:
-            array = np.broadcast_to(np.asarray(value, dtype=float), (self.n,)).copy()
-        except ValueError:
-            raise InputError(f"{name}: {np.size(value)} values for {self.n} drives") from None
-        if np.any(array <= 0) or not np.all(np.isfinite(array)):
-            raise InputError(f"{name} must be positive numbers")
-        return array
 
     def skeleton(self, x, q) -> list[np.ndarray]:
         """The declared drawing of the mechanism at one pose: polylines of points.

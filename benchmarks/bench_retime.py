@@ -16,7 +16,8 @@ import toppra.algorithm
 import toppra.constraint
 
 from optsing import BoundaryState, LinePath, PathOcp, certify, paper_method_law
-from optsing.retime import _ToppraPath, retime
+from optsing.retime import retime
+from optsing.retime.engine import ToppraPath
 from optsing.singularity import PathModel
 from optsing_problems.five_bar import five_bar
 
@@ -43,7 +44,7 @@ def main():
         accel = toppra.constraint.JointAccelerationConstraint(np.array([[-1.0, 1.0]] * 2))
 
         def stock():
-            algorithm = toppra.algorithm.TOPPRA([accel], _ToppraPath(path), gridpoints=grid,
+            algorithm = toppra.algorithm.TOPPRA([accel], ToppraPath(path), gridpoints=grid,
                                                 solver_wrapper="seidel")
             return algorithm.compute_parameterization(0.0, 0.0)
 

@@ -38,7 +38,6 @@ from .ocp import (
     PathOcp,
     solve_path_ocp,
 )
-from .retime import RetimeFailure, RetimeResult, retime
 from .laws import (DerivativeCondition, PaperMethodLaw, paper_method_law, polynomial_through,
                    rest_to_rest_through)
 from .singularity import (
@@ -60,8 +59,23 @@ from .limits import LIMIT_NAMES, DriveLimits
 from .verify import (CertificationSettings, Certificate, CrossingReport, LimitCheck, Verdict,
                      certify)
 from .ocp import NodeGrid, OcpNodes
-from . import api
-from .api import RefineMode, RefinementPolicy
+from .retime import RetimeFailure, RetimeResult, retime
+
+#: The commands (and what they import) load when first used: ``import optsing`` stays quick.
+_LAZY = {"api": (".api", None), "RefineMode": (".api", "RefineMode"),
+         "RefinementPolicy": (".api", "RefinementPolicy")}
+
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        raise AttributeError(f"module 'optsing' has no attribute {name!r}")
+    import importlib
+
+    module_name, attribute = _LAZY[name]
+    module = importlib.import_module(module_name, __name__)
+    value = module if attribute is None else getattr(module, attribute)
+    globals()[name] = value
+    return value
 from .trajectory import (
     BowedPath,
     GeometricPath,

@@ -11,8 +11,10 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # matplotlib is imported with the first figure, not with optsing
+    from matplotlib.figure import Figure
 
 from .mechanism import Mechanism
 from .simulate import SimulationResult
@@ -27,8 +29,23 @@ _VERDICT_STYLE = {Verdict.PASSABLE: "-", Verdict.NO_CROSSING: "-", Verdict.LIMIT
                   Verdict.NOT_PASSABLE: ":", Verdict.JOINT_RANGE_EXCEEDED: "-."}
 
 
+def _figure(**options) -> "Figure":
+    """A matplotlib Figure without pyplot (matplotlib imported here, on first use)."""
+    from matplotlib.figure import Figure
+
+    return Figure(**options)
+
+
+def _canvas(figure: "Figure") -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(figure)
+
+
 def save(figure: Figure, path: str | Path, dpi: int = 130) -> None:
     """Write a figure (format from the file suffix)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
     FigureCanvasAgg(figure)
     figure.savefig(path, dpi=dpi)
 
@@ -42,7 +59,7 @@ def torque_figure(mechanism: Mechanism, certificates: Sequence[Certificate]) -> 
     bounded laws stay readable (Fig. 4). Crossings are marked; limits drawn.
     """
     n = mechanism.n
-    fig = Figure(figsize=(9, 2.6 * n + 0.6), layout="constrained")
+    fig = _figure(figsize=(9, 2.6 * n + 0.6), layout="constrained")
     axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
     # Per drive: a robot's drives may differ in kind and size (N·m and N).
     tops = np.max([c.peak_torque for c in certificates], axis=0) if certificates else np.ones(n)
@@ -91,7 +108,7 @@ def workspace_figure(
     """
     i, j = workspace.axes
     spatial = bool(poses) and any(line.shape[1] == 3 for line in mechanism.skeleton(*poses[0][1:]))
-    fig = Figure(figsize=(13.0 if spatial else 7.5, 6.5), layout="constrained")
+    fig = _figure(figsize=(13.0 if spatial else 7.5, 6.5), layout="constrained")
     if spatial:  # a spatial mechanism: also a side view of the poses drawn
         ax, ax_side = fig.subplots(1, 2, width_ratios=[1.15, 1.0])
         _side_view(ax_side, mechanism, poses)
@@ -155,7 +172,7 @@ def profile_figure(mechanism: Mechanism, trajectory, certificate: Certificate) -
         Its certificate (the fine grid and the crossings).
     """
     t = certificate.motion.t
-    fig = Figure(figsize=(9, 8), layout="constrained")
+    fig = _figure(figsize=(9, 8), layout="constrained")
     axes = fig.subplots(4, 1, sharex=True)
     labels = ["s", "ds/dt (1/s)", "d²s/dt² (1/s²)"]
     for order, (ax, label) in enumerate(zip(axes[:3], labels)):
@@ -192,7 +209,7 @@ def simulation_figure(mechanism: Mechanism, runs: Sequence[tuple[str, Simulation
     workspace : WorkspaceMap, optional
     """
     n = mechanism.n
-    fig = Figure(figsize=(13, 2.2 * (n + 1) + 0.8), layout="constrained")
+    fig = _figure(figsize=(13, 2.2 * (n + 1) + 0.8), layout="constrained")
     grid = fig.add_gridspec(n + 1, 2)
     ax_path = fig.add_subplot(grid[:, 0])
     if workspace is not None:
@@ -242,8 +259,8 @@ def save_animation(mechanism: Mechanism, run: SimulationResult, path: str | Path
     """A GIF of the simulated mechanism (drawn by its skeleton) against the planned path."""
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    fig = Figure(figsize=(5.5, 5), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = _figure(figsize=(5.5, 5), layout="constrained")
+    _canvas(fig)
     ax = fig.subplots()
     if workspace is not None:
         det = np.where(workspace.reachable, workspace.det_A, np.nan)

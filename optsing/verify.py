@@ -28,7 +28,6 @@ from enum import Enum
 from typing import Any
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from .errors import InputError
 from .limits import RANGE_LIMITS, DriveLimits
@@ -590,6 +589,8 @@ def _refined_peak(mechanism, trajectory, t, tau, keep, candidates: int = 3
 
             def negative(v, i=i):
                 return -abs(mechanism.inverse_dynamics_along(trajectory, np.array([v])).tau[0, i])
+
+            from scipy.optimize import minimize_scalar  # 0.4 s to import: when needed
 
             result = minimize_scalar(negative, bounds=(t[k - 1], t[k + 1]), method="bounded",
                                      options={"xatol": 1e-12 * trajectory.duration})

@@ -108,3 +108,15 @@ def test_the_architecture_check_sees_inside_packages():
     assert {"errors", "limits", "mechanism", "trajectory"} <= internal
     assert "casadi" in external
     assert "api" in MODULES and "mechanism" in MODULES
+
+
+def test_importing_optsing_leaves_the_heavy_packages_for_later():
+    """toppra (and matplotlib's pyplot with it), matplotlib and scipy.optimize cost about a
+    second to import: ``import optsing`` brings none of them; the commands do, when used."""
+    import subprocess
+    import sys
+
+    code = ("import sys, optsing; print(sorted(m for m in ('toppra', 'matplotlib', "
+            "'scipy.optimize') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -8,7 +8,8 @@ import toppra
 
 from support import PAPER_LINE
 from optsing import BoundaryState, LinePath, PathOcp, certify, paper_method_law
-from optsing.retime import RetimeFailure, _ToppraPath, retime
+from optsing.retime import RetimeFailure, retime
+from optsing.retime.engine import ToppraPath
 from optsing.verify import Verdict
 
 LINE = LinePath(*PAPER_LINE)
@@ -42,7 +43,7 @@ def test_retimed_plan_is_certified_next_to_the_crossing_too(five_bar_rigid, reti
 
 
 def test_output_is_toppras_constant_acceleration_parametrization(retimed):
-    reference = toppra.parametrizer.ParametrizeConstAccel(_ToppraPath(LINE), retimed.grid, retimed.sd)
+    reference = toppra.parametrizer.ParametrizeConstAccel(ToppraPath(LINE), retimed.grid, retimed.sd)
     assert retimed.duration == pytest.approx(reference.path_interval[1], rel=1e-12)
     t = np.linspace(0.0, retimed.duration, 57)
     np.testing.assert_allclose(retimed.trajectory(t), reference(t), atol=1e-9)

@@ -23,6 +23,7 @@ from .refine import (Change, PlanFailure, PlanStatus, RefineMode, Refinement, Re
 from .retiming import retime
 from .simulation import SimulationReport, SimulationRun, simulate
 
+
 __all__ = [
     "PaperMethodRequest", "WorkspaceSpec", "InverseDynamicsReport", "inverse_dynamics",
     "AnalysisReport", "analyze", "PlanReport", "solve", "solve_free_path", "retime",

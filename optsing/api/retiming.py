@@ -7,7 +7,6 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..feasibility import check_path_ranges, check_slow_motion
 from ..limits import RATE_LIMITS, DriveLimits
@@ -66,6 +65,8 @@ class RetimePlanner:
         else, and without one, at its middle."""
         if limit in ("joint_acceleration_limit", "joint_deceleration_limit"):
             dq = self.model.evaluate(s[k:k + 2])["dq"]
+            from scipy.optimize import brentq  # 0.4 s to import: when needed
+
             for i in np.flatnonzero(np.sign(dq[0]) * np.sign(dq[1]) < 0):
                 return float(brentq(lambda v: self.model.evaluate([v])["dq"][0, i], s[k], s[k + 1]))
         return 0.5 * (s[k] + s[k + 1])

@@ -45,7 +45,6 @@ from typing import Any, Sequence
 
 import casadi as ca
 import numpy as np
-from scipy.optimize import brentq
 
 from ..errors import InputError
 from ..feasibility import check_path_ranges
@@ -367,6 +366,8 @@ class PathOcp:
         s = law(t)[:, 0]
         if abs(s[0]) > 1e-6 or abs(s[-1] - 1.0) > 1e-3:
             raise InputError("the initial guess must go from s = 0 to s = 1")
+        from scipy.optimize import brentq  # 0.4 s to import: when needed
+
         times = []
         for s_star in self.crossings:  # the first time the guess reaches each crossing
             k = int(np.argmax(s >= s_star))

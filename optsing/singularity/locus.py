@@ -9,7 +9,6 @@ from enum import Enum
 from typing import Callable, Sequence
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
 from ..mechanism import Mechanism
 
@@ -149,6 +148,8 @@ def find_crossings(
     exact = np.nonzero(det == 0.0)[0]
     signs = np.sign(det)
     changes = np.nonzero(signs[:-1] * signs[1:] < 0)[0]
+    from scipy.optimize import brentq, minimize_scalar  # 0.4 s to import: here, not with optsing
+
     for k in changes:
         root = brentq(lambda v: measures_at(v)[0], u[k], u[k + 1], xtol=1e-15 * span, rtol=1e-15)
         _, s_min, sigma = measures_at(root)

@@ -25,7 +25,8 @@ same on both sides and the one-sided torques agree. Drive limits: joint velocity
 piecewise-constant acceleration (what ``ParametrizeConstAccel`` represents) as a
 :class:`~optsing.PiecewisePolynomialLaw`: a spline refit would break the condition.
 
-This is the only module that imports toppra.
+This package is the only one that imports toppra, and only in :mod:`~optsing.retime.engine`,
+when a re-timing runs (toppra brings matplotlib's pyplot: ``import optsing`` does not).
 """
 
 from __future__ import annotations
@@ -36,21 +37,15 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
-import toppra
-import toppra.algorithm
-import toppra.constraint
-from toppra.constraint import DiscretizationType
-from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
-from toppra.interpolator import AbstractGeometricPath
 
-from .errors import InputError, OptsingError
-from .limits import DriveLimits
-from .mechanism import Mechanism
-from .singularity import CrossingKind, PathModel, find_crossings
-from .trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw
+from ..errors import InputError, OptsingError
+from ..limits import DriveLimits
+from ..mechanism import Mechanism
+from ..singularity import CrossingKind, PathModel, find_crossings
+from ..trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw
 
 __all__ = ["PathCoefficients", "path_coefficients", "RetimeResult", "RetimeFailure", "retime",
-           "stock_torque_constraint"]
+           "stock_torque_constraint", "Tabulated", "RateBound"]
 
 logger = logging.getLogger(__name__)
 
@@ -60,6 +55,17 @@ CONDITION_BAND = 1e-10
 
 class RetimeFailure(OptsingError):
     """toppra found no parametrization under the constraints."""
+
+
+def stock_torque_constraint(mechanism: Mechanism, tau_max):
+    """toppra's own ``JointTorqueConstraint`` on the platform path, for comparison.
+
+    Its coefficients come from inverse dynamics, ``τ(x, ẋ, ẍ)``, which divides by
+    ``det A``: huge next to a crossing and undefined on it.
+    """
+    from . import engine
+
+    return engine.stock_torque_constraint(mechanism, tau_max)
 
 
 @dataclass(frozen=True)
@@ -188,60 +194,36 @@ def path_coefficients(
     return PathCoefficients(s, a_N, b_N, c_N, D, dq, ddq, index, rows)
 
 
-class _ToppraPath(AbstractGeometricPath):
-    """optsing's path ``x(s)``, ``s ∈ [0, 1]``, as toppra sees it."""
+@dataclass(frozen=True)
+class Tabulated:
+    """A canonical linear constraint ``a u + b x + c = v``, ``F v ≤ g`` tabulated on the
+    grid (toppra's form; :mod:`~optsing.retime.engine` hands it to toppra).
 
-    def __init__(self, path: GeometricPath) -> None:
-        self._path = path
-
-    def __call__(self, path_positions, order=0):
-        return self._path(path_positions, order)
-
-    @property
-    def dof(self):
-        return self._path.dof
-
-    @property
-    def path_interval(self):
-        return np.array([0.0, 1.0])
-
-
-class _TabulatedConstraint(toppra.constraint.LinearConstraint):
-    """A canonical linear constraint ``a u + b x + c = v``, ``F v ≤ g`` on a fixed grid.
-
-    The coefficients are computed by optsing for exactly the grid toppra is given;
-    interpolation discretisation (each segment's ``u`` at both of its ends).
+    Attributes
+    ----------
+    a, b, c : ndarray
+        Shape (K, k).
+    F : ndarray
+        Shape (K, r, k).
+    g : ndarray
+        Shape (K, r).
+    name : str
     """
 
-    def __init__(self, grid, a, b, c, F, g, name):
-        super().__init__()
-        self._grid = np.asarray(grid)
-        self._params = (a, b, c, F, g)
-        self.discretization_type = DiscretizationType.Interpolation
-        self.name = name
-
-    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-        if not np.array_equal(np.asarray(gridpoints), self._grid):
-            raise ValueError(f"{self.name}: tabulated for another grid")
-        a, b, c, F, g = self._params
-        # Each segment's u also at its far end: x_{i+1} = x_i + 2Δ_i u_i (toppra applies
-        # the scheme inside each constraint, so a tabulated one converts itself).
-        return canlinear_colloc_to_interpolate(a, b, c, F, g, None, None, self._grid)
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    F: np.ndarray
+    g: np.ndarray
+    name: str
 
 
-class _VelocityConstraint(toppra.constraint.LinearConstraint):
-    """``x = ṡ² ≤ (v_i / |q'_i|)²`` on a fixed grid."""
+@dataclass(frozen=True)
+class RateBound:
+    """``x = ṡ² ≤ xbound`` per grid point: ``xbound`` of shape (K, 2) as ``[0, upper]``."""
 
-    def __init__(self, grid, xbound, name="joint_velocity"):
-        super().__init__()
-        self._grid = np.asarray(grid)
-        self._xbound = xbound
-        self.name = name
-
-    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-        if not np.array_equal(np.asarray(gridpoints), self._grid):
-            raise ValueError(f"{self.name}: tabulated for another grid")
-        return None, None, None, None, None, None, self._xbound
+    xbound: np.ndarray
+    name: str = "joint_velocity"
 
 
 def _box(values_a, values_b, values_c, lower, upper):
@@ -252,7 +234,7 @@ def _box(values_a, values_b, values_c, lower, upper):
     return values_a, values_b, values_c, np.broadcast_to(F, (K, 2 * k, k)).copy(), g
 
 
-def _torque_constraint(coeff: PathCoefficients, tau_max: np.ndarray | None) -> _TabulatedConstraint:
+def _torque_constraint(coeff: PathCoefficients, tau_max: np.ndarray | None) -> Tabulated:
     """Rows: the torque (n, none without a torque limit) and the condition (1).
 
     Off the crossings the torque rows are ``|N| ≤ τ_max |det A|`` and the condition row
@@ -278,11 +260,10 @@ def _torque_constraint(coeff: PathCoefficients, tau_max: np.ndarray | None) -> _
         scale = max(abs(row["alpha"]), abs(row["beta"]), abs(row["gamma"]))
         a[k, n], b[k, n], c[k, n] = row["alpha"] / scale, row["beta"] / scale, row["gamma"] / scale
         lower[k, n], upper[k, n] = -CONDITION_BAND, CONDITION_BAND
-    return _TabulatedConstraint(coeff.s, *_box(a, b, c, lower, upper),
-                                name="torque" if n else "condition")
+    return Tabulated(*_box(a, b, c, lower, upper), name="torque" if n else "condition")
 
 
-def _acceleration_constraint(coeff, accel, decel) -> _TabulatedConstraint:
+def _acceleration_constraint(coeff, accel, decel) -> Tabulated:
     """``−d_i ≤ sign(q'_i) q̈_i ≤ a_i`` with ``q̈ = q' u + q'' x``."""
     sign = np.sign(coeff.dq)
     a = np.abs(coeff.dq)
@@ -293,26 +274,7 @@ def _acceleration_constraint(coeff, accel, decel) -> _TabulatedConstraint:
     b[still] = coeff.ddq[still]
     tight = np.broadcast_to(np.minimum(accel, decel), a.shape)
     lower[still], upper[still] = -tight[still], tight[still]
-    return _TabulatedConstraint(coeff.s, *_box(a, b, np.zeros_like(a), lower, upper),
-                                name="joint_acceleration")
-
-
-def stock_torque_constraint(mechanism: Mechanism, tau_max) -> toppra.constraint.JointTorqueConstraint:
-    """toppra's own ``JointTorqueConstraint`` on the platform path, for comparison.
-
-    Its coefficients come from inverse dynamics, ``τ(x, ẋ, ẍ)``, which divides by
-    ``det A``: huge next to a crossing and undefined on it.
-    """
-
-    def inverse_dynamics(x, xd, xdd):
-        q = mechanism.inverse_kinematics(x)
-        return mechanism.torque(x, xd, xdd, q)
-
-    tau_max = np.broadcast_to(np.asarray(tau_max, float), (mechanism.n,))
-    return toppra.constraint.JointTorqueConstraint(
-        inverse_dynamics, np.column_stack([-tau_max, tau_max]), np.zeros(mechanism.n),
-        discretization_scheme=DiscretizationType.Interpolation,
-    )
+    return Tabulated(*_box(a, b, np.zeros_like(a), lower, upper), name="joint_acceleration")
 
 
 @dataclass(frozen=True)
@@ -404,6 +366,8 @@ def retime(
     >>> round(result.duration, 2)
     1.6
     """
+    from . import engine  # toppra, imported when a re-timing runs
+
     limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
     tau_max, vel = limits.torque_limit, limits.joint_velocity_limit
     acc, dec = limits.joint_acceleration_limit, limits.deceleration
@@ -416,28 +380,25 @@ def retime(
     t0 = time.perf_counter()
     coeff = path_coefficients(mechanism, path, grid, crossings_on_grid=not stock_torque,
                               model=model)
-    constraints = []
+    constraints: list = []
     if stock_torque:
         if tau_max is not None:
-            constraints.append(stock_torque_constraint(mechanism, tau_max))
+            constraints.append(engine.stock_torque_constraint(mechanism, tau_max))
     elif tau_max is not None or coeff.crossing_index:
         constraints.append(_torque_constraint(coeff, tau_max))
     if vel is not None:
         with np.errstate(divide="ignore"):
             bound = np.min(np.where(np.abs(coeff.dq) > 0, (vel / np.abs(coeff.dq)) ** 2, np.inf), axis=1)
-        constraints.append(_VelocityConstraint(coeff.s, np.column_stack([np.zeros_like(bound), bound])))
+        constraints.append(RateBound(np.column_stack([np.zeros_like(bound), bound])))
     if acc is not None:
         constraints.append(_acceleration_constraint(coeff, acc, dec))
     coefficient_time = time.perf_counter() - t0
 
     t1 = time.perf_counter()
-    algorithm = toppra.algorithm.TOPPRA(constraints, _ToppraPath(path), gridpoints=coeff.s,
-                                        solver_wrapper="seidel")
-    sdd, sd, _ = algorithm.compute_parameterization(0.0, 0.0, return_data=False)
+    sd, failure = engine.parametrize(constraints, path, coeff.s)
     solve_time = time.perf_counter() - t1
-    code = algorithm.problem_data.return_code
-    if sd is None or code != toppra.algorithm.ParameterizationReturnCode.Ok:
-        raise RetimeFailure(f"toppra finds no parametrization under the limits ({code})")
+    if failure:
+        raise RetimeFailure(f"toppra finds no parametrization under the limits ({failure})")
     sd, correction = _restore_conditions(coeff, np.asarray(sd, dtype=float))
     law = _constant_acceleration_law(coeff.s, sd)
     return RetimeResult(law, PathTrajectory(path, law, "retimed"), law.duration, coeff.s, sd,

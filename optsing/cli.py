@@ -12,7 +12,7 @@ import logging
 import sys
 from typing import Sequence
 
-from . import api
+from . import api, progress
 from .config import (
     AnalyzeConfig,
     InverseDynamicsConfig,
@@ -41,6 +41,8 @@ class _Parser(argparse.ArgumentParser):
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="optsing", description=__doc__.splitlines()[0])
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
+    parser.add_argument("-q", "--quiet", action="store_true",
+                        help="no progress bars (they are drawn only when stderr is a terminal)")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     jobs = [
@@ -175,7 +177,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.verbose:
         logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
     try:
-        return args.run(args)
+        with progress.quiet(args.quiet):
+            return args.run(args)
     except InputError as exc:
         print(f"optsing: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

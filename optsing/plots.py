@@ -8,14 +8,14 @@ result objects and returns the figure; :func:`save` writes it.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
-from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # matplotlib is imported with the first figure, not with optsing
     from matplotlib.figure import Figure
 
+from . import progress
 from .mechanism import Mechanism
 from .simulate import SimulationResult
 from .singularity import WorkspaceMap
@@ -285,4 +285,6 @@ def save_animation(mechanism: Mechanism, run: SimulationResult, path: str | Path
         return [*lines, trace, title]
 
     animation = FuncAnimation(fig, draw, frames=frames, blit=False)
-    animation.save(str(path), writer=PillowWriter(fps=15))
+    with progress.task(f"animation {Path(path).name}", total=frames, unit="frame") as task:
+        animation.save(str(path), writer=PillowWriter(fps=15),
+                       progress_callback=lambda frame, total: task.update())

@@ -15,7 +15,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from .. import plots
+from .. import plots, progress
 from ..errors import InfeasibleError, InputError
 from ..feasibility import check_rest_ends
 from ..limits import DriveLimits
@@ -414,24 +414,12 @@ def solve_free_path(
                          FreePathOcp(mechanism, start, goal, planned, **options),
                          limits, certification_settings(settings), policy, "free_path")
     optima, best = [], None
-    for bow in bows:
-        path = LinePath(tuple(start), tuple(goal)) if bow == 0 else BowedPath(tuple(start), tuple(goal), bow)
-        try:
-            outcome = certify_and_refine(planner, OcpSettings(None, limits, PathTrajectory(
-                path, law, f"bow {bow:+g}")), policy.max_rounds)
-        except InputError as exc:  # e.g. the guess crosses the locus a wrong number of times
-            optima.append({"bow": bow, "status": "skipped", "reason": str(exc)})
-            continue
-        result, ok = outcome.result, outcome.success
-        optima.append({"bow": bow, "status": outcome.status.value, "ipopt_status": result.ipopt_status,
-                       "iterations": outcome.iterations, "duration": result.duration if ok else None,
-                       "objective": result.objective if ok else None,
-                       "rounds": len(outcome.rounds), "backoffs": outcome.backoffs,
-                       "nodes_added": outcome.nodes_added,
-                       "verdict": None if outcome.certificate is None else outcome.certificate.verdict.value,
-                       "crossing_poses": result.nodes.crossing_poses.tolist() if ok else None})
-        if ok and (best is None or result.objective < best.result.objective):
-            best = outcome
+    with progress.task("initial paths", total=len(bows), unit="path") as paths:
+        for bow in bows:
+            paths.update()
+            outcome = _from_bow(planner, policy, start, goal, law, bow, optima)
+            if outcome is not None and (best is None or outcome.result.objective < best.result.objective):
+                best = outcome
     if best is None:
         failed = [o for o in optima if o["status"] != "skipped"]
         status, reason = PlanStatus.FAILED, "no initial path led to a certified motion"
@@ -451,6 +439,28 @@ def solve_free_path(
     planned = None if best.settings is None else best.settings.limits
     return plan_report("solve", mechanism, best, summary, limits, planned, workspace, out_dir,
                        config, extra_paths=[("straight line", line)])
+
+
+def _from_bow(planner: OcpPlanner, policy: RefinementPolicy, start, goal, law, bow: float,
+              optima: list[dict]) -> Refinement | None:
+    """Plan from the line (``bow = 0``) or a bowed path timed by ``law``; its entry is
+    appended to ``optima``. Returns the outcome if it is certified."""
+    path = LinePath(tuple(start), tuple(goal)) if bow == 0 else BowedPath(tuple(start), tuple(goal), bow)
+    try:
+        outcome = certify_and_refine(planner, OcpSettings(None, planner.limits, PathTrajectory(
+            path, law, f"bow {bow:+g}")), policy.max_rounds)
+    except InputError as exc:  # e.g. the guess crosses the locus a wrong number of times
+        optima.append({"bow": bow, "status": "skipped", "reason": str(exc)})
+        return None
+    result, ok = outcome.result, outcome.success
+    optima.append({"bow": bow, "status": outcome.status.value, "ipopt_status": result.ipopt_status,
+                   "iterations": outcome.iterations, "duration": result.duration if ok else None,
+                   "objective": result.objective if ok else None,
+                   "rounds": len(outcome.rounds), "backoffs": outcome.backoffs,
+                   "nodes_added": outcome.nodes_added,
+                   "verdict": None if outcome.certificate is None else outcome.certificate.verdict.value,
+                   "crossing_poses": result.nodes.crossing_poses.tolist() if ok else None})
+    return outcome if ok else None
 
 
 def _distinct_optima(optima: list[dict], scale: float) -> int:

@@ -21,6 +21,7 @@ from typing import Any, Generic, Protocol, TypeVar
 
 import numpy as np
 
+from .. import progress
 from ..errors import InputError
 from ..limits import RATE_LIMITS, DriveLimits
 from ..verify import Certificate, Verdict
@@ -239,9 +240,15 @@ def certify_and_refine(planner: Planner[Settings], settings: Settings,
     -------
     Refinement
     """
+    with progress.task("plan, certify, refine", total=max_rounds + 1, unit="round") as task:
+        return _rounds(planner, settings, max_rounds, task)
+
+
+def _rounds(planner, settings, max_rounds: int, task: progress.Task) -> Refinement:
     rounds: list[Round] = []
     best: tuple[int, Refinement] | None = None  # the latest certified plan and its round
     while True:
+        task.update()
         try:
             result = planner.plan(settings)
         except InputError as exc:

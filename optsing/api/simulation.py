@@ -9,7 +9,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from .. import plots
+from .. import plots, progress
 from ..mechanism import Mechanism
 from ..output import write_csv, write_files, write_json
 from ..simulate import Controller, Perturbation, SimulationFailure, SimulationResult
@@ -117,20 +117,10 @@ def simulate(
     SimulationReport
     """
     results, entries = {}, []
-    for run in runs:
-        file_stem(run.name)
-        plan = run.plan.resolve(mechanism)[0] if isinstance(run.plan, PaperMethodRequest) else run.plan
-        try:
-            result = simulate_plant(
-                run.plant or mechanism, plan, model=mechanism, controller=run.controller,
-                perturbation=run.perturbation, passive=run.passive, duration=run.duration,
-                tolerance=None if run.passive else tolerance, start_time=run.start_time,
-            )
-        except SimulationFailure as exc:
-            raise SimulationFailure(f"{run.name}: {exc}") from None
-        results[run.name] = result
-        entries.append({"name": run.name, "plan": getattr(plan, "name", ""),
-                        "passive": run.passive, "csv": f"{run.name}.csv", **result.metrics()})
+    with progress.task("simulating", total=len(runs), unit="run") as task:
+        for run in runs:
+            task.update()
+            _simulate_run(mechanism, run, tolerance, results, entries)
     summary = {**result_header("simulate", mechanism, config), "tolerance": tolerance,
                "runs": entries}
     report = SimulationReport(results, summary, mechanism,
@@ -139,3 +129,21 @@ def simulate(
     if out_dir is not None:
         write_files(out_dir, report.files())
     return report
+
+
+def _simulate_run(mechanism: Mechanism, run: SimulationRun, tolerance: float, results: dict,
+                  entries: list) -> None:
+    """One scenario: its result into ``results`` and its metrics into ``entries``."""
+    file_stem(run.name)
+    plan = run.plan.resolve(mechanism)[0] if isinstance(run.plan, PaperMethodRequest) else run.plan
+    try:
+        result = simulate_plant(
+            run.plant or mechanism, plan, model=mechanism, controller=run.controller,
+            perturbation=run.perturbation, passive=run.passive, duration=run.duration,
+            tolerance=None if run.passive else tolerance, start_time=run.start_time,
+        )
+    except SimulationFailure as exc:
+        raise SimulationFailure(f"{run.name}: {exc}") from None
+    results[run.name] = result
+    entries.append({"name": run.name, "plan": getattr(plan, "name", ""),
+                    "passive": run.passive, "csv": f"{run.name}.csv", **result.metrics()})

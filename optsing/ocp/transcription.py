@@ -29,6 +29,7 @@ from typing import Any, Sequence
 import casadi as ca
 import numpy as np
 
+from .. import progress
 from .result import OcpNodes, OcpResult, OcpStatus
 from .terms import PhaseValues
 
@@ -240,6 +241,9 @@ def ipopt_options(extra: dict[str, Any]) -> dict[str, Any]:
     """IPOPT's options for every transcription, with the user's on top (``max_iter`` …)."""
     options = {
         "print_time": False,
+        # A trial step of IPOPT's line search may leave the closed-form IK's reach (NaN):
+        # IPOPT backs off by itself; CasADi's warning about it is noise on the terminal.
+        "show_eval_warnings": False,
         "ipopt.print_level": 0,
         "ipopt.sb": "yes",
         "ipopt.mu_strategy": "adaptive",
@@ -263,6 +267,37 @@ def advance(x, xd, xdd, jerk, t):
     """The triple integrator's state after ``t`` with constant jerk (exact)."""
     return (x + t * xd + t**2 / 2 * xdd + t**3 / 6 * jerk, xd + t * xdd + t**2 / 2 * jerk,
             xdd + t * jerk)
+
+
+class _Iterations(ca.Callback):
+    """IPOPT's per-iteration callback: each iteration a step of the current progress task."""
+
+    def __init__(self, name: str, nx: int, ng: int) -> None:
+        ca.Callback.__init__(self)
+        self.nx, self.ng, self.task = nx, ng, None
+        self.construct(name, {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        size = {"f": 1, "x": self.nx, "lam_x": self.nx, "g": self.ng, "lam_g": self.ng}
+        name = ca.nlpsol_out(i)
+        return ca.Sparsity.dense(size[name]) if name in size else ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        if self.task is not None:
+            self.task.update(objective=float(arg[ca.nlpsol_out().index("f")]))
+        return [0]
 
 
 def _cubic_step(dim: int) -> ca.Function:
@@ -336,7 +371,8 @@ class Transcription:
             nxt = step.map(f.size)(X[:, :-1], Xd[:, :-1], Xdd[:, :-1], J, H)
             self.constrain(ca.vertcat(X[:, 1:], Xd[:, 1:], Xdd[:, 1:]) - nxt, 0, 0, f"dynamics{p}")
             self.phases.append(Phase(X, Xd, Xdd, J, H, H[:, 0] / f[0], f))
-        self._solvers: dict[bool, Any] = {}
+        self._solvers: dict[tuple[bool, bool], Any] = {}
+        self._callback: _Iterations | None = None
         self._outputs: dict[str, Any] = {}
         self._objective: Any = 0
         self._torque_nodes: list[Any] = []
@@ -420,16 +456,22 @@ class Transcription:
         self.build_time = time.perf_counter() - self._started
 
     def _solver(self, warm: bool):
-        """IPOPT on this NLP, made once (and once more with warm-start options); the time
-        it takes counts as building."""
-        if warm not in self._solvers:
+        """IPOPT on this NLP, made once (and once more with warm-start options, and with
+        the iteration callback where progress is shown); the time it takes counts as
+        building."""
+        key = (warm, progress.shown())
+        if key not in self._solvers:
             started = time.perf_counter()
-            nlp = {"x": self.w, "f": self._objective, "g": ca.vertcat(*self._g)}
+            g = ca.vertcat(*self._g)
+            nlp = {"x": self.w, "f": self._objective, "g": g}
             options = {**self._options, **(WARM_OPTIONS if warm else {})}
-            self._solvers[warm] = ca.nlpsol(f"{self.name}{'_warm' if warm else ''}", "ipopt",
-                                            nlp, options)
+            if key[1]:
+                self._callback = _Iterations(f"{self.name}_iterations", self.w.numel(), g.numel())
+                options["iteration_callback"] = self._callback
+            self._solvers[key] = ca.nlpsol(f"{self.name}{'_warm' if warm else ''}", "ipopt",
+                                           nlp, options)
             self.build_time += time.perf_counter() - started
-        return self._solvers[warm]
+        return self._solvers[key]
 
     def solve(self, w0: np.ndarray, warm: dict[str, np.ndarray] | None = None) -> SolverOutcome:
         """Run IPOPT from ``w0`` (or from a warm start's primal and dual values)."""
@@ -439,7 +481,10 @@ class Transcription:
                 "lbg": np.concatenate(self._lbg), "ubg": np.concatenate(self._ubg)}
         if warm is not None:
             args.update(x0=warm["x"], lam_x0=warm["lam_x"], lam_g0=warm["lam_g"])
-        solution = solver(**args)
+        with progress.task(f"IPOPT, {self.grid.intervals} intervals", unit="it") as task:
+            if getattr(self, "_callback", None) is not None:
+                self._callback.task = task
+            solution = solver(**args)
         solve_time = time.perf_counter() - started
         stats = solver.stats()
         text = stats.get("return_status", "unknown")

@@ -1,0 +1,44 @@
+"""Progress: drawn on a terminal (or a chosen stream), silent otherwise, silenced by --quiet."""
+
+from __future__ import annotations
+
+import io
+
+from support import PAPER_LINE
+from optsing import LinePath, paper_method_law, progress
+from optsing.cli import main
+from optsing.ocp import PathOcp
+
+
+def _plan(robot):
+    line = LinePath(*PAPER_LINE)
+    return PathOcp(robot, line, torque_limit=0.3435, nodes=30).solve(
+        paper_method_law(robot, line, 2.0, 1.0, 1.0).law)
+
+
+def test_ipopt_iterations_are_reported_where_progress_is_shown(five_bar_rigid):
+    stream = io.StringIO()
+    with progress.to_stream(stream):
+        result = _plan(five_bar_rigid)
+    assert result.success and "IPOPT, 30 intervals" in stream.getvalue()
+
+
+def test_quiet_wins_over_a_stream(five_bar_rigid):
+    stream = io.StringIO()
+    with progress.to_stream(stream), progress.quiet():
+        assert not progress.shown()
+        _plan(five_bar_rigid)
+    assert stream.getvalue() == ""
+
+
+def test_a_task_counts_its_steps_shown_or_not():
+    with progress.task("count", total=3) as task:  # pytest's stderr is no terminal
+        for _ in range(3):
+            task.update(objective=1.5)
+    assert task.steps == 3 and not progress.shown()
+
+
+def test_the_cli_adds_nothing_to_stderr_off_a_terminal(tmp_path, capsys):
+    assert main(["--quiet", "solve", "configs/five_bar_min_time.yaml", "--out", str(tmp_path / "a")]) == 0
+    assert main(["solve", "configs/five_bar_min_time.yaml", "--out", str(tmp_path / "b")]) == 0
+    assert capsys.readouterr().err == ""

@@ -21,8 +21,8 @@ from .simulate import SimulationResult
 from .singularity import WorkspaceMap
 from .verify import Certificate, Verdict
 
-__all__ = ["torque_figure", "workspace_figure", "profile_figure", "simulation_figure",
-           "save_animation", "save"]
+__all__ = ["torque_figure", "nodes_figure", "workspace_figure", "profile_figure",
+           "simulation_figure", "save_animation", "save"]
 
 #: Line style of a certified trajectory, by verdict.
 _VERDICT_STYLE = {Verdict.PASSABLE: "-", Verdict.NO_CROSSING: "-", Verdict.LIMITS_EXCEEDED: "--",
@@ -48,6 +48,52 @@ def save(figure: Figure, path: str | Path, dpi: int = 130) -> None:
 
     FigureCanvasAgg(figure)
     figure.savefig(path, dpi=dpi)
+
+
+def nodes_figure(certificate: Certificate, node_times: np.ndarray,
+                 bounded_inside: Sequence[tuple[float, float]], rounds: Sequence[dict]) -> Figure:
+    """Where the plan's nodes are and how it was refined, over the use of each limit.
+
+    Top: ``|τ_i| / τ_max,i`` on the certificate's fine grid (1 is the limit), the nodes as
+    ticks along the bottom (halved intervals show as denser ticks), the intervals bounded
+    inside shaded. Bottom: the duration after each round of the certify-and-refine loop.
+
+    Parameters
+    ----------
+    certificate : Certificate
+        Of the returned plan, with a torque limit.
+    node_times : ndarray
+        s. Shape (K,).
+    bounded_inside : sequence of (float, float)
+        Time spans of the intervals with interior bounds, s.
+    rounds : sequence of dict
+        ``result.json``'s ``refinement`` entries.
+    """
+    fig = _figure(figsize=(9, 5.2), layout="constrained")
+    top, bottom = fig.subplots(2, 1, height_ratios=(3, 1.3))
+    motion, limit = certificate.motion, certificate.torque_limit
+    for start, end in bounded_inside:
+        top.axvspan(start, end, color="tab:orange", alpha=0.25, lw=0)
+    for i in range(motion.tau.shape[1]):
+        top.plot(motion.t, np.abs(motion.tau[:, i]) / limit[i], lw=1.0, label=f"τ {i + 1}")
+    top.axhline(1.0, color="k", lw=0.8, ls="-.")
+    top.plot(node_times, np.full(np.size(node_times), 0.02), "|", color="k", ms=7,
+             transform=top.get_xaxis_transform(), label=f"{np.size(node_times)} nodes")
+    top.set_xlabel("t (s)")
+    top.set_ylabel("|τ| / τ_max")
+    top.set_ylim(0.0, 1.1)
+    top.legend(loc="lower center", ncol=4, fontsize=8)
+    top.set_title("nodes, and the intervals bounded inside (shaded)")
+    durations = [(r["round"], r["duration"]) for r in rounds if r["duration"] is not None]
+    if durations:
+        index, values = zip(*durations)
+        bottom.plot(index, values, "o-", ms=4)
+        for r in rounds:
+            if r["duration"] is not None and r["verdict"] != "passable":
+                bottom.plot([r["round"]], [r["duration"]], "x", color="tab:red", ms=7)
+    bottom.set_xlabel("round (×: limits exceeded on the fine grid)")
+    bottom.set_ylabel("duration (s)")
+    return fig
 
 
 def torque_figure(mechanism: Mechanism, certificates: Sequence[Certificate]) -> Figure:

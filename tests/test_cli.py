@@ -338,7 +338,8 @@ def test_solve_min_time_writes_a_certified_plan(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["solve", str(_write(tmp_path, config)), "--out", str(out)]) == 0
     assert sorted(p.name for p in out.iterdir()) == [
-        "profiles.png", "result.json", "torques.png", "trajectory.csv", "workspace.png"]
+        "nodes.png", "profiles.png", "result.json", "torques.png", "trajectory.csv",
+        "workspace.png"]
     result = json.loads((out / "result.json").read_text())
     assert result["status"] == "solved" and result["ipopt_status"] == "Solve_Succeeded"
     assert {"iterations", "build_time", "solve_time", "objective", "duration", "versions",
@@ -459,7 +460,7 @@ def test_solve_free_path_writes_both_paths(tmp_path, capsys):
     assert result["joinable_without_crossing"] is False
     assert result["certificate"]["verdict"] == "passable"
     assert len(result["local_optima"]) == 1 and result["distinct_optima"] == 1
-    assert sorted(p.name for p in out.iterdir()) == ["result.json", "torques.png",
+    assert sorted(p.name for p in out.iterdir()) == ["nodes.png", "result.json", "torques.png",
                                                      "trajectory.csv", "workspace.png"]
 
 

@@ -75,8 +75,9 @@ class PlanReport:
 
     def files(self) -> dict[str, Callable[[Path], None]]:
         """On success ``trajectory.csv``, ``torques.png``, ``profiles.png`` (on a path),
-        ``workspace.png`` (with a workspace) and ``result.json``; on failure only
-        ``result.json`` (status and reason, no trajectory)."""
+        ``nodes.png`` (an optimal-control plan: its nodes and refinement), ``workspace.png``
+        (with a workspace) and ``result.json``; on failure only ``result.json`` (status and
+        reason, no trajectory)."""
         files: dict[str, Callable[[Path], None]] = {}
         mech, cert = self.mechanism, self.certificate
         if self.success:
@@ -86,12 +87,24 @@ class PlanReport:
             if hasattr(trajectory, "path_parameter"):
                 files["profiles.png"] = lambda path: plots.save(
                     plots.profile_figure(mech, trajectory, cert), path)
+            if isinstance(self.result, OcpResult) and cert.torque_limit is not None:
+                files["nodes.png"] = lambda path: plots.save(plots.nodes_figure(
+                    cert, self.result.nodes.t, _bounded_spans(self.result),
+                    self.summary["refinement"]), path)
             if self.workspace is not None:
                 files["workspace.png"] = lambda path: plots.save(plots.workspace_figure(
                     mech, self.workspace, [*self.extra_paths, *sampled_paths([trajectory])],
                     key_poses(cert)), path)
         files["result.json"] = lambda path: write_json(path, self.summary)
         return files
+
+
+def _bounded_spans(result: OcpResult) -> list[tuple[float, float]]:
+    """Time spans of the intervals with interior bounds, s."""
+    spans = []
+    for p, times in enumerate(result.grid.node_times(result.phase_durations)):
+        spans += [(times[j], times[j + 1]) for j, _ in result.grid.interior[p]]
+    return spans
 
 
 def plan_report(command: str, mechanism: Mechanism, refinement: Refinement, summary: dict,

@@ -66,6 +66,10 @@ _LAZY = {"api": (".api", None), "RefineMode": (".api", "RefineMode"),
          "RefinementPolicy": (".api", "RefinementPolicy")}
 
 
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})
+
+
 def __getattr__(name: str):
     if name not in _LAZY:
         raise AttributeError(f"module 'optsing' has no attribute {name!r}")

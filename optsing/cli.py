@@ -61,6 +61,8 @@ def _parser() -> argparse.ArgumentParser:
         job = sub.add_parser(name, help=help_text)
         job.add_argument("config", help=f"YAML config (see configs/{example})")
         job.add_argument("--out", required=True, help="output folder")
+        job.add_argument("-q", "--quiet", action="store_true", default=argparse.SUPPRESS,
+                         help="no progress bars")
         job.set_defaults(run=run)
 
     mech = sub.add_parser("mechanisms", help="list the registered mechanisms")

@@ -48,6 +48,8 @@ def _numbers(value, name: str) -> np.ndarray:
     flat = np.ravel(np.asarray(value, dtype=object))
     if any(isinstance(v, (bool, np.bool_)) for v in flat):
         raise InputError(f"{name}: expected numbers, got a boolean")
+    if any(isinstance(v, (str, bytes)) for v in flat):
+        raise InputError(f"{name}: expected numbers, got {value!r}")
     try:
         return np.array(value, dtype=float)
     except (TypeError, ValueError):

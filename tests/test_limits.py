@@ -52,6 +52,7 @@ def test_a_mechanism_names_its_drives_and_passive_joints(five_bar_rigid):
     ({"joint_range": [-np.inf, 2.5]}, r"joint_range: each range needs finite min < max"),
     ({"joint_range": [[0, 1], [2]]}, r"joint_range: expected numbers"),
     ({"torque_limit": "abc"}, r"torque_limit: expected numbers, got 'abc'"),
+    ({"torque_limit": "0.3"}, r"torque_limit: expected numbers, got '0.3'"),
     ({"torque_limit": True}, r"torque_limit: expected numbers, got a boolean"),
     ({"torque_limit": [[1.0, 2.0]]}, r"torque_limit: one number, or one per drive"),
     ({"passive_joint_range": "elbow_D"}, r"passive_joint_range: a mapping"),
@@ -333,3 +334,32 @@ def test_free_path_input_errors_are_input_errors(tmp_path, capsys):
     assert main(["solve", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "o")]) == 2
     assert "must be 1 plus an even number, got 2" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_a_later_input_error_is_a_failed_round_not_bad_input():
+    """Round 0 is planned (and rejected); the refined problem refuses its guess: that is a
+    failed round of the loop, reported with the rounds, not the user's bad input."""
+    from optsing import InputError as Refused
+
+    class Refusing(_StubPlanner):
+        def plan(self, settings):
+            if settings == 1:
+                raise Refused("the refined guess crosses twice")
+            return super().plan(settings)
+
+    stub = Refusing([(True, Verdict.LIMITS_EXCEEDED), (True, Verdict.PASSABLE)])
+    outcome = api.certify_and_refine(stub, 0, max_rounds=3)
+    assert outcome.status.value == "failed" and "refined problem was refused" in outcome.reason
+    assert len(outcome.rounds) == 2
+
+
+def test_a_later_certified_but_worse_plan_does_not_replace_a_better_one():
+    class Slower(_StubPlanner):
+        def plan(self, settings):
+            result = super().plan(settings)
+            result.duration = 2.0 + settings  # each round longer
+            return result
+
+    stub = Slower([(True, Verdict.PASSABLE), (True, Verdict.PASSABLE)])
+    outcome = api.certify_and_refine(stub, 0, max_rounds=3)
+    assert outcome.success and outcome.result.duration == 2.0 and "round 0" in outcome.reason

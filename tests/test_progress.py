@@ -32,13 +32,31 @@ def test_quiet_wins_over_a_stream(five_bar_rigid):
 
 
 def test_a_task_counts_its_steps_shown_or_not():
-    with progress.task("count", total=3) as task:  # pytest's stderr is no terminal
+    with progress.quiet(), progress.task("count", total=3) as task:
         for _ in range(3):
             task.update(objective=1.5)
-    assert task.steps == 3 and not progress.shown()
+    assert task.steps == 3
+
+
+def test_warm_starts_on_a_terminal_keep_every_callback(five_bar_rigid):
+    """One IPOPT callback per solver (cold, warm): building the second must not free the
+    first, which CasADi still calls."""
+    import gc
+
+    line = LinePath(*PAPER_LINE)
+    guess = paper_method_law(five_bar_rigid, line, 2.0, 1.0, 1.0).law
+    ocp = PathOcp(five_bar_rigid, line, torque_limit=0.3435, nodes=30)
+    with progress.to_stream(io.StringIO()):
+        first = ocp.solve(guess)
+        warm = ocp.solve(warm_start=first)
+        gc.collect()
+        again = ocp.solve(guess)
+    assert first.success and warm.success and again.success
+    assert again.iterations == first.iterations
 
 
 def test_the_cli_adds_nothing_to_stderr_off_a_terminal(tmp_path, capsys):
+    assert main(["solve", "--quiet", "configs/five_bar_min_time.yaml", "--out", str(tmp_path / "c")]) == 0
     assert main(["--quiet", "solve", "configs/five_bar_min_time.yaml", "--out", str(tmp_path / "a")]) == 0
     assert main(["solve", "configs/five_bar_min_time.yaml", "--out", str(tmp_path / "b")]) == 0
     assert capsys.readouterr().err == ""

@@ -224,9 +224,10 @@ def certify_and_refine(planner: Planner[Settings], settings: Settings,
 
     The last change allowed is told so (``last=True``): a planner then backs off what it
     would refine, so that the rounds end in a certified plan where one exists. A later
-    round that fails (the solver, or a guess the refined problem refuses) or ends
-    uncertified never replaces a certified plan of an earlier round: that one is returned,
-    with the later rounds reported.
+    round that fails (the solver, or a guess the refined problem refuses), ends
+    uncertified, or is certified but worse (a higher objective) never replaces a certified
+    plan of an earlier round: the best certified one is returned, with every round
+    reported.
 
     Parameters
     ----------
@@ -252,7 +253,7 @@ def _rounds(planner, settings, max_rounds: int, task: progress.Task) -> Refineme
         try:
             result = planner.plan(settings)
         except InputError as exc:
-            if best is None:  # the first round's input is the user's: bad input
+            if not rounds:  # the first round's input is the user's: bad input
                 raise
             result = PlanFailure(PlanStatus.FAILED, f"a refined problem was refused: {exc}")
         status = PlanStatus(getattr(result.status, "value", result.status))
@@ -280,14 +281,22 @@ def _rounds(planner, settings, max_rounds: int, task: progress.Task) -> Refineme
             rounds.append(this)
             status, reason = _judge(certificate, rounds)
             outcome = Refinement(result, certificate, settings, rounds, status, reason)
-            return outcome if outcome.success else (_ended(best, rounds) or outcome)
-        if certificate.passable:
+            if outcome.success and (best is None or not _better(best[1].result, result)):
+                return outcome
+            return _ended(best, rounds) or outcome
+        if certificate.passable and (best is None or not _better(best[1].result, result)):
             best = (this.index, Refinement(result, certificate, settings, [],
                                            *_judge(certificate, rounds + [this])))
         logger.info("round %d: %s", this.index, change.description)
         rounds.append(Round(**{**this.__dict__, "change": change.description,
                                "nodes_added": change.nodes_added}))
         settings = change.settings
+
+
+def _better(one: Any, other: Any) -> bool:
+    """Whether plan ``one`` is better than ``other``: a lower objective (or duration)."""
+    key = "objective" if hasattr(one, "objective") and hasattr(other, "objective") else "duration"
+    return getattr(one, key) < getattr(other, key)
 
 
 def _ended(best: tuple[int, Refinement] | None, rounds: list[Round]) -> Refinement | None:

@@ -81,12 +81,11 @@ class RetimePlanner:
             segments = sorted({int(np.clip(np.searchsorted(s, v) - 1, 0, s.size - 2))
                                for v in np.atleast_1d(where)})
             near = [k for k in segments if any(k in (c - 1, c) for c in crossings)]
-            points = {self._split_point(s, k, name) for k in segments} - new_points
             if (last or not segments or near or name not in RATE_LIMITS
-                    or settings.added + len(new_points) + len(points) > self.budget):
+                    or settings.added + len(new_points) + len(segments) > self.budget):
                 stuck.append(name)
                 continue
-            new_points |= points
+            new_points |= {self._split_point(s, k, name) for k in segments}
             done.append(f"{name} exceeded in {len(segments)} segment(s) (s = "
                         f"{s[segments[0]]:.4g}…{s[segments[-1] + 1]:.4g}): split")
         planned_limits, tightened = backed_off(settings.limits, certificate, stuck)

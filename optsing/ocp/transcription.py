@@ -30,11 +30,12 @@ import casadi as ca
 import numpy as np
 
 from .. import progress
+from .ipopt import WARM_OPTIONS, Iterations, ipopt_options
 from .result import OcpNodes, OcpResult, OcpStatus
 from .terms import PhaseValues
 
-__all__ = ["Layout", "NodeGrid", "Phase", "SolverOutcome", "Transcription", "ipopt_options",
-           "advance", "inside_interval"]
+__all__ = ["Layout", "NodeGrid", "Phase", "SolverOutcome", "Transcription", "advance",
+           "inside_interval"]
 
 #: Smallest step, as a fraction of its interval's share of the phase (keeps h > 0).
 MIN_STEP = 1e-3
@@ -237,67 +238,10 @@ class SolverOutcome:
     solve_time: float
 
 
-def ipopt_options(extra: dict[str, Any]) -> dict[str, Any]:
-    """IPOPT's options for every transcription, with the user's on top (``max_iter`` …)."""
-    options = {
-        "print_time": False,
-        # A trial step of IPOPT's line search may leave the closed-form IK's reach (NaN):
-        # IPOPT backs off by itself; CasADi's warning about it is noise on the terminal.
-        "show_eval_warnings": False,
-        "ipopt.print_level": 0,
-        "ipopt.sb": "yes",
-        "ipopt.mu_strategy": "adaptive",
-        "ipopt.tol": 1e-9,
-        "ipopt.max_iter": 3000,
-    }
-    options.update({f"ipopt.{k}": v for k, v in extra.items()})
-    return options
-
-
-#: On top of :func:`ipopt_options` when primal and dual values of a solve on the same
-#: transcription start the next one.
-WARM_OPTIONS = {
-    "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-8,
-    "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9,
-    "ipopt.warm_start_slack_bound_push": 1e-9, "ipopt.mu_strategy": "monotone",
-}
-
-
 def advance(x, xd, xdd, jerk, t):
     """The triple integrator's state after ``t`` with constant jerk (exact)."""
     return (x + t * xd + t**2 / 2 * xdd + t**3 / 6 * jerk, xd + t * xdd + t**2 / 2 * jerk,
             xdd + t * jerk)
-
-
-class _Iterations(ca.Callback):
-    """IPOPT's per-iteration callback: each iteration a step of the current progress task."""
-
-    def __init__(self, name: str, nx: int, ng: int) -> None:
-        ca.Callback.__init__(self)
-        self.nx, self.ng, self.task = nx, ng, None
-        self.construct(name, {})
-
-    def get_n_in(self):
-        return ca.nlpsol_n_out()
-
-    def get_n_out(self):
-        return 1
-
-    def get_name_in(self, i):
-        return ca.nlpsol_out(i)
-
-    def get_name_out(self, i):
-        return "ret"
-
-    def get_sparsity_in(self, i):
-        size = {"f": 1, "x": self.nx, "lam_x": self.nx, "g": self.ng, "lam_g": self.ng}
-        name = ca.nlpsol_out(i)
-        return ca.Sparsity.dense(size[name]) if name in size else ca.Sparsity(0, 0)
-
-    def eval(self, arg):
-        if self.task is not None:
-            self.task.update(objective=float(arg[ca.nlpsol_out().index("f")]))
-        return [0]
 
 
 def _cubic_step(dim: int) -> ca.Function:
@@ -372,7 +316,8 @@ class Transcription:
             self.constrain(ca.vertcat(X[:, 1:], Xd[:, 1:], Xdd[:, 1:]) - nxt, 0, 0, f"dynamics{p}")
             self.phases.append(Phase(X, Xd, Xdd, J, H, H[:, 0] / f[0], f))
         self._solvers: dict[tuple[bool, bool], Any] = {}
-        self._callback: _Iterations | None = None
+        #: One per solver that reports its iterations: CasADi needs each kept alive.
+        self._callbacks: dict[tuple[bool, bool], Iterations] = {}
         self._outputs: dict[str, Any] = {}
         self._objective: Any = 0
         self._torque_nodes: list[Any] = []
@@ -466,8 +411,9 @@ class Transcription:
             nlp = {"x": self.w, "f": self._objective, "g": g}
             options = {**self._options, **(WARM_OPTIONS if warm else {})}
             if key[1]:
-                self._callback = _Iterations(f"{self.name}_iterations", self.w.numel(), g.numel())
-                options["iteration_callback"] = self._callback
+                self._callbacks[key] = Iterations(f"{self.name}_iterations{len(self._callbacks)}",
+                                                   self.w.numel(), g.numel())
+                options["iteration_callback"] = self._callbacks[key]
             self._solvers[key] = ca.nlpsol(f"{self.name}{'_warm' if warm else ''}", "ipopt",
                                            nlp, options)
             self.build_time += time.perf_counter() - started
@@ -476,15 +422,18 @@ class Transcription:
     def solve(self, w0: np.ndarray, warm: dict[str, np.ndarray] | None = None) -> SolverOutcome:
         """Run IPOPT from ``w0`` (or from a warm start's primal and dual values)."""
         solver = self._solver(warm is not None)
+        callback = self._callbacks.get((warm is not None, progress.shown()))
         started = time.perf_counter()
         args = {"x0": w0, "lbx": self.lbw, "ubx": self.ubw,
                 "lbg": np.concatenate(self._lbg), "ubg": np.concatenate(self._ubg)}
         if warm is not None:
             args.update(x0=warm["x"], lam_x0=warm["lam_x"], lam_g0=warm["lam_g"])
         with progress.task(f"IPOPT, {self.grid.intervals} intervals", unit="it") as task:
-            if getattr(self, "_callback", None) is not None:
-                self._callback.task = task
+            if callback is not None:
+                callback.task = task
             solution = solver(**args)
+            if callback is not None:
+                callback.task = None
         solve_time = time.perf_counter() - started
         stats = solver.stats()
         text = stats.get("return_status", "unknown")

@@ -12,7 +12,7 @@ import logging
 import sys
 from typing import Sequence
 
-from . import api, progress
+from . import api, compiled, progress
 from .config import (
     AnalyzeConfig,
     InverseDynamicsConfig,
@@ -67,6 +67,8 @@ def _parser() -> argparse.ArgumentParser:
 
     mech = sub.add_parser("mechanisms", help="list the registered mechanisms")
     mech.set_defaults(run=_mechanisms)
+    cache = sub.add_parser("clear-cache", help="remove the compiled functions (ocp.compile)")
+    cache.set_defaults(run=_clear_cache)
     return parser
 
 
@@ -160,6 +162,12 @@ def _simulate(args: argparse.Namespace) -> int:
         print(f"{run['name']:>28}  {run['max_deviation'] * 1e3:11.4g} mm  "
               f"{run['final_assembly_mode']:>10}  {run['constraint_drift']:8.1e}  {verdict}")
     print(f"wrote {args.out}")
+    return EXIT_OK
+
+
+def _clear_cache(args: argparse.Namespace) -> int:
+    removed = compiled.clear()
+    print(f"removed {removed} compiled function(s) from {compiled.cache_folder()}")
     return EXIT_OK
 
 

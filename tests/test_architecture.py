@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "optsing"
-ORDER = ["errors", "progress", "trajectory", "limits", "mechanism", "singularity", "feasibility", "laws",
+ORDER = ["errors", "progress", "compiled", "trajectory", "limits", "mechanism", "singularity", "feasibility", "laws",
          "ocp", "retime", "verify", "simulate", "plots", "output", "api", "config", "cli"]
 PLANNERS = {"laws", "ocp", "retime"}
 #: Longest module file (STYLE.md: a reader loses the thread past it).

@@ -364,6 +364,7 @@ def _ocp_summary(outcome: Refinement, problem) -> dict[str, Any]:
     }
     if hasattr(problem, "condition_form"):
         summary["condition_form"] = problem.condition_form.value
+        summary["compilation"] = [record.to_dict() for record in problem.compilation]
     return summary
 
 

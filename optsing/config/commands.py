@@ -136,6 +136,8 @@ class OcpSpec(_LimitFields):
     type1_margin: Number = Field(0.0, ge=0.0)
     interior_points: Integer = Field(0, ge=0, le=8)
     jerk_regularization: Number = Field(1e-7, ge=0.0)
+    #: Compile the node torque to C (cached on disk; the first compile takes a while).
+    compile: bool = False
     refinement: RefinementSpec = Field(default_factory=RefinementSpec)
     ipopt: dict[str, Union[int, float, str]] = Field(default_factory=dict)
 
@@ -157,6 +159,7 @@ class OcpSpec(_LimitFields):
             "type1_margin": self.type1_margin,
             "interior_points": self.interior_points,
             "jerk_regularization": self.jerk_regularization,
+            "compile": self.compile,
             "ipopt_options": dict(self.ipopt),
         }
 
@@ -197,7 +200,7 @@ class SolveConfig(_MechanismPathConfig):
         }
         if self.free_path is None:
             return {**common, "path": path, "ocp_options": self.ocp.options()}
-        unsupported = [k for k in ("torque_rate_limit", "type1_margin", "interior_points",
+        unsupported = [k for k in ("torque_rate_limit", "type1_margin", "interior_points", "compile",
                                    "condition_form") if getattr(self.ocp, k) != OcpSpec.model_fields[k].default]
         if unsupported:
             raise ConfigError(f"ocp.{unsupported[0]}: not available in free-path mode")

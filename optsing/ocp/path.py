@@ -46,6 +46,7 @@ from typing import Any, Sequence
 import casadi as ca
 import numpy as np
 
+from ..compiled import CompileRecord, compiled
 from ..errors import InputError
 from ..feasibility import check_path_ranges
 from ..limits import DriveLimits
@@ -101,6 +102,10 @@ class PathOcp:
         the optimum is bang-bang (minimum time).
     ipopt_options : dict, optional
         Extra IPOPT options (``{"max_iter": 500}``).
+    compile : bool, optional
+        Compile the node torque (and its derivatives) to C, kept in the disk cache of
+        :mod:`optsing.compiled` (what was done: :attr:`compilation`). The first compile
+        of a model takes seconds (a large robot's, minutes); later runs load it.
     **limit_values : Any
         The limits by name, instead of ``limits``.
 
@@ -134,6 +139,7 @@ class PathOcp:
         interior_points: int = 0,
         jerk_regularization: float = 1e-7,
         ipopt_options: dict[str, Any] | None = None,
+        compile: bool = False,
         **limit_values: Any,
     ) -> None:
         if mechanism.functions.closed_form_ik is None:
@@ -162,6 +168,9 @@ class PathOcp:
         self.kinematic_points = max(3, self.interior_points)
         self.jerk_regularization = float(jerk_regularization)
         self.ipopt_options = dict(ipopt_options or {})
+        self.compile = bool(compile)
+        #: What :mod:`optsing.compiled` did with the node functions (empty if not asked).
+        self.compilation: list[CompileRecord] = []
 
         grid = np.linspace(0.0, 1.0, 401)
         xs = np.atleast_2d(path(grid))
@@ -216,6 +225,11 @@ class PathOcp:
             "lambda": ca.Function("node_lambda", [s, sd, sdd, lam], [
                 ca.cse(W_b + ca.mtimes(B.T, lam)), ca.cse(ca.mtimes(A.T, lam) - W_p)]),
         }
+        model["point_nodes"], model["lambda_nodes"] = model["point"], model["lambda"]
+        if self.compile:  # the node torque of the form in use, at every node and iteration
+            key = "lambda" if self.condition_form is ConditionForm.LAMBDA else "point"
+            model[f"{key}_nodes"], record = compiled(model[key])
+            self.compilation.append(record)
         # At each crossing s*: the condition and L'Hôpital's one-sided torque (module doc).
         for index, s_star in enumerate(self.crossings):
             x_star = np.asarray(self.path(s_star), dtype=float)
@@ -264,11 +278,11 @@ class PathOcp:
             idx = nlp.off_locus(p)
             if lam_form:
                 lam = nlp.get(f"lam{p}")[:, idx]
-                tau, residual = model["lambda"].map(idx.stop - idx.start)(
+                tau, residual = model["lambda_nodes"].map(idx.stop - idx.start)(
                     S[:, idx], Sd[:, idx], Sdd[:, idx], lam)
                 nlp.constrain(residual, 0, 0, f"lambda{p}")
             else:
-                tau = model["point"].map(idx.stop - idx.start)(S[:, idx], Sd[:, idx], Sdd[:, idx])
+                tau = model["point_nodes"].map(idx.stop - idx.start)(S[:, idx], Sd[:, idx], Sdd[:, idx])
             values: dict[str, list[Any]] = {"torque_limit": [tau]}
             if self.interior_points:
                 values["torque_limit"].append(model["interior"].map(N)(*starts))

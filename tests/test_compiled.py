@@ -1,0 +1,102 @@
+"""Compiled node functions: a disk cache that hits, the same numbers, no compiler needed."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from support import PAPER_LINE
+from optsing import LinePath, paper_method_law
+from optsing.compiled import cache_folder, clear, compiled, compiler
+from optsing.ocp import PathOcp
+
+needs_compiler = pytest.mark.skipif(compiler() is None, reason="no C compiler here")
+
+
+@pytest.fixture
+def empty_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("OPTSING_CACHE_DIR", str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
+def _function(name="f"):
+    x = ca.SX.sym("x", 2)
+    return ca.Function(name, [x], [ca.vertcat(ca.sin(x[0]) * x[1] ** 3, ca.exp(x[0] * x[1]))])
+
+
+@needs_compiler
+def test_a_function_is_compiled_once_then_loaded(empty_cache):
+    first, miss = compiled(_function())
+    again, hit = compiled(_function())  # built anew: the same graph, the same key
+    assert (miss.cache, hit.cache) == ("miss", "hit") and miss.key == hit.key
+    assert len(list((cache_folder() / "functions").glob("*.so"))) == 1
+    x = ca.MX.sym("x", 2)
+
+    def value_gradient_hessian(function):
+        out = ca.sum1(function(x) ** 2)
+        return ca.Function("check", [x], [out, ca.gradient(out, x), ca.hessian(out, x)[0]])(
+            [0.3, -0.7])
+
+    expected = value_gradient_hessian(_function())  # interpreted
+    for function in (first, again):  # through the generated derivatives
+        for got, want in zip(value_gradient_hessian(function), expected):
+            np.testing.assert_allclose(np.asarray(got), np.asarray(want), rtol=1e-13)
+    assert clear() == 1 and not list((cache_folder() / "functions").glob("*.so"))
+
+
+@needs_compiler
+def test_the_plan_is_the_same_compiled_and_counts_its_compiles(empty_cache, five_bar_rigid):
+    line = LinePath(*PAPER_LINE)
+    guess = paper_method_law(five_bar_rigid, line, 2.0, 1.0, 1.0).law
+    plain = PathOcp(five_bar_rigid, line, torque_limit=0.3435, nodes=30).solve(guess)
+    cold = PathOcp(five_bar_rigid, line, torque_limit=0.3435, nodes=30, compile=True)
+    warm = PathOcp(five_bar_rigid, line, torque_limit=0.3, nodes=30, compile=True)  # other limits
+    assert [r.cache for r in cold.compilation] == ["miss"]
+    assert [r.cache for r in warm.compilation] == ["hit"]  # limits are not in the code
+    assert cold.solve(guess).duration == pytest.approx(plain.duration, rel=1e-12)
+
+
+def test_without_a_compiler_it_runs_interpreted(empty_cache, monkeypatch, five_bar_rigid):
+    monkeypatch.setenv("CC", "no-such-compiler")
+    line = LinePath(*PAPER_LINE)
+    guess = paper_method_law(five_bar_rigid, line, 2.0, 1.0, 1.0).law
+    ocp = PathOcp(five_bar_rigid, line, torque_limit=0.3435, nodes=30, compile=True)
+    assert {r.cache for r in ocp.compilation} == {"interpreted"}
+    plain = PathOcp(five_bar_rigid, line, torque_limit=0.3435, nodes=30).solve(guess)
+    assert ocp.solve(guess).duration == pytest.approx(plain.duration, rel=1e-12)
+
+
+@needs_compiler
+def test_two_processes_on_an_empty_cache_both_succeed(empty_cache):
+    code = ("import casadi as ca; from optsing.compiled import compiled; x = ca.SX.sym('x', 2); "
+            "f, r = compiled(ca.Function('race', [x], [ca.vertcat(ca.sin(x[0]) * x[1] ** 3, x[0])])); "
+            "print(r.cache, float(f([1.0, 2.0])[0]))")
+    runs = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+            for _ in range(2)]
+    outs = [run.communicate(timeout=120)[0].split() for run in runs]
+    assert all(run.returncode == 0 for run in runs)
+    assert all(float(out[1]) == pytest.approx(np.sin(1.0) * 8.0) for out in outs)
+    assert len(list((empty_cache / "functions").glob("race-*.so"))) == 1
+
+
+@needs_compiler
+def test_the_cli_reports_and_clears_the_cache(empty_cache, tmp_path, capsys):
+    import json
+
+    import yaml
+
+    from optsing.cli import main
+
+    config = yaml.safe_load(open("configs/five_bar_min_time.yaml"))
+    config["ocp"].update(compile=True, nodes=30)
+    config.pop("workspace")
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(config))
+    assert main(["--quiet", "solve", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "o")]) == 0
+    result = json.loads((tmp_path / "o" / "result.json").read_text())
+    assert [r["cache"] for r in result["compilation"]] == ["miss"]
+    assert main(["clear-cache"]) == 0
+    assert "removed 1 compiled function(s)" in capsys.readouterr().out

@@ -21,6 +21,8 @@ ocp:
   objective: {time: 1.0}
   nodes: 100
   ipopt: {hessian_approximation: limited-memory}   # 2.5x faster here, same optimum (benchmarks/README.md)
+  # compile: true   # the node torque in C: IPOPT 17 s -> 2.5 s once compiled, but the first
+  #                 # compile takes about 2 minutes (then kept in the cache folder)
 workspace:              # the (x, y) plane at z = -0.45 m, phi = 0
   bounds: [[-0.4, 0.4], [-0.4, 0.4]]
   axes: [0, 1]

@@ -31,6 +31,8 @@ from typing import Any, Sequence
 
 import casadi as ca
 
+from . import progress
+
 __all__ = ["CompileRecord", "compiled", "cache_folder", "compiler", "clear"]
 
 logger = logging.getLogger(__name__)
@@ -135,8 +137,9 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS) -> tuple[ca.Fu
             generator.add(part)
         generator.generate(str(source.parent) + os.sep)
         partial = Path(scratch) / f"{name}.so"
-        done = subprocess.run([cc, *flags, str(source), "-o", str(partial), "-lm"],
-                              capture_output=True, text=True)
+        with progress.task(f"compiling {name} to C ({' '.join(flags[:1])})", unit="s"):
+            done = subprocess.run([cc, *flags, str(source), "-o", str(partial), "-lm"],
+                                  capture_output=True, text=True)
         if done.returncode != 0:
             reason = (done.stderr.strip().splitlines() or ["failed"])[-1][:200]
             logger.warning("compiling %s failed (%s): it runs interpreted", name, reason)

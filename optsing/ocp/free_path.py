@@ -28,7 +28,7 @@ from ..singularity import CrossingKind, find_crossings
 from ..trajectory import PiecewisePolynomialTrajectory, Trajectory
 from .guess import multipliers
 from .result import OcpResult, OcpStatus
-from .terms import Objective, bounds_for
+from .terms import Objective, bounds_for, objective_and_time
 from .transcription import NodeGrid, Transcription, inside_interval
 
 __all__ = ["FreePathOcp"]
@@ -89,8 +89,6 @@ class FreePathOcp:
         if self.start.size != m or self.goal.size != m:
             raise InputError(f"start and goal need {m} coordinates")
         self.limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
-        if self.limits.torque_limit is None:
-            raise InputError("torque_limit: the optimal-control problem needs one")
         self.bounds = bounds_for(self.limits, SUPPORTED, "free-path optimal control")
         q0, qf = mechanism.inverse_kinematics(self.start), mechanism.inverse_kinematics(self.goal)
         self.sign_start = float(np.sign(mechanism.det_A(self.start, q0)))
@@ -104,12 +102,7 @@ class FreePathOcp:
             raise InputError(f"with these signs of det A the number of crossings must be "
                              f"{fewest} plus an even number, got {self.crossings}")
         self.phases = self.crossings + 1
-        self.objective = objective or Objective(time=1.0)
-        self.final_time = None if final_time is None else float(final_time)
-        if self.final_time is not None and self.final_time <= 0:
-            raise InputError("final_time must be positive")
-        if self.final_time is None and self.objective.time == 0.0:
-            raise InputError("with a free final time the objective needs a positive time weight")
+        self.objective, self.final_time = objective_and_time(objective, final_time)
         self.nodes = int(nodes)
         if self.nodes < 4 * self.phases:
             raise InputError(f"nodes must be at least {4 * self.phases}")

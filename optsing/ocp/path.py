@@ -55,7 +55,7 @@ from ..singularity import CrossingKind, PathModel, find_crossings
 from ..trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw, Trajectory
 from .guess import multipliers
 from .result import REST, BoundaryState, OcpResult, OcpStatus
-from .terms import Objective, bounds_for
+from .terms import Objective, bounds_for, objective_and_time
 from .transcription import NodeGrid, Transcription, advance, inside_interval
 
 __all__ = ["ConditionForm", "PathOcp", "solve_path_ocp"]
@@ -151,15 +151,8 @@ class PathOcp:
             raise InputError("the path needs a symbolic(s) method (a CasADi expression of s)")
         self.mechanism, self.path = mechanism, path
         self.limits = DriveLimits.resolve(mechanism, limits=limits, **limit_values)
-        if self.limits.torque_limit is None:
-            raise InputError("torque_limit: the optimal-control problem needs one")
         self.bounds = bounds_for(self.limits, SUPPORTED, "optimal control along a path")
-        self.objective = objective or Objective(time=1.0)
-        self.final_time = None if final_time is None else float(final_time)
-        if self.final_time is not None and self.final_time <= 0:
-            raise InputError("final_time must be positive")
-        if self.final_time is None and self.objective.time == 0.0:
-            raise InputError("with a free final time the objective needs a positive time weight")
+        self.objective, self.final_time = objective_and_time(objective, final_time)
         self.nodes = int(nodes)
         self.condition_form = ConditionForm(condition_form)
         self.start, self.end = start, end

@@ -34,7 +34,7 @@ from ..errors import InputError
 from ..limits import DriveLimits
 
 __all__ = ["PhaseValues", "Term", "TimeTerm", "EffortTerm", "JerkTerm", "Objective",
-           "RateBound", "RangeBound", "BOUNDS", "bounds_for"]
+           "RateBound", "RangeBound", "BOUNDS", "bounds_for", "objective_and_time"]
 
 
 @dataclass(frozen=True)
@@ -175,8 +175,23 @@ BOUNDS = {
 }
 
 
+def objective_and_time(objective: Objective | None, final_time: float | None
+                       ) -> tuple[Objective, float | None]:
+    """A problem's objective (minimum time by default) and fixed duration, s, checked."""
+    objective = objective or Objective(time=1.0)
+    final_time = None if final_time is None else float(final_time)
+    if final_time is not None and final_time <= 0:
+        raise InputError("final_time must be positive")
+    if final_time is None and objective.time == 0.0:
+        raise InputError("with a free final time the objective needs a positive time weight")
+    return objective, final_time
+
+
 def bounds_for(limits: DriveLimits, supported: Sequence[str], planner: str) -> dict[str, Any]:
-    """The bounds of the limits given, refusing any that ``planner`` cannot impose."""
+    """The bounds of the limits given (a torque limit among them), refusing any that
+    ``planner`` cannot impose."""
+    if limits.torque_limit is None:
+        raise InputError("torque_limit: the optimal-control problem needs one")
     for name in limits.given():
         if name not in supported:
             raise InputError(f"{name}: {planner} cannot impose it"

@@ -100,3 +100,16 @@ def test_the_cli_reports_and_clears_the_cache(empty_cache, tmp_path, capsys):
     assert [r["cache"] for r in result["compilation"]] == ["miss"]
     assert main(["clear-cache"]) == 0
     assert "removed 1 compiled function(s)" in capsys.readouterr().out
+
+
+@needs_compiler
+def test_the_free_path_plan_is_the_same_compiled(empty_cache, five_bar_rigid):
+    from optsing import PathTrajectory, rest_to_rest_quintic
+    from optsing.ocp import FreePathOcp
+
+    line = LinePath(*PAPER_LINE)
+    guess = PathTrajectory(line, rest_to_rest_quintic(2.0))
+    plain = FreePathOcp(five_bar_rigid, *PAPER_LINE, torque_limit=0.3435, nodes=30).solve(guess)
+    fast = FreePathOcp(five_bar_rigid, *PAPER_LINE, torque_limit=0.3435, nodes=30, compile=True)
+    assert [r.cache for r in fast.compilation] == ["miss"]
+    assert fast.solve(guess).duration == pytest.approx(plain.duration, rel=1e-10)

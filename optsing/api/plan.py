@@ -364,6 +364,7 @@ def _ocp_summary(outcome: Refinement, problem) -> dict[str, Any]:
     }
     if hasattr(problem, "condition_form"):
         summary["condition_form"] = problem.condition_form.value
+    if problem is not None:
         summary["compilation"] = [record.to_dict() for record in problem.compilation]
     return summary
 
@@ -442,7 +443,7 @@ def solve_free_path(
         best = Refinement(None, None, None, [], status, reason)
     summary = {
         "mode": "free_path",
-        **_ocp_summary(best, None),
+        **_ocp_summary(best, first),
         "local_optima": optima,
         "distinct_optima": _distinct_optima([o for o in optima if o["status"] == PlanStatus.SOLVED.value],
                                             float(np.linalg.norm(np.subtract(goal, start)))),

@@ -200,7 +200,7 @@ class SolveConfig(_MechanismPathConfig):
         }
         if self.free_path is None:
             return {**common, "path": path, "ocp_options": self.ocp.options()}
-        unsupported = [k for k in ("torque_rate_limit", "type1_margin", "interior_points", "compile",
+        unsupported = [k for k in ("torque_rate_limit", "type1_margin", "interior_points",
                                    "condition_form") if getattr(self.ocp, k) != OcpSpec.model_fields[k].default]
         if unsupported:
             raise ConfigError(f"ocp.{unsupported[0]}: not available in free-path mode")
@@ -208,7 +208,7 @@ class SolveConfig(_MechanismPathConfig):
             raise ConfigError("ocp.start: free-path mode is rest to rest")
         options = self.ocp.options()
         free = {k: options[k] for k in ("objective", "final_time", "nodes", "jerk_regularization",
-                                        "ipopt_options")}
+                                        "ipopt_options", "compile")}
         free["crossings"] = self.free_path.crossings
         return {**common, "start": list(path.start), "goal": list(path.goal),
                 "ocp_options": free, "bows": list(self.free_path.bows)}

@@ -21,6 +21,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from ..compiled import CompileRecord, compiled
 from ..errors import InputError
 from ..limits import DriveLimits
 from ..mechanism import Mechanism
@@ -64,6 +65,9 @@ class FreePathOcp:
         path-constrained problem).
     jerk_regularization : float, optional
     ipopt_options : dict, optional
+    compile : bool, optional
+        Compile the node function (efforts, signs, joint values) to C, kept in the disk
+        cache of :mod:`optsing.compiled` (what was done: :attr:`compilation`).
     **limit_values : Any
         The limits by name, instead of ``limits``.
     """
@@ -78,6 +82,7 @@ class FreePathOcp:
                  final_time: float | None = None, nodes: int = 100,
                  start_state=None, end_state=None, fixed_line: bool = False,
                  jerk_regularization: float = 1e-7, ipopt_options: dict | None = None,
+                 compile: bool = False,
                  **limit_values: Any) -> None:
         if mechanism.functions.closed_form_ik is None:
             raise InputError(f"free-path optimal control needs a closed-form inverse kinematics; "
@@ -112,8 +117,15 @@ class FreePathOcp:
         self.fixed_line = bool(fixed_line)
         self.jerk_regularization = float(jerk_regularization)
         self.ipopt_options = dict(ipopt_options or {})
+        self.compile = bool(compile)
+        #: What :mod:`optsing.compiled` did with the node function (empty if not asked).
+        self.compilation: list[CompileRecord] = []
         self.det_B_scale = abs(float(mechanism.det_B(self.start, q0)))
         self._model = self._symbolic_model()
+        self._model["node_compiled"] = self._model["node"]
+        if self.compile:  # evaluated at every node and iteration
+            self._model["node_compiled"], record = compiled(self._model["node"])
+            self.compilation.append(record)
         self._built: dict[NodeGrid, Transcription] = {}
 
     def _symbolic_model(self) -> dict[str, ca.Function]:
@@ -198,7 +210,7 @@ class FreePathOcp:
             idx = nlp.off_locus(p)
             # (rows, whether det A's sign is bounded there): the nodes off the locus, the
             # marked intervals' interior points, the crossing node ending the phase.
-            blocks = [(model["node"].map(idx.stop - idx.start)(X[:, idx], Xd[:, idx], Xdd[:, idx]),
+            blocks = [(model["node_compiled"].map(idx.stop - idx.start)(X[:, idx], Xd[:, idx], Xdd[:, idx]),
                        True)]
             column = 0
             for points, marked in grid.marked(p):

@@ -202,3 +202,22 @@ def test_torque_rate_limit_is_planned_and_certified(five_bar_rigid, guess):
     assert report.certificate.checks["torque_rate_limit"].peak.max() <= 2.0 * (1 + 1e-3)
     free = api.solve(five_bar_rigid, LINE, guess, ocp_options={"nodes": 60}, torque_limit=TAU_MAX)
     assert report.result.duration > free.result.duration
+
+
+def test_an_objective_of_ones_own_is_one_class(five_bar_rigid, guess):
+    """A term written outside optsing (``weight`` and ``cost(phase)``) enters the NLP as the
+    built-in one does: the same minimum-effort plan."""
+    import casadi as ca
+
+    class SquaredEfforts:
+        weight = 1.0
+
+        def cost(self, phase):  # ∫ τᵀτ dt, trapezoidal, written out anew
+            squares = ca.sum1(phase.tau**2)
+            return ca.sum2(phase.H * (squares[:, :-1] + squares[:, 1:]) / 2)
+
+    own = PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, nodes=30, final_time=2.0,
+                  objective=Objective(extra=(SquaredEfforts(),))).solve(guess)
+    built_in = PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, nodes=30, final_time=2.0,
+                       objective=Objective(effort=1.0)).solve(guess)
+    assert own.success and own.objective == pytest.approx(built_in.objective, rel=1e-9)

@@ -158,14 +158,15 @@ class OcpPlanner:
     found a limit exceeded: interior bounds there (for the limits the problem bounds
     inside marked intervals), or the intervals halved (``RefineMode.NODES``, and for
     the other limits) while the node budget lasts; past it the limit alone is backed off.
+    ``first`` is the problem with the user's limits (built before, so that its input
+    errors come first); ``build`` makes one for backed-off limits, once per set of them.
     """
 
-    def __init__(self, mechanism: Mechanism, build: Callable[[DriveLimits], Any],
-                 limits: DriveLimits, settings: CertificationSettings, policy: RefinementPolicy,
-                 name: str) -> None:
-        self.mechanism, self.build, self.limits = mechanism, build, limits
+    def __init__(self, mechanism: Mechanism, first: Any, build: Callable[[DriveLimits], Any],
+                 settings: CertificationSettings, policy: RefinementPolicy, name: str) -> None:
+        self.mechanism, self.build, self.limits = mechanism, build, first.limits
         self.settings, self.policy, self.name = settings, policy, name
-        self._problems: dict[str, Any] = {}
+        self._problems: dict[str, Any] = {repr(first.limits.to_dict()): first}
 
     def problem(self, planned: DriveLimits):
         key = repr(planned.to_dict())
@@ -320,9 +321,8 @@ def solve(
                         options.get("end"))
     if cause is not None:
         return plan_report("solve", mechanism, cause, {}, limits, None, None, out_dir, config)
-    planner = OcpPlanner(mechanism, lambda planned: first if planned == limits else
-                         PathOcp(mechanism, path, planned, **options),
-                         limits, certification_settings(settings), policy, "optimal")
+    planner = OcpPlanner(mechanism, first, lambda planned: PathOcp(mechanism, path, planned, **options),
+                         certification_settings(settings), policy, "optimal")
     outcome = certify_and_refine(planner, OcpSettings(None, limits, law), policy.max_rounds)
     return plan_report("solve", mechanism, outcome, _ocp_summary(outcome, first),
                        limits, outcome.settings.limits, workspace, out_dir, config)
@@ -425,9 +425,9 @@ def solve_free_path(
         return plan_report("solve", mechanism, cause, {"mode": "free_path"}, limits, None, None,
                            out_dir, config)
     first = FreePathOcp(mechanism, start, goal, limits, **options)  # bad input: before any bow
-    planner = OcpPlanner(mechanism, lambda planned: first if planned == limits else
-                         FreePathOcp(mechanism, start, goal, planned, **options),
-                         limits, certification_settings(settings), policy, "free_path")
+    planner = OcpPlanner(mechanism, first,
+                         lambda planned: FreePathOcp(mechanism, start, goal, planned, **options),
+                         certification_settings(settings), policy, "free_path")
     optima, best = [], None
     with progress.task("initial paths", total=len(bows), unit="path") as paths:
         for bow in bows:

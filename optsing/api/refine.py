@@ -24,7 +24,7 @@ import numpy as np
 from .. import progress
 from ..errors import InputError
 from ..limits import RATE_LIMITS, DriveLimits
-from ..verify import Certificate, Verdict
+from ..verify import Certificate
 
 __all__ = ["PlanStatus", "RefineMode", "RefinementPolicy", "PlanFailure", "Change", "Round", "Refinement", "Planner", "certify_and_refine", "backed_off"]
 

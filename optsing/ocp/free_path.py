@@ -28,7 +28,7 @@ from ..mechanism import Mechanism
 from ..singularity import CrossingKind, find_crossings
 from ..trajectory import PiecewisePolynomialTrajectory, Trajectory
 from .guess import multipliers
-from .result import OcpResult, OcpStatus
+from .result import OcpResult
 from .terms import Objective, bounds_for, objective_and_time
 from .transcription import NodeGrid, Transcription, inside_interval
 
@@ -290,10 +290,9 @@ class FreePathOcp:
                 nlp.layout.put(w0, f"ts{p}", np.linalg.svd(A)[2][-1])
                 nlp.layout.put(w0, f"lam{p}", multipliers(mech, guess, [breaks[p + 1]])[0])
         outcome = nlp.solve(w0)
-        trajectory = None
-        if outcome.status is OcpStatus.SOLVED:
-            breaks_out, coefficients, _ = nlp.pieces(outcome.w)
-            trajectory = PiecewisePolynomialTrajectory(breaks_out, coefficients, "free_path")
         poses = [nlp.layout.read(outcome.w, f"x{p}")[:, -1] for p in range(self.phases - 1)]
-        return nlp.result(outcome, self, None, trajectory,
-                          np.array(poses).reshape(-1, self.mechanism.m))
+        return nlp.result(
+            outcome, self,
+            lambda breaks, coefficients: (None, PiecewisePolynomialTrajectory(
+                breaks, coefficients, "free_path")),
+            np.array(poses).reshape(-1, self.mechanism.m))

@@ -54,7 +54,7 @@ from ..mechanism import Mechanism
 from ..singularity import CrossingKind, PathModel, find_crossings
 from ..trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw, Trajectory
 from .guess import multipliers
-from .result import REST, BoundaryState, OcpResult, OcpStatus
+from .result import REST, BoundaryState, OcpResult
 from .terms import Objective, bounds_for, objective_and_time
 from .transcription import NodeGrid, Transcription, advance, inside_interval
 
@@ -364,10 +364,6 @@ class PathOcp:
         warm = warm_start.warm_start if same else None
         return self._result(nlp, nlp.solve(w0, warm))
 
-    def split_for(self, guess_phase_durations: Sequence[float]) -> tuple[int, ...]:
-        """Intervals per phase, in proportion to a guess's phase durations (at least 4 each)."""
-        return NodeGrid.proportional(self.nodes, guess_phase_durations).split
-
     def _crossing_times(self, law: Trajectory) -> list[float]:
         t = np.linspace(0.0, law.duration, 2001)
         s = law(t)[:, 0]
@@ -400,14 +396,13 @@ class PathOcp:
         return w0
 
     def _result(self, nlp: Transcription, outcome) -> OcpResult:
-        law = trajectory = None
-        if outcome.status is OcpStatus.SOLVED:
-            breaks, coefficients, _ = nlp.pieces(outcome.w)
+        def motion(breaks, coefficients):
             law = PiecewisePolynomialLaw(breaks, tuple(map(tuple, coefficients[:, :, 0])), "optimal")
-            trajectory = PathTrajectory(self.path, law, "optimal")
+            return law, PathTrajectory(self.path, law, "optimal")
+
         poses = np.atleast_2d(self.path(np.asarray(self.crossings))).reshape(
             len(self.crossings), self.mechanism.m)
-        return nlp.result(outcome, self, law, trajectory, poses)
+        return nlp.result(outcome, self, motion, poses)
 
 
 def solve_path_ocp(

@@ -514,10 +514,14 @@ class Transcription:
         nodes = {"t": np.asarray(breaks), **{k: np.concatenate(v) for k, v in values.items()}}
         return breaks, np.concatenate(pieces), nodes
 
-    def result(self, outcome: SolverOutcome, problem, law, trajectory, crossing_poses) -> OcpResult:
-        """The problem's result from IPOPT's outcome (``law`` and ``trajectory`` None
-        unless it converged)."""
-        _, _, nodes = self.pieces(outcome.w)
+    def result(self, outcome: SolverOutcome, problem, motion, crossing_poses) -> OcpResult:
+        """The problem's result from IPOPT's outcome; ``motion(breaks, coefficients)``
+        gives its ``(law, trajectory)`` from the cubic pieces, called only if it converged
+        (else both are None)."""
+        breaks, coefficients, nodes = self.pieces(outcome.w)
+        law = trajectory = None
+        if outcome.status is OcpStatus.SOLVED:
+            law, trajectory = motion(breaks, coefficients)
         T = self.phase_durations(outcome.w)
         return OcpResult(
             status=outcome.status, success=outcome.status is OcpStatus.SOLVED,

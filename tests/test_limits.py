@@ -117,7 +117,7 @@ def test_node_grid_refinement_halves_and_marks_locally():
     assert finer.interior == ((), ((0, 3),))
     # A marked interval stays marked in both halves.
     assert finer.refined(split={1: {0}}).interior == ((), ((0, 3), (1, 3)))
-    assert grid.locate(0.3, [1.0, 1.0]) == (0, 1) and grid.locate(1.7, [1.0, 1.0]) == (1, 1)
+    assert grid.locate([0.3, 1.0, 1.0001, 1.7, 2.0], [1.0, 1.0]) == [(0, 1), (0, 3), (1, 0), (1, 1), (1, 1)]
     np.testing.assert_allclose(finer.interior_times(1, 1.0, 2.0), [1.25, 1.5, 1.75])
     assert finer.refined(bound={1: {0}}).interior == ((), ((0, 7),))  # denser when marked again
 

@@ -190,7 +190,7 @@ class OcpPlanner:
         bound: set[tuple[int, int]] = set()
         done, stuck = [], []
         for name, check in certificate.exceeded.items():
-            cells = sorted({grid.locate(float(t), durations) for t in check.overshoot_times})
+            cells = sorted(set(grid.locate(check.overshoot_times, durations)))
             inside = name in problem.interior_limits and self.policy.mode is RefineMode.INTERIOR
             # Intervals bounded inside already are bounded more densely (interior mode),
             # the others halved.
@@ -249,8 +249,7 @@ class OcpPlanner:
         use = np.max(np.abs(motion.tau) / certificate.torque_limit, axis=1)
         grid, durations = result.grid, result.phase_durations
         cells: dict[tuple[int, int], float] = {}
-        for t, value in zip(motion.t, np.nan_to_num(use, nan=1.0)):
-            cell = grid.locate(float(t), durations)
+        for cell, value in zip(grid.locate(motion.t, durations), np.nan_to_num(use, nan=1.0)):
             cells[cell] = min(cells.get(cell, np.inf), value)
         return sorted(c for c, peak in cells.items() if peak < 1.0 - SWITCH_SLACK)
 

@@ -126,13 +126,20 @@ class NodeGrid:
             offset += T
         return times
 
-    def locate(self, t: float, durations: Sequence[float]) -> tuple[int, int]:
-        """The (phase, interval) that holds time ``t``."""
-        for p, nodes in enumerate(self.node_times(durations)):
-            if t <= nodes[-1] or p == len(self.fractions) - 1:
-                j = int(np.clip(np.searchsorted(nodes, t, side="right") - 1, 0, nodes.size - 2))
-                return p, j
-        raise AssertionError("unreachable")
+    def locate(self, times, durations: Sequence[float]) -> list[tuple[int, int]]:
+        """The (phase, interval) that holds each time (a time on a crossing node belongs
+        to the phase it ends). ``times`` of shape (K,), s."""
+        node_times = self.node_times(durations)
+        t = np.atleast_1d(np.asarray(times, dtype=float))
+        ends = np.array([nodes[-1] for nodes in node_times])
+        phases = np.minimum(np.searchsorted(ends, t, side="left"), ends.size - 1)
+        intervals = np.empty(t.size, dtype=int)
+        for p in np.unique(phases):
+            here = phases == p
+            nodes = node_times[p]
+            intervals[here] = np.clip(np.searchsorted(nodes, t[here], side="right") - 1, 0,
+                                      nodes.size - 2)
+        return [(int(p), int(j)) for p, j in zip(phases, intervals)]
 
     def marked(self, p: int) -> list[tuple[int, list[int]]]:
         """Phase ``p``'s marked intervals grouped by their number of interior points:

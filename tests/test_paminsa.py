@@ -39,6 +39,47 @@ def test_power_balance_with_gravity_along_a_4dof_motion(robot):
     assert np.abs(power).max() > 1.0  # the test moves the robot against gravity
 
 
+def test_the_wrench_by_forward_products_is_the_descriptor_form(robot):
+    """W = d/dt ∂L/∂ż − ∂L/∂z is formed without M; M z̈ + h (M by m + n columns) is a
+    second derivation of it."""
+    rng = np.random.default_rng(3)
+    x = np.tile(HOME, (5, 1)) + rng.normal(scale=[0.02, 0.02, 0.02, 0.05], size=(5, 4))
+    q = robot.joint_path(x)
+    xd, xdd, qd, qdd = (rng.normal(size=(5, 4)) for _ in range(4))
+    for k in range(5):
+        M = robot.mass_matrix(x[k], q[k])
+        h = robot.dynamic_bias(x[k], xd[k], q[k], qd[k])
+        W = M @ np.concatenate([xdd[k], qdd[k]]) + h
+        args = (x[k], xd[k], xdd[k], q[k], qd[k], qdd[k])
+        np.testing.assert_allclose(robot.platform_wrench(*args), W[:4], rtol=1e-10,
+                                   atol=1e-10 * np.abs(W).max())
+        np.testing.assert_allclose(robot.joint_wrench(*args), W[4:], rtol=1e-10,
+                                   atol=1e-10 * np.abs(W).max())
+
+
+def test_the_wrench_is_linear_in_the_inertial_parameters(robot):
+    """The planners' compiled form takes the bodies' masses and inertias as an input:
+    at the declared values it is the mechanism's wrench, and it is linear in them (no
+    potential is declared beyond gravity's, which is linear in the masses too)."""
+    names, theta = list(robot.inertial_parameters), np.array(list(robot.inertial_parameters.values()))
+    assert len(names) == len(set(names)) and "platform.mass" in names and "m7_1.mass" in names
+    q = robot.inverse_kinematics(HOME)
+    args = (HOME, [0.1, -0.2, 0.05, 0.3], [0.5, 0.2, -0.4, 1.0], q, [0.2, -0.1, 0.3, 0.05],
+            [-0.3, 0.6, 0.1, -0.2])
+    W = robot.functions.inertial_wrench
+    both = np.concatenate([robot.platform_wrench(*args), robot.joint_wrench(*args)])
+    at_declared = np.concatenate([np.asarray(w).ravel() for w in W(*args, theta)])
+    np.testing.assert_allclose(at_declared, both, rtol=1e-12, atol=1e-12 * np.abs(both).max())
+    rng = np.random.default_rng(5)
+    one, two = rng.uniform(0.5, 1.5, theta.size) * theta, rng.uniform(0.5, 1.5, theta.size) * theta
+
+    def wrench(values):
+        return np.concatenate([np.asarray(w).ravel() for w in W(*args, values)])
+
+    np.testing.assert_allclose(wrench(2.0 * one - 0.5 * two), 2.0 * wrench(one) - 0.5 * wrench(two),
+                               atol=1e-11 * np.abs(both).max())
+
+
 def test_A_and_B_match_finite_differences_of_the_closure(robot):
     q = robot.inverse_kinematics(HOME)
     A_fd, B_fd = closure_jacobians_by_differences(robot, HOME, q)

@@ -244,6 +244,9 @@ class Mechanism(Kinematics):
         self.functions = derived.functions
         #: Names of the declared passive joints, in the order of :meth:`passive_joint_values`.
         self.passive_joint_names = derived.passive_joint_names
+        #: The bodies' non-zero inertial parameters, ``{"<body>.<parameter>": value}``
+        #: (kg, kg·m²), in the order of ``functions.inertial_wrench``'s ``theta``.
+        self.inertial_parameters = dict(zip(derived.inertial_names, derived.inertial_values))
         self._newton = None if inverse_kinematics is not None else build_newton(
             self.functions.closure
         )

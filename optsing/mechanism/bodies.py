@@ -9,7 +9,7 @@ energy to the Lagrangian that :mod:`optsing.mechanism.derive` differentiates. A
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable, Sequence, Union
 
 import casadi as ca
@@ -46,6 +46,16 @@ class PointMass:
     position: Expression
     name: str = ""
 
+    def inertial(self) -> tuple[tuple[str, float], ...]:
+        """The body's inertial parameters that are not zero, ``(name, value)``: those the
+        dynamics are linear in (:func:`optsing.mechanism.derive.derive` makes them
+        symbolic)."""
+        return _nonzero((("mass", self.mass),))
+
+    def with_inertial(self, values: dict[str, ca.SX]) -> "PointMass":
+        """The same body with the named inertial parameters replaced (by symbols)."""
+        return replace(self, mass=values.get("mass", 0.0))
+
     def kinetic_energy(self, velocity_of: Callable[[ca.SX], ca.SX]) -> ca.SX:
         v = velocity_of(as_column(self.position))
         return 0.5 * self.mass * ca.dot(v, v)
@@ -77,6 +87,13 @@ class PlanarRigidBody:
     com: Expression
     angle: Expression
     name: str = ""
+
+    def inertial(self) -> tuple[tuple[str, float], ...]:
+        """Mass and moment of inertia, where not zero (see :meth:`PointMass.inertial`)."""
+        return _nonzero((("mass", self.mass), ("I", self.inertia)))
+
+    def with_inertial(self, values: dict[str, ca.SX]) -> "PlanarRigidBody":
+        return replace(self, mass=values.get("mass", 0.0), inertia=values.get("I", 0.0))
 
     def kinetic_energy(self, velocity_of: Callable[[ca.SX], ca.SX]) -> ca.SX:
         v = velocity_of(as_column(self.com))
@@ -111,6 +128,24 @@ class RigidBody:
     rotation: Expression
     name: str = ""
 
+    def inertial(self) -> tuple[tuple[str, float], ...]:
+        """Mass and the inertia tensor's entries ``I_xx, I_yy, I_zz, I_xy, I_xz, I_yz``
+        (body frame), where not zero (see :meth:`PointMass.inertial`)."""
+        if isinstance(self.inertia, ca.SX):
+            raise MechanismDeclarationError(f"RigidBody {self.name!r}: inertia must be numbers")
+        I = np.asarray(self.inertia, dtype=float)
+        if I.shape != (3, 3) or not np.allclose(I, I.T):
+            raise MechanismDeclarationError(
+                f"RigidBody {self.name!r}: inertia must be a symmetric 3x3 matrix")
+        return _nonzero((("mass", self.mass), *((f"I_{'xyz'[i]}{'xyz'[j]}", I[i, j])
+                                                  for i, j in _TENSOR_ENTRIES)))
+
+    def with_inertial(self, values: dict[str, ca.SX]) -> "RigidBody":
+        I = ca.SX.zeros(3, 3)
+        for i, j in _TENSOR_ENTRIES:
+            I[i, j] = I[j, i] = values.get(f"I_{'xyz'[i]}{'xyz'[j]}", 0.0)
+        return replace(self, mass=values.get("mass", 0.0), inertia=I)
+
     def kinetic_energy(self, velocity_of: Callable[[ca.SX], ca.SX]) -> ca.SX:
         v = velocity_of(as_column(self.com))
         R = ca.SX(self.rotation)
@@ -119,7 +154,8 @@ class RigidBody:
         R_dot = ca.reshape(velocity_of(ca.vec(R)), 3, 3)
         W = ca.mtimes(R.T, R_dot)  # skew-symmetric on the manifold
         omega = 0.5 * ca.vertcat(W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1])
-        inertia = ca.DM(np.asarray(self.inertia, dtype=float))
+        inertia = (self.inertia if isinstance(self.inertia, ca.SX)
+                   else ca.DM(np.asarray(self.inertia, dtype=float)))
         return 0.5 * self.mass * ca.dot(v, v) + 0.5 * ca.dot(omega, ca.mtimes(inertia, omega))
 
     def potential_energy(self, gravity: ca.DM | None) -> ca.SX:
@@ -134,6 +170,14 @@ def as_column(expr) -> ca.SX:
     if isinstance(expr, (list, tuple)):
         return ca.vertcat(*expr)
     return ca.SX(expr) if not isinstance(expr, ca.SX) else ca.vec(expr)
+
+
+#: The independent entries of a symmetric 3x3 inertia tensor, diagonal first.
+_TENSOR_ENTRIES = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+
+
+def _nonzero(pairs) -> tuple[tuple[str, float], ...]:
+    return tuple((name, float(value)) for name, value in pairs if float(value) != 0.0)
 
 
 def _gravity_potential(mass: float, position: ca.SX, gravity: ca.DM | None) -> ca.SX:

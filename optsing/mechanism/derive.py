@@ -54,6 +54,13 @@ class MechanismFunctions:
         (x, xd, xdd, q, qd, qdd) -> W_p
     joint_wrench : ca.Function
         (x, xd, xdd, q, qd, qdd) -> W_b
+    wrench : ca.Function
+        (x, xd, xdd, q, qd, qdd) -> W_p, W_b: both from one graph (what the planners
+        compose, so that the parts the two share are built once)
+    inertial_wrench : ca.Function
+        (x, xd, xdd, q, qd, qdd, theta) -> W_p, W_b with the bodies' inertial
+        parameters as the input ``theta`` (:attr:`Derivation.inertial_names`): the form
+        the planners compile, so that other masses need no other compiled code
     inverse_dynamics : ca.Function
         (x, xd, xdd, q) -> qd, qdd, W_p, W_b, lambda, tau
     torque_rate : ca.Function
@@ -93,6 +100,8 @@ class MechanismFunctions:
     joint_acceleration: ca.Function
     platform_wrench: ca.Function
     joint_wrench: ca.Function
+    wrench: ca.Function
+    inertial_wrench: ca.Function
     inverse_dynamics: ca.Function
     torque_rate: ca.Function
     mass_matrix: ca.Function
@@ -121,10 +130,16 @@ class Derivation:
         The derived Functions.
     passive_joint_names : tuple of str
         Names of the rows of ``functions.passive_joints``, in order (length p).
+    inertial_names, inertial_values : tuple
+        The declared bodies' non-zero inertial parameters, ``"<body>.<parameter>"``
+        (``mass``, ``I`` or ``I_xx`` …, body frame), and their values: the rows of
+        ``functions.inertial_wrench``'s ``theta`` (empty for a declared Lagrangian).
     """
 
     functions: MechanismFunctions
     passive_joint_names: tuple[str, ...]
+    inertial_names: tuple[str, ...] = ()
+    inertial_values: tuple[float, ...] = ()
 
 
 def derive(
@@ -183,11 +198,14 @@ def derive(
     # d/dt (A ẋ − B q̇) = A ẍ − B q̈ + c,   c = ∂(A ẋ − B q̇)/∂z · ż
     c = ca.jtimes(ca.mtimes(A, xd) - ca.mtimes(B, qd), z, zd)
 
-    L = _lagrangian(name, (x, xd, q, qd), bodies, lagrangian, gravity, potential)
+    L_theta, theta, inertial_names, inertial_values = _lagrangian(
+        name, (x, xd, q, qd), bodies, lagrangian, gravity, potential)
+    L = ca.substitute(L_theta, theta, ca.DM(inertial_values)) if inertial_names else L_theta
+    W_theta = _wrench(L_theta, z, zd, zdd)
     p = ca.gradient(L, zd)
     M = ca.jacobian(p, zd)
     h = ca.jtimes(p, z, zd) - ca.gradient(L, z)
-    W = ca.mtimes(M, zdd) + h
+    W = _wrench(L, z, zd, zdd)
     W_p, W_b = W[:m], W[m:]
     energy = ca.dot(zd, p) - L
     G = ca.horzcat(A, -B)
@@ -201,6 +219,11 @@ def derive(
     F_c = fn("closure_bias", state, [c], state_names, ["c"])
     F_Wp = fn("platform_wrench", full, [ca.cse(W_p)], full_names, ["W_p"])
     F_Wb = fn("joint_wrench", full, [ca.cse(W_b)], full_names, ["W_b"])
+    shared = ca.cse(W)
+    F_W = fn("wrench", full, [shared[:m], shared[m:]], full_names, ["W_p", "W_b"])
+    shared = ca.cse(W_theta)
+    F_W_theta = fn("inertial_wrench", full + [theta], [shared[:m], shared[m:]],
+                   full_names + ["theta"], ["W_p", "W_b"])
 
     # The composed quantities: linear solves in MX, so that they scale to 6 DOF.
     X, Xd, Xdd = (ca.MX.sym(s, m) for s in ("x", "xd", "xdd"))
@@ -208,7 +231,7 @@ def derive(
     A_, B_ = F_A(X, Q), F_B(X, Q)
     Qd = ca.solve(B_, ca.mtimes(A_, Xd))
     Qdd = ca.solve(B_, ca.mtimes(A_, Xdd) + F_c(X, Xd, Q, Qd))
-    Wp_, Wb_ = F_Wp(X, Xd, Xdd, Q, Qd, Qdd), F_Wb(X, Xd, Xdd, Q, Qd, Qdd)
+    Wp_, Wb_ = F_W(X, Xd, Xdd, Q, Qd, Qdd)
     lam = ca.solve(A_.T, Wp_)
     tau = Wb_ + ca.mtimes(B_.T, lam)
     Xddd = ca.MX.sym("xddd", m)
@@ -257,6 +280,8 @@ def derive(
         ),
         platform_wrench=F_Wp,
         joint_wrench=F_Wb,
+        wrench=F_W,
+        inertial_wrench=F_W_theta,
         inverse_dynamics=fn(
             "inverse_dynamics",
             [X, Xd, Xdd, Q],
@@ -280,12 +305,20 @@ def derive(
         skeleton=drawing,
         passive_joints=passive,
     )
-    return Derivation(functions=functions, passive_joint_names=passive_names)
+    return Derivation(functions=functions, passive_joint_names=passive_names,
+                      inertial_names=inertial_names, inertial_values=inertial_values)
 
 
-def _lagrangian(name, symbols, bodies, lagrangian, gravity, potential) -> ca.SX:
-    """``L = T − V`` from the declared Lagrangian, or summed over the declared bodies."""
+def _lagrangian(name, symbols, bodies, lagrangian, gravity, potential):
+    """``L = T − V`` from the declared Lagrangian, or summed over the declared bodies with
+    their non-zero inertial parameters as the symbols ``theta``.
+
+    Returns ``(L, theta, names, values)``: ``L`` an expression of ``x, ẋ, q, q̇`` and
+    ``theta`` (shape (P, 1); P = 0 for a declared Lagrangian), the parameters' names
+    (``"<body>.<parameter>"``) and their declared values.
+    """
     x, xd, q, qd = symbols
+    theta, names, values = ca.SX(0, 1), [], []
     if lagrangian is not None:
         L = ca.SX(lagrangian(x, xd, q, qd))
     else:
@@ -295,18 +328,38 @@ def _lagrangian(name, symbols, bodies, lagrangian, gravity, potential) -> ca.SX:
         def velocity_of(expr: ca.SX) -> ca.SX:
             return ca.jtimes(expr, z, zd)
 
-        T = ca.SX(0)
-        V = ca.SX(0) if potential is None else ca.SX(potential(x, q))
         body_list = list(bodies(x, q))
         if not body_list:
             raise MechanismDeclarationError(f"mechanism {name!r}: no bodies declared")
-        for body in body_list:
+        labels = [body.name or f"body{k}" for k, body in enumerate(body_list)]
+        labels = [label if labels.count(label) == 1 else f"{label}#{k}"
+                  for k, label in enumerate(labels)]
+        declared = [body.inertial() for body in body_list]
+        for label, pairs in zip(labels, declared):
+            names += [f"{label}.{parameter}" for parameter, _ in pairs]
+            values += [value for _, value in pairs]
+        theta = ca.SX.sym("theta", len(names))
+        T = ca.SX(0)
+        V = ca.SX(0) if potential is None else ca.SX(potential(x, q))
+        k = 0
+        for body, pairs in zip(body_list, declared):
+            own = {parameter: theta[k + i] for i, (parameter, _) in enumerate(pairs)}
+            k += len(pairs)
+            body = body.with_inertial(own)
             T += body.kinetic_energy(velocity_of)
             V += body.potential_energy(g)
         L = T - V
     if L.numel() != 1:
         raise MechanismDeclarationError(f"mechanism {name!r}: the Lagrangian must be scalar")
-    return L
+    return L, theta, tuple(names), tuple(values)
+
+
+def _wrench(L: ca.SX, z: ca.SX, zd: ca.SX, zdd: ca.SX) -> ca.SX:
+    """Lagrange's ``W = d/dt ∂L/∂ż − ∂L/∂z = M z̈ + h``, with ``M z̈`` as a forward
+    product (one directional derivative of ``∂L/∂ż``, not the m+n columns of ``M``):
+    PAMINSA's wrenches take 23 026 SX nodes this way, 38 859 through ``M``."""
+    p = ca.gradient(L, zd)
+    return ca.jtimes(p, zd, zdd) + ca.jtimes(p, z, zd) - ca.gradient(L, z)
 
 
 def _passive_joints(name, declaration, x, q) -> tuple[tuple[str, ...], ca.Function]:

@@ -264,7 +264,8 @@ class PathModel:
 
     Built once from the path's ``symbolic(s)`` and the mechanism's closed-form inverse
     kinematics; planners make their Functions from these expressions. All attributes
-    are CasADi SX expressions of the symbols ``s``, ``sd`` (``ṡ``) and ``sdd`` (``s̈``).
+    are CasADi SX expressions of the symbols ``s``, ``sd`` (``ṡ``) and ``sdd`` (``s̈``)
+    (the wrenches also of ``theta``).
 
     Attributes
     ----------
@@ -276,10 +277,16 @@ class PathModel:
     xd, xdd, qd, qdd : casadi.SX
         Time derivatives along the motion.
     W_p, W_b : casadi.SX
-        Platform and joint wrenches along the motion.
+        Platform and joint wrenches along the motion; expressions of ``theta`` too.
+    theta : casadi.SX
+        The mechanism's inertial parameters (:attr:`Mechanism.inertial_parameters`) as
+        symbols, shape (P, 1): compiled node functions take them as an input, so that
+        other masses need no other code.
+    theta_values : ndarray
+        Their values. Shape (P,).
     A, B : casadi.SX
     coefficients : casadi.Function
-        ``s -> (a_p, b_p, c_p, a_b, b_b, c_b, A, B, x, q, dq, ddq)`` with
+        ``(s, theta) -> (a_p, b_p, c_p, a_b, b_b, c_b, A, B, x, q, dq, ddq)`` with
         ``W = a s̈ + b ṡ² + c`` (exact for a kinetic energy quadratic in the velocities);
         evaluate it on a whole grid at once (columns).
 
@@ -307,8 +314,9 @@ class PathModel:
         self.s, self.sd, self.sdd = s, sd, sdd
         self.x, self.dx, self.ddx, self.q, self.dq, self.ddq = x, dx, ddx, q, dq, ddq
         self.xd, self.xdd, self.qd, self.qdd = xd, xdd, qd, qdd
-        self.W_p = F.platform_wrench(x, xd, xdd, q, qd, qdd)
-        self.W_b = F.joint_wrench(x, xd, xdd, q, qd, qdd)
+        self.theta = ca.SX.sym("theta", len(mechanism.inertial_parameters))
+        self.theta_values = np.array(list(mechanism.inertial_parameters.values()), dtype=float)
+        self.W_p, self.W_b = F.inertial_wrench(x, xd, xdd, q, qd, qdd, self.theta)
         self.A, self.B = F.A(x, q), F.B(x, q)
 
         def at(expr, sd_value, sdd_value):
@@ -320,8 +328,8 @@ class PathModel:
             outputs += [at(W, 0, 1) - c, at(W, 1, 0) - c, c]
         outputs += [ca.vec(self.A), ca.vec(self.B), x, q, dq, ddq]
         names = ["a_p", "b_p", "c_p", "a_b", "b_b", "c_b", "A", "B", "x", "q", "dq", "ddq"]
-        self.coefficients = ca.Function("path_coefficients", [s], [ca.cse(o) for o in outputs],
-                                        ["s"], names)
+        self.coefficients = ca.Function("path_coefficients", [s, self.theta],
+                                        [ca.cse(o) for o in outputs], ["s", "theta"], names)
         self._m, self._n = mechanism.m, mechanism.n
         self._mapped: dict[int, ca.Function] = {}
         self._A = ca.Function("A_of_s", [s], [ca.vec(self.A), x])
@@ -333,7 +341,7 @@ class PathModel:
         s = np.atleast_1d(np.asarray(s, dtype=float))
         if s.size not in self._mapped:
             self._mapped[s.size] = self.coefficients.map(s.size)
-        raw = self._mapped[s.size].call([s.reshape(1, -1)])
+        raw = self._mapped[s.size].call([s.reshape(1, -1), self.theta_values])
         out = {}
         for name, value in zip(self.coefficients.name_out(), raw):
             value = np.asarray(value, dtype=float).T

@@ -13,6 +13,7 @@ from support import PAPER_LINE
 from optsing import LinePath, paper_method_law
 from optsing.compiled import cache_folder, clear, compiled, compiler
 from optsing.ocp import PathOcp
+from optsing_problems.five_bar import five_bar
 
 needs_compiler = pytest.mark.skipif(compiler() is None, reason="no C compiler here")
 
@@ -58,6 +59,13 @@ def test_the_plan_is_the_same_compiled_and_counts_its_compiles(empty_cache, five
     assert [r.cache for r in cold.compilation] == ["miss"]
     assert [r.cache for r in warm.compilation] == ["hit"]  # limits are not in the code
     assert cold.solve(guess).duration == pytest.approx(plain.duration, rel=1e-12)
+    # Other masses: the inertial parameters are an input of the compiled code, not in it.
+    heavier = five_bar(m2=2.0, I2=0.015)
+    other = PathOcp(heavier, line, torque_limit=0.3435, nodes=30, compile=True)
+    assert [r.cache for r in other.compilation] == ["hit"]
+    expected = PathOcp(heavier, line, torque_limit=0.3435, nodes=30).solve(guess).duration
+    assert other.solve(guess).duration == pytest.approx(expected, rel=1e-12)
+    assert abs(expected - plain.duration) > 1e-3  # the masses matter
 
 
 def test_without_a_compiler_it_runs_interpreted(empty_cache, monkeypatch, five_bar_rigid):

@@ -30,7 +30,7 @@ from ..trajectory import PiecewisePolynomialTrajectory, Trajectory
 from .guess import multipliers
 from .result import OcpResult
 from .terms import Objective, bounds_for, objective_and_time
-from .transcription import NodeGrid, Transcription, inside_interval
+from .transcription import NodeGrid, Transcription, inside_interval, node_function
 
 __all__ = ["FreePathOcp"]
 
@@ -137,8 +137,11 @@ class FreePathOcp:
         dq = ca.jacobian(q, x)
         qd = ca.mtimes(dq, xd)
         qdd = ca.jtimes(qd, x, xd) + ca.mtimes(dq, xdd)
-        W_p = F.platform_wrench(x, xd, xdd, q, qd, qdd)
-        W_b = F.joint_wrench(x, xd, xdd, q, qd, qdd)
+        theta = ca.SX.sym("theta", len(mech.inertial_parameters))
+        #: The inertial parameters' values, an input of every node Function (a compiled
+        #: one then serves other masses too).
+        self._theta = ca.DM(list(mech.inertial_parameters.values()))
+        W_p, W_b = F.inertial_wrench(x, xd, xdd, q, qd, qdd, theta)
         A, B = F.A(x, q), F.B(x, q)
         tau = W_b + ca.mtimes(B.T, ca.solve(A.T, W_p))
         W_p_dot = ca.jtimes(W_p, ca.vertcat(x, xd, xdd), ca.vertcat(xd, xdd, jerk))
@@ -146,22 +149,23 @@ class FreePathOcp:
         passive = self._passive(x, q)
         # Rows of a node: τ, det A, det B, q̇, q̈, q, the bounded passive joints.
         common = ca.vertcat(ca.det(B), qd, qdd, q, passive)
-        node = ca.Function("free_node", [x, xd, xdd], [ca.cse(ca.vertcat(tau, ca.det(A), common))])
+        node = node_function("free_node", [x, xd, xdd, theta],
+                             [ca.cse(ca.vertcat(tau, ca.det(A), common))], 1)
         return {
             "node": node,
             # Inside a marked interval the same rows, with τ in the λ-form (Aᵀλ = W_p,
             # τ = W_b + Bᵀλ): a marked interval may touch the locus, where A⁻ᵀ blows up.
-            "lambda": ca.Function("free_lambda", [x, xd, xdd, lam], [
+            "lambda": node_function("free_lambda", [x, xd, xdd, lam, theta], [
                 ca.vertcat(W_b + ca.mtimes(B.T, lam), ca.det(A), common),
-                ca.mtimes(A.T, lam) - W_p]),
-            "crossing": ca.Function(
-                "free_crossing", [x, xd, xdd, jerk, ts, lam],
+                ca.mtimes(A.T, lam) - W_p], 1),
+            "crossing": node_function(
+                "free_crossing", [x, xd, xdd, jerk, ts, lam, theta],
                 [ca.cse(ca.vertcat(
                     ca.mtimes(A, ts), ca.dot(ts, ts) - 1.0,
                     ca.mtimes(A.T, lam) - W_p,
                     ca.dot(ts, ca.mtimes(A_dot.T, lam) - W_p_dot),
                     W_b + ca.mtimes(B.T, lam), 0.0, common,
-                ))],
+                ))], 1,
             ),
         }
 
@@ -170,7 +174,7 @@ class FreePathOcp:
         interval."""
         key = f"inside{points}"
         if key not in self._model:  # one Function per density, made when first asked for
-            self._model[key] = inside_interval(self._model["lambda"], points)
+            self._model[key] = inside_interval(self._model["lambda"], points, shared=1)
         return self._model[key]
 
     def _passive(self, x, q):
@@ -210,14 +214,15 @@ class FreePathOcp:
             idx = nlp.off_locus(p)
             # (rows, whether det A's sign is bounded there): the nodes off the locus, the
             # marked intervals' interior points, the crossing node ending the phase.
-            blocks = [(model["node_compiled"].map(idx.stop - idx.start)(X[:, idx], Xd[:, idx], Xdd[:, idx]),
-                       True)]
+            blocks = [(model["node_compiled"].map(idx.stop - idx.start)(
+                X[:, idx], Xd[:, idx], Xdd[:, idx], self._theta), True)]
             column = 0
             for points, marked in grid.marked(p):
                 lam = nlp.get(f"lam_inside{p}")[:, column:column + points * len(marked)]
                 column += points * len(marked)
                 inner, residual = self._inside(points).map(len(marked))(
-                    X[:, marked], Xd[:, marked], Xdd[:, marked], J[:, marked], phase.H[:, marked], lam)
+                    X[:, marked], Xd[:, marked], Xdd[:, marked], J[:, marked], phase.H[:, marked], lam,
+                    self._theta)
                 nlp.constrain(residual, 0, 0, f"lambda_inside{p}")
                 blocks.append((inner, True))
             tau_nodes = [self._rows(blocks[0][0])["torque_limit"]]
@@ -225,7 +230,7 @@ class FreePathOcp:
                 tau_nodes.insert(0, tau_crossing)
             if p < P - 1:
                 ts, lam = nlp.get(f"ts{p}"), nlp.get(f"lam{p}")
-                c = model["crossing"](X[:, N], Xd[:, N], Xdd[:, N], J[:, N - 1], ts, lam)
+                c = model["crossing"](X[:, N], Xd[:, N], Xdd[:, N], J[:, N - 1], ts, lam, self._theta)
                 nlp.constrain(c[: 2 * m + 2], 0, 0, f"crossing{p}")  # A t_s, ‖t_s‖, Aᵀλ − W_p, d/dt
                 blocks.append((c[2 * m + 2:], False))
                 tau_crossing = self._rows(blocks[-1][0])["torque_limit"]

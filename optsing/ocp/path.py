@@ -53,10 +53,10 @@ from ..limits import DriveLimits
 from ..mechanism import Mechanism
 from ..singularity import CrossingKind, PathModel, find_crossings
 from ..trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw, Trajectory
-from .guess import multipliers
+from .guess import multipliers_at, phase_samples
 from .result import REST, BoundaryState, OcpResult
 from .terms import Objective, bounds_for, objective_and_time
-from .transcription import NodeGrid, Transcription, advance, inside_interval
+from .transcription import NodeGrid, Transcription, advance, inside_interval, node_function
 
 __all__ = ["ConditionForm", "PathOcp", "solve_path_ocp"]
 #: The limits a fixed-path OCP bounds (joint ranges are checks of the path).
@@ -193,58 +193,68 @@ class PathOcp:
     # ------------------------------------------------------------------ symbolic model
 
     def _symbolic_model(self) -> dict[str, ca.Function]:
+        """The node Functions. What varies between problems on one path — the inertial
+        parameters ``theta``, the crossings' data — is an input, not a constant, so a
+        compiled Function serves other masses too (:mod:`optsing.compiled`)."""
         mech = self.mechanism
         path_model = PathModel(mech, self.path)
-        s, sd, sdd = path_model.s, path_model.sd, path_model.sdd
+        s, sd, sdd, theta = path_model.s, path_model.sd, path_model.sdd, path_model.theta
+        #: The inertial parameters' values, passed to every node Function.
+        self._theta = ca.DM(path_model.theta_values)
         jerk, h = ca.SX.sym("jerk"), ca.SX.sym("h")
         lam = ca.SX.sym("lam", mech.m)
         qd, qdd = path_model.qd, path_model.qdd
         W_p, W_b, A, B = path_model.W_p, path_model.W_b, path_model.A, path_model.B
         tau_point = W_b + ca.mtimes(B.T, ca.solve(A.T, W_p))
-        node_point = ca.Function("tau_point", [s, sd, sdd], [tau_point])
+        node_point = node_function("tau_point", [s, sd, sdd, theta], [tau_point], 1)
         node_kinematics = ca.Function("kinematics", [s, sd, sdd], [ca.vertcat(qd, qdd)])
-        rate = ca.Function("rate", [s, sd, sdd, jerk], [ca.jtimes(
-            tau_point, ca.vertcat(s, sd, sdd), ca.vertcat(sd, sdd, jerk))])
+        rate = node_function("rate", [s, sd, sdd, jerk, theta], [ca.jtimes(
+            tau_point, ca.vertcat(s, sd, sdd), ca.vertcat(sd, sdd, jerk))], 1)
+        # At a crossing s*, from its null vectors u (left), t_s (right) and (Aᵀ)⁺: the
+        # condition and L'Hôpital's one-sided torque (module doc).
+        t_s, u = ca.SX.sym("t_s", mech.m), ca.SX.sym("u", mech.m)
+        pinv_AT = ca.SX.sym("pinv_AT", mech.m, mech.m)
+        W_p_dot = ca.jtimes(W_p, ca.vertcat(s, sd, sdd), ca.vertcat(sd, sdd, jerk))
+        A_dot = ca.reshape(ca.jacobian(ca.vec(A), s) * sd, mech.m, mech.m)
+        lam0 = ca.mtimes(pinv_AT, W_p)
+        mu = (ca.dot(t_s, W_p_dot) - ca.dot(t_s, ca.mtimes(A_dot.T, lam0))) / ca.dot(
+            t_s, ca.mtimes(A_dot.T, u))
         model = {
-            "interior": inside_interval(node_point, self.interior_points),
+            "interior": inside_interval(node_point, self.interior_points, shared=1),
             "interval_kinematics": inside_interval(node_kinematics, self.kinematic_points),
             # τ̇ at both ends of an interval, with the interval's jerk.
-            "interval_rate": ca.Function("interval_rate", [s, sd, sdd, jerk, h], [ca.cse(
-                ca.horzcat(rate(s, sd, sdd, jerk), rate(*advance(s, sd, sdd, jerk, h), jerk)))]),
+            "interval_rate": node_function("interval_rate", [s, sd, sdd, jerk, h, theta], [ca.cse(
+                ca.horzcat(rate(s, sd, sdd, jerk, theta),
+                           rate(*advance(s, sd, sdd, jerk, h), jerk, theta)))], 1),
             "node_kinematics": node_kinematics,
-            "point": ca.Function("node_point", [s, sd, sdd], [ca.cse(tau_point)]),
+            "point": node_function("node_point", [s, sd, sdd, theta], [ca.cse(tau_point)], 1),
             # τ in the λ-form, at the nodes (ConditionForm.LAMBDA) and inside the marked
             # intervals, which may touch the locus, where A⁻ᵀ would blow up.
-            "lambda": ca.Function("node_lambda", [s, sd, sdd, lam], [
-                ca.cse(W_b + ca.mtimes(B.T, lam)), ca.cse(ca.mtimes(A.T, lam) - W_p)]),
+            "lambda": node_function("node_lambda", [s, sd, sdd, lam, theta], [
+                ca.cse(W_b + ca.mtimes(B.T, lam)), ca.cse(ca.mtimes(A.T, lam) - W_p)], 1),
+            "crossing": node_function(
+                "crossing", [s, sd, sdd, jerk, theta, t_s, u, pinv_AT],
+                [ca.dot(t_s, W_p), ca.cse(W_b + ca.mtimes(B.T, lam0 + mu * u))], 4),
         }
         model["point_nodes"], model["lambda_nodes"] = model["point"], model["lambda"]
         if self.compile:  # the node torque of the form in use, at every node and iteration
             key = "lambda" if self.condition_form is ConditionForm.LAMBDA else "point"
             model[f"{key}_nodes"], record = compiled(model[key])
             self.compilation.append(record)
-        # At each crossing s*: the condition and L'Hôpital's one-sided torque (module doc).
-        for index, s_star in enumerate(self.crossings):
+        #: Per crossing, its (t_s, u, (Aᵀ)⁺), the crossing Function's last inputs.
+        self._crossing_data = []
+        for s_star in self.crossings:
             x_star = np.asarray(self.path(s_star), dtype=float)
-            q_star = mech.inverse_kinematics(x_star)
-            U, S, Vt = np.linalg.svd(np.asarray(mech.A(x_star, q_star)))
-            u, t_s = ca.DM(U[:, -1]), ca.DM(Vt[-1])
-            pinv_AT = U[:, :-1] @ np.diag(1.0 / S[:-1]) @ Vt[:-1, :]
-            W_p_dot = ca.jtimes(W_p, ca.vertcat(s, sd, sdd), ca.vertcat(sd, sdd, jerk))
-            A_dot = ca.reshape(ca.jacobian(ca.vec(A), s) * sd, mech.m, mech.m)
-            lam0 = ca.mtimes(ca.DM(pinv_AT), W_p)
-            mu = (ca.dot(t_s, W_p_dot) - ca.dot(t_s, ca.mtimes(A_dot.T, lam0))) / ca.dot(
-                t_s, ca.mtimes(A_dot.T, u))
-            model[f"crossing{index}"] = ca.Function(
-                f"crossing{index}", [s, sd, sdd, jerk],
-                [ca.dot(t_s, W_p), ca.cse(W_b + ca.mtimes(B.T, lam0 + mu * u))])
+            U, S, Vt = np.linalg.svd(np.asarray(mech.A(x_star, mech.inverse_kinematics(x_star))))
+            self._crossing_data.append((ca.DM(Vt[-1]), ca.DM(U[:, -1]),
+                                        ca.DM(U[:, :-1] @ np.diag(1.0 / S[:-1]) @ Vt[:-1, :])))
         return model
 
     def _inside(self, points: int) -> ca.Function:
         """τ in the λ-form and its residual at ``points`` points inside an interval."""
         key = f"inside{points}"
         if key not in self._model:  # one Function per density, made when first asked for
-            self._model[key] = inside_interval(self._model["lambda"], points)
+            self._model[key] = inside_interval(self._model["lambda"], points, shared=1)
         return self._model[key]
 
     # ------------------------------------------------------------------ transcription
@@ -253,7 +263,7 @@ class PathOcp:
         """The NLP on one node grid, built once (building leaves the problem as it was)."""
         if grid in self._built:
             return self._built[grid]
-        model, n, P = self._model, self.mechanism.n, self.phases
+        model, n, P, theta = self._model, self.mechanism.n, self.phases, self._theta
         lam_form = self.condition_form is ConditionForm.LAMBDA
         m = self.mechanism.m
         extra = [(f"lam{p}", m, N + 1) for p, N in enumerate(grid.split)] if lam_form else []
@@ -272,19 +282,20 @@ class PathOcp:
             if lam_form:
                 lam = nlp.get(f"lam{p}")[:, idx]
                 tau, residual = model["lambda_nodes"].map(idx.stop - idx.start)(
-                    S[:, idx], Sd[:, idx], Sdd[:, idx], lam)
+                    S[:, idx], Sd[:, idx], Sdd[:, idx], lam, theta)
                 nlp.constrain(residual, 0, 0, f"lambda{p}")
             else:
-                tau = model["point_nodes"].map(idx.stop - idx.start)(S[:, idx], Sd[:, idx], Sdd[:, idx])
+                tau = model["point_nodes"].map(idx.stop - idx.start)(
+                    S[:, idx], Sd[:, idx], Sdd[:, idx], theta)
             values: dict[str, list[Any]] = {"torque_limit": [tau]}
             if self.interior_points:
-                values["torque_limit"].append(model["interior"].map(N)(*starts))
+                values["torque_limit"].append(model["interior"].map(N)(*starts, theta))
             column = 0
             for points, marked in grid.marked(p):
                 lam = nlp.get(f"lam_inside{p}")[:, column:column + points * len(marked)]
                 column += points * len(marked)
                 inner, residual = self._inside(points).map(len(marked))(
-                    *(v[:, marked] for v in starts), lam)
+                    *(v[:, marked] for v in starts), lam, theta)
                 nlp.constrain(residual, 0, 0, f"lambda_inside{p}")
                 values["torque_limit"].append(inner)
             kinematic = ("joint_velocity_limit", "joint_acceleration_limit")
@@ -295,7 +306,7 @@ class PathOcp:
                 for offset, key in enumerate(kinematic):
                     values[key] = [block[offset * n:(offset + 1) * n, :] for block in (at_nodes, inner)]
             if "torque_rate_limit" in self.bounds:
-                rate = model["interval_rate"].map(N)(*starts)
+                rate = model["interval_rate"].map(N)(*starts, theta)
                 begin, finish = rate[:, 0::2], rate[:, 1::2]
                 values["torque_rate_limit"] = [begin[:, 1:] if p > 0 else begin,
                                                finish[:, :-1] if p < P - 1 else finish]
@@ -303,7 +314,8 @@ class PathOcp:
             if p > 0:
                 tau_nodes.insert(0, tau_crossing)
             if p < P - 1:  # the crossing node that ends this phase
-                residual, tau_crossing = model[f"crossing{p}"](S[:, N], Sd[:, N], Sdd[:, N], J[:, N - 1])
+                residual, tau_crossing = model["crossing"](
+                    S[:, N], Sd[:, N], Sdd[:, N], J[:, N - 1], theta, *self._crossing_data[p])
                 # The phase ends on the locus: an equality (IPOPT relaxes bounds slightly).
                 nlp.constrain(S[:, N], self.crossings[p], self.crossings[p], f"on_locus{p}")
                 nlp.constrain(residual, 0, 0, f"condition{p}")
@@ -382,18 +394,23 @@ class PathOcp:
     def _guess_vector(self, nlp: Transcription, law, breaks) -> np.ndarray:
         w0 = np.zeros(nlp.layout.size)
         edges = [0.0, *self.crossings, 1.0]
-        motion = PathTrajectory(self.path, law)
         for p, f in enumerate(nlp.grid.fractions):
             t = breaks[p] + (breaks[p + 1] - breaks[p]) * np.concatenate([[0.0], np.cumsum(f)])
-            s = np.clip(law(t, 0)[:, 0], edges[p], edges[p + 1])
-            sd, sdd = law(t, 1)[:, 0], law(t, 2)[:, 0]
-            nlp.guess(w0, p, t, s, np.maximum(sd, 0.0), sdd)
+            s, sd, sdd = phase_samples(law, t, edges[p], edges[p + 1])
+            nlp.guess(w0, p, t, s, sd, sdd)
             if self.condition_form is ConditionForm.LAMBDA:
-                nlp.layout.put(w0, f"lam{p}", multipliers(self.mechanism, motion, t).T)
+                nlp.layout.put(w0, f"lam{p}", self._multipliers(s, sd, sdd).T)
             if nlp.grid.interior[p]:
                 inside = nlp.grid.interior_times(p, breaks[p], breaks[p + 1] - breaks[p])
-                nlp.layout.put(w0, f"lam_inside{p}", multipliers(self.mechanism, motion, inside).T)
+                nlp.layout.put(w0, f"lam_inside{p}", self._multipliers(
+                    *phase_samples(law, t, edges[p], edges[p + 1], at=inside)).T)
         return w0
+
+    def _multipliers(self, s, sd, sdd) -> np.ndarray:
+        """λ at path states ``(s, ṡ, s̈)`` (shape (K,) each). Shape (K, m)."""
+        d1, d2 = (np.atleast_2d(self.path(s, k)).reshape(s.size, -1) for k in (1, 2))
+        return multipliers_at(self.mechanism, np.atleast_2d(self.path(s)).reshape(s.size, -1),
+                              d1 * sd[:, None], d2 * sd[:, None] ** 2 + d1 * sdd[:, None])
 
     def _result(self, nlp: Transcription, outcome) -> OcpResult:
         def motion(breaks, coefficients):

@@ -35,7 +35,7 @@ from .result import OcpNodes, OcpResult, OcpStatus
 from .terms import PhaseValues
 
 __all__ = ["Layout", "NodeGrid", "Phase", "SolverOutcome", "Transcription", "advance",
-           "inside_interval"]
+           "inside_interval", "node_function"]
 
 #: Smallest step, as a fraction of its interval's share of the phase (keeps h > 0).
 MIN_STEP = 1e-3
@@ -259,23 +259,36 @@ def _cubic_step(dim: int) -> ca.Function:
                        ["x", "xd", "xdd", "jerk", "h"], ["next"])
 
 
-def inside_interval(node: ca.Function, points: int) -> ca.Function:
-    """``node(x, xd, xdd, *extra)`` at ``points`` equally spaced points inside an interval.
+def node_function(name: str, inputs, outputs, parameters: int = 0) -> ca.Function:
+    """A node Function whose last ``parameters`` inputs are data (inertial parameters,
+    a crossing's null vectors), not decision variables: CasADi is told they are not
+    differentiated, so their Jacobian blocks are neither built nor compiled (PAMINSA's
+    86 inertial parameters would otherwise make its node derivatives 2.5x slower)."""
+    return ca.Function(name, inputs, outputs,
+                       {"is_diff_in": [True] * (len(inputs) - parameters) + [False] * parameters})
 
-    Returns a Function of ``(x, xd, xdd, jerk, h, *extra)``, each extra input with one
-    column per point; each output is the node's, one column per point side by side (so
-    that, mapped over K intervals, it has ``points · K`` columns).
+
+def inside_interval(node: ca.Function, points: int, shared: int = 0) -> ca.Function:
+    """``node(x, xd, xdd, *extra, *parameters)`` at ``points`` equally spaced points inside
+    an interval.
+
+    Returns a Function of ``(x, xd, xdd, jerk, h, *extra, *parameters)``: each extra input
+    with one column per point, the last ``shared`` inputs (parameters: inertial,
+    crossing data) the same at every point; each output is the node's, one column per
+    point side by side (so that, mapped over K intervals, it has ``points · K`` columns).
     """
     dim = node.size1_in(0)
     x, xd, xdd, jerk = (ca.SX.sym(k, dim) for k in ("x", "xd", "xdd", "jerk"))
     h = ca.SX.sym("h")
-    extra = [ca.SX.sym(f"extra{i}", node.size1_in(i), points) for i in range(3, node.n_in())]
-    outs = [node(*advance(x, xd, xdd, jerk, r / (points + 1) * h), *(e[:, r - 1] for e in extra))
-            for r in range(1, points + 1)]
+    last = node.n_in() - shared
+    extra = [ca.SX.sym(f"extra{i}", node.size1_in(i), points) for i in range(3, last)]
+    fixed = [ca.SX.sym(node.name_in(i), node.sparsity_in(i)) for i in range(last, node.n_in())]
+    outs = [node(*advance(x, xd, xdd, jerk, r / (points + 1) * h), *(e[:, r - 1] for e in extra),
+                 *fixed) for r in range(1, points + 1)]
     outs = [out if isinstance(out, (list, tuple)) else [out] for out in outs]
-    return ca.Function(f"{node.name()}_inside{points}", [x, xd, xdd, jerk, h, *extra],
-                       [ca.cse(ca.horzcat(*[out[k] for out in outs])) if points else
-                        ca.SX(node.size1_out(k), 0) for k in range(node.n_out())])
+    return node_function(f"{node.name()}_inside{points}", [x, xd, xdd, jerk, h, *extra, *fixed],
+                         [ca.cse(ca.horzcat(*[out[k] for out in outs])) if points else
+                          ca.SX(node.size1_out(k), 0) for k in range(node.n_out())], shared)
 
 
 class Transcription:

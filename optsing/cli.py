@@ -184,8 +184,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except _BadArguments as exc:
         print(f"optsing: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    if args.verbose:
-        logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
+    # Warnings (no C compiler, a damaged cache entry …) are one line each on stderr.
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                        format="%(name)s: %(message)s" if args.verbose else "optsing: %(message)s")
     try:
         with progress.quiet(args.quiet):
             return args.run(args)

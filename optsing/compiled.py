@@ -33,7 +33,7 @@ import casadi as ca
 
 from . import progress
 
-__all__ = ["CompileRecord", "compiled", "cache_folder", "compiler", "clear"]
+__all__ = ["CompileRecord", "compiled", "cache_folder", "compiler", "clear", "FLAGS"]
 
 logger = logging.getLogger(__name__)
 
@@ -41,6 +41,9 @@ logger = logging.getLogger(__name__)
 FORMAT = "1"
 #: Compiler flags: -O1 costs about twice -O0's compile time for 2-3x faster derivatives.
 FLAGS = ("-O1", "-fPIC", "-shared")
+#: Whether this process has said that it has no compiler.
+_TOLD = False
+
 
 
 @dataclass(frozen=True)
@@ -99,6 +102,27 @@ def _key(function: ca.Function, flags: Sequence[str]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
+def _reduced(function: ca.Function) -> ca.Function:
+    """The same SX Function with common subexpressions merged across all its outputs:
+    AD repeats itself (PAMINSA's path torque Hessian: 288 726 nodes before, fewer after),
+    and the C code is evaluated at every node and iteration. Name, inputs, outputs and
+    sparsities are kept: CasADi finds the derivatives in the library by them."""
+    if not function.is_a("SXFunction"):
+        return function
+    inputs = function.sx_in()
+    outputs = function.call(inputs)
+    merged = ca.cse(ca.vertcat(*[ca.vertcat(*o.nonzeros()) if o.nnz() else ca.SX(0, 1)
+                                 for o in outputs]))
+    rebuilt, start = [], 0
+    for o in outputs:
+        nnz = o.nnz()
+        values = [merged[start + k] for k in range(nnz)]
+        rebuilt.append(ca.SX(o.sparsity(), ca.vertcat(*values)) if nnz else ca.SX(o.sparsity()))
+        start += nnz
+    return ca.Function(function.name(), inputs, rebuilt, function.name_in(), function.name_out(),
+                       {"is_diff_in": function.is_diff_in(), "is_diff_out": function.is_diff_out()})
+
+
 def compiled(function: ca.Function, flags: Sequence[str] = FLAGS) -> tuple[ca.Function, CompileRecord]:
     """``function`` compiled (from the cache when it is there), or interpreted.
 
@@ -126,7 +150,11 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS) -> tuple[ca.Fu
             logger.warning("cache entry %s unusable (%s): compiling again", library, exc)
     cc = compiler()
     if cc is None:
-        logger.info("no C compiler found: %s runs interpreted (slower, same numbers)", name)
+        global _TOLD
+        if not _TOLD:  # one line per process, not one per Function
+            logger.warning("no C compiler found ($CC, cc or gcc): the model's functions run "
+                           "interpreted (slower, the same numbers)")
+            _TOLD = True
         return function, CompileRecord(name, "interpreted", 0.0, key, "no C compiler")
     folder.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=folder, prefix=f".{name}-") as scratch:
@@ -134,7 +162,7 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS) -> tuple[ca.Fu
         generator = ca.CodeGenerator(str(source.name), {"with_header": False})
         reverse = function.reverse(1)
         for part in (function, function.forward(1), reverse, function.jacobian(), reverse.jacobian()):
-            generator.add(part)
+            generator.add(_reduced(part))
         generator.generate(str(source.parent) + os.sep)
         partial = Path(scratch) / f"{name}.so"
         with progress.task(f"compiling {name} to C ({' '.join(flags[:1])})", unit="s"):

@@ -68,12 +68,18 @@ def test_the_plan_is_the_same_compiled_and_counts_its_compiles(empty_cache, five
     assert abs(expected - plain.duration) > 1e-3  # the masses matter
 
 
-def test_without_a_compiler_it_runs_interpreted(empty_cache, monkeypatch, five_bar_rigid):
+def test_without_a_compiler_it_runs_interpreted(empty_cache, monkeypatch, five_bar_rigid, caplog):
+    import optsing.compiled
+
     monkeypatch.setenv("CC", "no-such-compiler")
+    monkeypatch.setattr(optsing.compiled, "_TOLD", False)
     line = LinePath(*PAPER_LINE)
     guess = paper_method_law(five_bar_rigid, line, 2.0, 1.0, 1.0).law
-    ocp = PathOcp(five_bar_rigid, line, torque_limit=0.3435, nodes=30, compile=True)
+    with caplog.at_level("WARNING", logger="optsing.compiled"):
+        ocp = PathOcp(five_bar_rigid, line, torque_limit=0.3435, nodes=30, compile=True)
     assert {r.cache for r in ocp.compilation} == {"interpreted"}
+    said = [r.getMessage() for r in caplog.records if r.name == "optsing.compiled"]
+    assert len(said) == 1 and "no C compiler" in said[0]  # one line, not one per Function
     plain = PathOcp(five_bar_rigid, line, torque_limit=0.3435, nodes=30).solve(guess)
     assert ocp.solve(guess).duration == pytest.approx(plain.duration, rel=1e-12)
 

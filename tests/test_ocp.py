@@ -10,6 +10,7 @@ from optsing import (
     InputError, LinePath, Mechanism, PathTrajectory, PointMass, certify, paper_method_law,
     rest_to_rest_quintic,
 )
+from optsing.ocp.guess import phase_samples
 from optsing.ocp import BoundaryState, ConditionForm, Objective, OcpStatus, PathOcp, solve_path_ocp
 from optsing.verify import Verdict
 
@@ -107,6 +108,34 @@ def test_point_and_lambda_forms_agree(five_bar_rigid, guess, min_time):
     result = lam.solve(guess)
     # The issue asks for 1e-4; the two forms share the optimum to IPOPT's tolerance.
     assert result.duration == pytest.approx(min_time[50].duration, rel=1e-8)
+
+
+def test_a_guess_that_crosses_back_starts_from_a_smoothstep_in_that_phase(five_bar_rigid):
+    """The paper's method crossing at t = 0.6 s with ṡ_c = 2 gives a degree-8 law that
+    comes back to s = 0.24 after the crossing at s* = 0.5: sampled and clipped, nodes of
+    the phase after the crossing would sit on the locus (det A = 0)."""
+    turning = paper_method_law(five_bar_rigid, LINE, 2.0, 0.6, 2.0).law
+    s_star = 0.5002551560732234
+    t = np.linspace(0.6, 2.0, 21)
+    assert turning(t[1:-1])[:, 0].min() < s_star  # it comes back over the locus
+    s, sd, sdd = phase_samples(turning, t, s_star, 1.0, on_locus=(True, False))
+    assert np.all(np.diff(s) > 0) and s[0] == pytest.approx(s_star, abs=1e-12) and s[-1] == 1.0
+    np.testing.assert_allclose([sd[0], sdd[0]], [turning(0.6, 1)[0], turning(0.6, 2)[0]])
+    # Off the locus, a law that strays is clipped as before (onto the path's start here).
+    early = np.linspace(0.0, 0.6, 21)
+    assert turning(early)[:, 0].min() < 0.0
+    kept = phase_samples(turning, early, 0.0, s_star, on_locus=(False, True))
+    np.testing.assert_allclose(kept[0], np.clip(turning(early)[:, 0], 0.0, s_star))
+
+
+@pytest.mark.parametrize("form", [ConditionForm.POINT, ConditionForm.LAMBDA])
+def test_a_guess_that_crosses_back_reaches_the_same_optimum(five_bar_rigid, guess, form):
+    turning = paper_method_law(five_bar_rigid, LINE, 2.0, 0.6, 2.0).law
+    ocp = PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, nodes=50, condition_form=form)
+    result = ocp.solve(turning)
+    assert result.success and result.grid.split == (15, 35)  # the guess's crossing time
+    expected = ocp.solve(guess, grid=result.grid)  # the well-behaved guess, the same grid
+    assert result.duration == pytest.approx(expected.duration, rel=1e-8)
 
 
 def test_warm_start_converges_at_once(five_bar_rigid, guess, min_time):

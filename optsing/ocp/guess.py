@@ -11,17 +11,21 @@ from ..trajectory import Trajectory
 __all__ = ["multipliers", "multipliers_at", "phase_samples"]
 
 
-def phase_samples(law: Trajectory, t: np.ndarray, low: float, high: float, at=None):
+def phase_samples(law: Trajectory, t: np.ndarray, low: float, high: float, at=None,
+                  on_locus: tuple[bool, bool] = (False, False)):
     """A time law's ``(s, ṡ, s̈)`` at a phase's node times ``t`` (shape (K,)), usable as
-    a starting point: ``s`` inside ``[low, high]``, the phase's range.
+    a starting point: ``s`` clipped to ``[low, high]``, the phase's range.
 
-    A law that turns back or leaves the phase's range inside the phase (the paper's
-    degree-8 law on PAMINSA's line runs to s = −0.65 and crosses the locus three
-    times) would put nodes on the ends of the range, where a crossing's ``det A = 0``
-    makes the torque ~1e16. There the phase follows a quintic smoothstep from ``low``
-    to ``high`` instead, and its two end nodes keep the law's states (at a crossing,
-    the state that meets the condition). PAMINSA's minimum time then converges in 24
-    IPOPT iterations instead of 118, to the same optimum.
+    A law that strays out of the range and back (the paper's degree-8 law on PAMINSA's
+    line crosses the locus three times) is clipped onto an end of the range. At the
+    path's ends that is harmless; at an end on the locus (a crossing) those nodes would
+    sit where ``det A = 0`` and the torque is ~1e16. Where interior nodes reach or pass
+    an end on the locus, the phase follows a quintic smoothstep
+    from ``low`` to ``high`` instead, and its two end nodes keep the law's states (at a
+    crossing, the state that meets the condition): PAMINSA's minimum time converges in 24
+    IPOPT iterations instead of 118, to the same optimum. (A smoothstep everywhere a law
+    strays was tried: on the Gough–Stewart turn, whose law overshoots the path's end to
+    s = 2.6, it took 287 iterations instead of 21.)
 
     Parameters
     ----------
@@ -33,6 +37,8 @@ def phase_samples(law: Trajectory, t: np.ndarray, low: float, high: float, at=No
         The phase's range of ``s``.
     at : ndarray, optional
         Other times inside the phase to sample instead (interior points), s.
+    on_locus : (bool, bool), optional
+        Whether ``low`` and ``high`` are crossings.
 
     Returns
     -------
@@ -40,14 +46,16 @@ def phase_samples(law: Trajectory, t: np.ndarray, low: float, high: float, at=No
         Shape (K,) each (or that of ``at``).
     """
     s = law(t, 0)[:, 0]
-    tolerance = 1e-9 * max(1.0, abs(high - low))
+    span = high - low
     times = t if at is None else np.atleast_1d(np.asarray(at, dtype=float))
-    if np.all(np.diff(s) > 0) and s[0] >= low - tolerance and s[-1] <= high + tolerance:
+    inner = s[1:-1]
+    strays = inner.size > 0 and ((on_locus[0] and inner.min() <= low)
+                                 or (on_locus[1] and inner.max() >= high))
+    if not strays:
         s, sd, sdd = (law(times, k)[:, 0] for k in range(3))
         return np.clip(s, low, high), np.maximum(sd, 0.0), sdd
     T = t[-1] - t[0]
     r = (times - t[0]) / T
-    span = high - low
     blend = (low + span * r**3 * (10 - 15 * r + 6 * r**2),
              span / T * 30 * r**2 * (1 - r) ** 2,
              span / T**2 * 60 * r * (1 - r) * (1 - 2 * r))

@@ -195,7 +195,9 @@ class PathOcp:
     def _symbolic_model(self) -> dict[str, ca.Function]:
         """The node Functions. What varies between problems on one path — the inertial
         parameters ``theta``, the crossings' data — is an input, not a constant, so a
-        compiled Function serves other masses too (:mod:`optsing.compiled`)."""
+        compiled Function serves other masses too (:mod:`optsing.compiled`). No
+        ``ca.cse`` on the composed graphs: the derived Functions are already reduced,
+        and on PAMINSA each pass took 0.16 s for 0.2 % fewer nodes."""
         mech = self.mechanism
         path_model = PathModel(mech, self.path)
         s, sd, sdd, theta = path_model.s, path_model.sd, path_model.sdd, path_model.theta
@@ -208,46 +210,31 @@ class PathOcp:
         tau_point = W_b + ca.mtimes(B.T, ca.solve(A.T, W_p))
         node_point = node_function("tau_point", [s, sd, sdd, theta], [tau_point], 1)
         node_kinematics = ca.Function("kinematics", [s, sd, sdd], [ca.vertcat(qd, qdd)])
-        rate = node_function("rate", [s, sd, sdd, jerk, theta], [ca.jtimes(
-            tau_point, ca.vertcat(s, sd, sdd), ca.vertcat(sd, sdd, jerk))], 1)
-        # At a crossing s*, from its null vectors u (left), t_s (right) and (Aᵀ)⁺: the
-        # condition and L'Hôpital's one-sided torque (module doc).
-        t_s, u = ca.SX.sym("t_s", mech.m), ca.SX.sym("u", mech.m)
-        pinv_AT = ca.SX.sym("pinv_AT", mech.m, mech.m)
-        W_p_dot = ca.jtimes(W_p, ca.vertcat(s, sd, sdd), ca.vertcat(sd, sdd, jerk))
-        A_dot = ca.reshape(ca.jacobian(ca.vec(A), s) * sd, mech.m, mech.m)
-        lam0 = ca.mtimes(pinv_AT, W_p)
-        mu = (ca.dot(t_s, W_p_dot) - ca.dot(t_s, ca.mtimes(A_dot.T, lam0))) / ca.dot(
-            t_s, ca.mtimes(A_dot.T, u))
         model = {
             "interior": inside_interval(node_point, self.interior_points, shared=1),
             "interval_kinematics": inside_interval(node_kinematics, self.kinematic_points),
-            # τ̇ at both ends of an interval, with the interval's jerk.
-            "interval_rate": node_function("interval_rate", [s, sd, sdd, jerk, h, theta], [ca.cse(
-                ca.horzcat(rate(s, sd, sdd, jerk, theta),
-                           rate(*advance(s, sd, sdd, jerk, h), jerk, theta)))], 1),
             "node_kinematics": node_kinematics,
-            "point": node_function("node_point", [s, sd, sdd, theta], [ca.cse(tau_point)], 1),
+            "point": node_function("node_point", [s, sd, sdd, theta], [tau_point], 1),
             # τ in the λ-form, at the nodes (ConditionForm.LAMBDA) and inside the marked
             # intervals, which may touch the locus, where A⁻ᵀ would blow up.
             "lambda": node_function("node_lambda", [s, sd, sdd, lam, theta], [
-                ca.cse(W_b + ca.mtimes(B.T, lam)), ca.cse(ca.mtimes(A.T, lam) - W_p)], 1),
-            "crossing": node_function(
-                "crossing", [s, sd, sdd, jerk, theta, t_s, u, pinv_AT],
-                [ca.dot(t_s, W_p), ca.cse(W_b + ca.mtimes(B.T, lam0 + mu * u))], 4),
+                W_b + ca.mtimes(B.T, lam), ca.mtimes(A.T, lam) - W_p], 1),
+            "crossing": _crossing_function(mech.m, mech.n),
         }
+        if "torque_rate_limit" in self.bounds:  # τ̇ at both ends of an interval, its jerk
+            rate = node_function("rate", [s, sd, sdd, jerk, theta], [ca.jtimes(
+                tau_point, ca.vertcat(s, sd, sdd), ca.vertcat(sd, sdd, jerk))], 1)
+            model["interval_rate"] = node_function(
+                "interval_rate", [s, sd, sdd, jerk, h, theta], [ca.cse(ca.horzcat(
+                    rate(s, sd, sdd, jerk, theta),
+                    rate(*advance(s, sd, sdd, jerk, h), jerk, theta)))], 1)
         model["point_nodes"], model["lambda_nodes"] = model["point"], model["lambda"]
         if self.compile:  # the node torque of the form in use, at every node and iteration
             key = "lambda" if self.condition_form is ConditionForm.LAMBDA else "point"
             model[f"{key}_nodes"], record = compiled(model[key])
             self.compilation.append(record)
-        #: Per crossing, its (t_s, u, (Aᵀ)⁺), the crossing Function's last inputs.
-        self._crossing_data = []
-        for s_star in self.crossings:
-            x_star = np.asarray(self.path(s_star), dtype=float)
-            U, S, Vt = np.linalg.svd(np.asarray(mech.A(x_star, mech.inverse_kinematics(x_star))))
-            self._crossing_data.append((ca.DM(Vt[-1]), ca.DM(U[:, -1]),
-                                        ca.DM(U[:, :-1] @ np.diag(1.0 / S[:-1]) @ Vt[:-1, :])))
+        #: Per crossing, the crossing Function's data (see :func:`_crossing_function`).
+        self._crossing_data = [_crossing_data(path_model, s_star) for s_star in self.crossings]
         return model
 
     def _inside(self, points: int) -> ca.Function:
@@ -315,7 +302,7 @@ class PathOcp:
                 tau_nodes.insert(0, tau_crossing)
             if p < P - 1:  # the crossing node that ends this phase
                 residual, tau_crossing = model["crossing"](
-                    S[:, N], Sd[:, N], Sdd[:, N], J[:, N - 1], theta, *self._crossing_data[p])
+                    Sd[:, N], Sdd[:, N], J[:, N - 1], *self._crossing_data[p])
                 # The phase ends on the locus: an equality (IPOPT relaxes bounds slightly).
                 nlp.constrain(S[:, N], self.crossings[p], self.crossings[p], f"on_locus{p}")
                 nlp.constrain(residual, 0, 0, f"condition{p}")
@@ -396,14 +383,15 @@ class PathOcp:
         edges = [0.0, *self.crossings, 1.0]
         for p, f in enumerate(nlp.grid.fractions):
             t = breaks[p] + (breaks[p + 1] - breaks[p]) * np.concatenate([[0.0], np.cumsum(f)])
-            s, sd, sdd = phase_samples(law, t, edges[p], edges[p + 1])
+            on_locus = (p > 0, p < len(self.crossings))
+            s, sd, sdd = phase_samples(law, t, edges[p], edges[p + 1], on_locus=on_locus)
             nlp.guess(w0, p, t, s, sd, sdd)
             if self.condition_form is ConditionForm.LAMBDA:
                 nlp.layout.put(w0, f"lam{p}", self._multipliers(s, sd, sdd).T)
             if nlp.grid.interior[p]:
                 inside = nlp.grid.interior_times(p, breaks[p], breaks[p + 1] - breaks[p])
                 nlp.layout.put(w0, f"lam_inside{p}", self._multipliers(
-                    *phase_samples(law, t, edges[p], edges[p + 1], at=inside)).T)
+                    *phase_samples(law, t, edges[p], edges[p + 1], inside, on_locus)).T)
         return w0
 
     def _multipliers(self, s, sd, sdd) -> np.ndarray:
@@ -420,6 +408,69 @@ class PathOcp:
         poses = np.atleast_2d(self.path(np.asarray(self.crossings))).reshape(
             len(self.crossings), self.mechanism.m)
         return nlp.result(outcome, self, motion, poses)
+
+
+#: The crossing Function's data inputs, in order (m, n: platform coordinates and drives).
+CROSSING_DATA = ("a_p", "b_p", "c_p", "da_p", "db_p", "dc_p", "a_b", "b_b", "c_b", "A", "dA",
+                 "B", "t_s", "u", "pinv_AT")
+
+
+def _crossing_function(m: int, n: int) -> ca.Function:
+    """The condition and L'Hôpital's one-sided torque at a crossing node (module doc), as
+    a function of the node's ``ṡ, s̈`` and the interval's jerk, with the path's data at
+    ``s*`` as inputs.
+
+    The node's ``s`` is fixed to ``s*`` (on the locus), and along a path ``W = a(s) s̈ +
+    b(s) ṡ² + c(s)`` exactly, so ``Ẇ_p = (a_p' s̈ + b_p' ṡ² + c_p') ṡ + 2 b_p ṡ s̈ + a_p s⃛``
+    and ``Ȧ = A'(s*) ṡ``: a polynomial in three numbers, whatever the robot. (Composed
+    from the robot's graph instead, PAMINSA's was 64 591 SX nodes, whose Hessian took
+    1.1 s to build at every IPOPT set-up and was evaluated interpreted at every
+    iteration.)
+    """
+    sd, sdd, jerk = ca.SX.sym("sd"), ca.SX.sym("sdd"), ca.SX.sym("jerk")
+    shapes = {"a_b": (n, 1), "b_b": (n, 1), "c_b": (n, 1), "A": (m, m), "dA": (m, m),
+              "B": (m, n), "pinv_AT": (m, m)}
+    data = {k: ca.SX.sym(k, *shapes.get(k, (m, 1))) for k in CROSSING_DATA}
+    d = data
+    W_p = d["a_p"] * sdd + d["b_p"] * sd**2 + d["c_p"]
+    W_p_dot = ((d["da_p"] * sdd + d["db_p"] * sd**2 + d["dc_p"]) * sd
+               + 2 * d["b_p"] * sd * sdd + d["a_p"] * jerk)
+    W_b = d["a_b"] * sdd + d["b_b"] * sd**2 + d["c_b"]
+    A_dot = d["dA"] * sd
+    lam0 = ca.mtimes(d["pinv_AT"], W_p)
+    t_s, u = d["t_s"], d["u"]
+    mu = (ca.dot(t_s, W_p_dot) - ca.dot(t_s, ca.mtimes(A_dot.T, lam0))) / ca.dot(
+        t_s, ca.mtimes(A_dot.T, u))
+    return node_function("crossing", [sd, sdd, jerk, *data.values()],
+                         [ca.dot(t_s, W_p), W_b + ca.mtimes(d["B"].T, lam0 + mu * u)],
+                         len(data))
+
+
+def _crossing_data(model: PathModel, s_star: float) -> list[ca.DM]:
+    """The path's data at a crossing ``s*`` for :func:`_crossing_function` (with the
+    model's inertial parameters), and its null vectors ``t_s`` (right), ``u`` (left)."""
+    s, theta = model.s, model.theta
+    a_p, b_p, c_p, a_b, b_b, c_b, A_vec, B_vec = model.coefficients(s, theta)[:8]
+    m, n = a_p.numel(), a_b.numel()
+    A, B = ca.reshape(A_vec, m, m), ca.reshape(B_vec, m, n)
+    at = ca.Function("at_crossing", [s, theta], [
+        a_p, b_p, c_p, ca.jacobian(a_p, s), ca.jacobian(b_p, s), ca.jacobian(c_p, s),
+        a_b, b_b, c_b, A, ca.reshape(ca.jacobian(ca.vec(A), s), m, m), B])
+    values = [np.asarray(v, dtype=float) for v in at(s_star, model.theta_values)]
+    # The form above holds for a kinetic energy quadratic in the velocities (every body
+    # declaration, and L = T − V of the shipped robots): checked, at ṡ = 2, s̈ = 3.
+    direct = ca.Function("W_at", [s, model.sd, model.sdd, theta], [model.W_p, model.W_b])
+    for got, (a, b, c) in zip(direct(s_star, 2.0, 3.0, model.theta_values),
+                              ((values[0], values[1], values[2]), (values[6], values[7], values[8]))):
+        expected = 3.0 * a + 4.0 * b + c
+        if not np.allclose(np.asarray(got, float), expected, rtol=1e-9,
+                           atol=1e-9 * max(1.0, np.abs(expected).max())):
+            raise InputError("the crossing's torque formula needs a kinetic energy quadratic in "
+                             "the velocities (W = a(s) s̈ + b(s) ṡ² + c(s) along the path); "
+                             "the declared Lagrangian is not")
+    U, S, Vt = np.linalg.svd(values[9])
+    pinv_AT = U[:, :-1] @ np.diag(1.0 / S[:-1]) @ Vt[:-1, :]
+    return [ca.DM(v) for v in (*values, Vt[-1], U[:, -1], pinv_AT)]
 
 
 def solve_path_ocp(

@@ -287,7 +287,7 @@ def inside_interval(node: ca.Function, points: int, shared: int = 0) -> ca.Funct
                  *fixed) for r in range(1, points + 1)]
     outs = [out if isinstance(out, (list, tuple)) else [out] for out in outs]
     return node_function(f"{node.name()}_inside{points}", [x, xd, xdd, jerk, h, *extra, *fixed],
-                         [ca.cse(ca.horzcat(*[out[k] for out in outs])) if points else
+                         [ca.horzcat(*[out[k] for out in outs]) if points else
                           ca.SX(node.size1_out(k), 0) for k in range(node.n_out())], shared)
 
 

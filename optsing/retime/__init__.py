@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import logging
 import time
+import weakref
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -154,13 +155,28 @@ def path_coefficients(
         Insert the crossings into the grid (and treat them); False only to reproduce
         what a stock re-timing does.
     model : PathModel, optional
-        The path model to evaluate (built here if not given; pass one to reuse it).
+        The path model to evaluate (built here if not given; pass one to reuse it, and
+        the coefficients computed on it before for the same grid are reused too).
     """
     model = model or PathModel(mechanism, path)
     if np.ndim(grid) == 0:
         base = np.linspace(0.0, 1.0, int(grid) + 1)
     else:
         base = np.unique(np.clip(np.asarray(grid, dtype=float), 0.0, 1.0))
+    # The coefficients do not depend on the limits: a model re-timed again on the same
+    # grid (other limits, a study's next case) reuses them.
+    key = (base.tobytes(), float(fd_step), bool(crossings_on_grid))
+    known = _COMPUTED.setdefault(model, {})
+    if key not in known:
+        known[key] = _path_coefficients(mechanism, path, base, fd_step, crossings_on_grid, model)
+    return known[key]
+
+
+#: Per path model, the coefficients computed on it, by grid (freed with the model).
+_COMPUTED: "weakref.WeakKeyDictionary[PathModel, dict]" = weakref.WeakKeyDictionary()
+
+
+def _path_coefficients(mechanism, path, base, fd_step, crossings_on_grid, model) -> PathCoefficients:
     crossings = (find_crossings(mechanism, path, base, twist_jacobian=model.twist_jacobian)
                  if crossings_on_grid else [])
     for c in crossings:

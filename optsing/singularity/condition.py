@@ -328,8 +328,10 @@ class PathModel:
             outputs += [at(W, 0, 1) - c, at(W, 1, 0) - c, c]
         outputs += [ca.vec(self.A), ca.vec(self.B), x, q, dq, ddq]
         names = ["a_p", "b_p", "c_p", "a_b", "b_b", "c_b", "A", "B", "x", "q", "dq", "ddq"]
-        self.coefficients = ca.Function("path_coefficients", [s, self.theta],
-                                        [ca.cse(o) for o in outputs], ["s", "theta"], names)
+        # No ca.cse per output: it copies what the outputs share (PAMINSA: 52 768 SX
+        # nodes with it, 29 420 without, and 0.43 s saved).
+        self.coefficients = ca.Function("path_coefficients", [s, self.theta], outputs,
+                                        ["s", "theta"], names)
         self._m, self._n = mechanism.m, mechanism.n
         self._mapped: dict[int, ca.Function] = {}
         self._A = ca.Function("A_of_s", [s], [ca.vec(self.A), x])

@@ -1,11 +1,13 @@
 """Re-timing along the paper's line: time against the grid, duration against the OCP.
 
 Run: ``.venv/bin/python benchmarks/bench_retime.py``. For 100 ... 2000 grid points:
-coefficient evaluation (path model, adjugate, crossing, condition) and toppra, each the
-best of 7, with a path model built once (as a user re-timing many times would); the
-re-timed duration against the optimal control's minimum time on the same path with the
-end accelerations free (N = 400). The baseline in the same run: toppra alone with its
-stock joint-acceleration constraint on the same grid.
+the whole re-timing the first time on a path model (coefficients computed: path model,
+adjugate, crossing, condition) and again (other limits on the same model and grid reuse
+them), each the best of 7, with a path model built once (as a user re-timing many times
+would); the re-timed duration against the optimal control's minimum time on the same
+path with the end accelerations free (N = 400). Baselines in the same run: toppra alone
+on the same constraints given as precomputed arrays ("arrays"), and toppra with its stock
+joint-acceleration constraint on the same grid ("stock").
 """
 
 from __future__ import annotations
@@ -16,8 +18,8 @@ import toppra.algorithm
 import toppra.constraint
 
 from optsing import BoundaryState, LinePath, PathOcp, certify, paper_method_law
-from optsing.retime import retime
-from optsing.retime.engine import ToppraPath
+from optsing.retime import _COMPUTED, _torque_constraint, retime
+from optsing.retime.engine import ToppraPath, parametrize
 from optsing.singularity import PathModel
 from optsing_problems.five_bar import five_bar
 
@@ -36,11 +38,19 @@ def main():
     free = BoundaryState(0.0, None)
     ocp = PathOcp(robot, path, torque_limit=TAU_MAX, nodes=400, start=free, end=free).solve(guess)
     print(f"OCP minimum time, end accelerations free, N = 400: {ocp.duration:.6f} s")
-    print(f"{'grid':>5} {'total':>8} {'coeffs':>8} {'toppra':>8} {'stock toppra':>13} "
-          f"{'ratio':>6} {'duration':>10} {'vs OCP':>8} {'verdict':>9}")
+    print(f"{'grid':>5} {'first':>8} {'again':>8} {'toppra':>8} {'arrays':>8} {'stock':>8} "
+          f"{'first/arrays':>12} {'again/arrays':>12} {'duration':>10} {'vs OCP':>8} {'verdict':>9}")
     for K in (100, 200, 400, 1000, 2000):
-        total, result = best(lambda: retime(robot, path, torque_limit=TAU_MAX, grid=K, model=model), 7)
+        def first():  # the first re-timing on the model: its coefficients computed
+            _COMPUTED.pop(model, None)
+            return retime(robot, path, torque_limit=TAU_MAX, grid=K, model=model)
+
+        cold, result = best(first, 7)
+        again, _ = best(lambda: retime(robot, path, torque_limit=TAU_MAX, grid=K, model=model), 7)
         grid = result.grid
+        # toppra alone on the same constraints, given as precomputed arrays.
+        constraints = [_torque_constraint(result.coefficients, np.full(2, TAU_MAX))]
+        arrays, _ = best(lambda: parametrize(constraints, path, grid), 7)
         accel = toppra.constraint.JointAccelerationConstraint(np.array([[-1.0, 1.0]] * 2))
 
         def stock():
@@ -50,9 +60,9 @@ def main():
 
         baseline, _ = best(stock, 7)
         cert = certify(robot, result.trajectory, torque_limit=TAU_MAX)
-        print(f"{K:5d} {total * 1e3:7.2f}ms {result.coefficient_time * 1e3:7.2f}ms "
-              f"{result.solve_time * 1e3:7.2f}ms {baseline * 1e3:12.2f}ms "
-              f"{total / baseline:6.2f} {result.duration:10.6f} "
+        print(f"{K:5d} {cold * 1e3:7.2f}ms {again * 1e3:7.2f}ms {result.solve_time * 1e3:7.2f}ms "
+              f"{arrays * 1e3:7.2f}ms {baseline * 1e3:7.2f}ms {cold / arrays:12.2f} "
+              f"{again / arrays:12.2f} {result.duration:10.6f} "
               f"{(result.duration / ocp.duration - 1) * 100:+7.3f}% {cert.verdict.value:>9}")
 
 

@@ -20,9 +20,10 @@ ocp:
   torque_limit: [30.0, 30.0, 30.0, 320.0]   # N·m (q1..q3), N (qv)
   objective: {time: 1.0}
   nodes: 100
-  ipopt: {hessian_approximation: limited-memory}   # 2.5x faster here, same optimum (benchmarks/README.md)
-  # compile: true   # the node torque in C: IPOPT 17 s -> 2.5 s once compiled, but the first
-  #                 # compile takes about 2 minutes (then kept in the cache folder)
+  # The node torque in C (and its derivatives): IPOPT 8.2 s -> 0.93 s (26 iterations, the
+  # exact Hessian). The first run compiles it, about 1.5 minutes, into the cache folder;
+  # later runs, other limits and other masses load it (benchmarks/README.md).
+  compile: true
 workspace:              # the (x, y) plane at z = -0.45 m, phi = 0
   bounds: [[-0.4, 0.4], [-0.4, 0.4]]
   axes: [0, 1]

@@ -111,9 +111,12 @@ def test_the_cli_reports_and_clears_the_cache(empty_cache, tmp_path, capsys):
     (tmp_path / "c.yaml").write_text(yaml.safe_dump(config))
     assert main(["--quiet", "solve", str(tmp_path / "c.yaml"), "--out", str(tmp_path / "o")]) == 0
     result = json.loads((tmp_path / "o" / "result.json").read_text())
-    assert [r["cache"] for r in result["compilation"]] == ["miss"]
+    records = result["compilation"]
+    # The node torque, and the λ-form once a refinement round bounds intervals inside.
+    assert records[0]["name"] == "node_point" and {r["cache"] for r in records} == {"miss"}
+    assert [r["name"] for r in records[1:]] in ([], ["node_lambda"])
     assert main(["clear-cache"]) == 0
-    assert "removed 1 compiled function(s)" in capsys.readouterr().out
+    assert f"removed {len(records)} compiled function(s)" in capsys.readouterr().out
 
 
 @needs_compiler

@@ -171,7 +171,10 @@ class FreePathOcp:
 
     def _inside(self, points: int) -> ca.Function:
         """A node's rows (τ in the λ-form) and the residual at ``points`` points inside an
-        interval."""
+        interval, composed symbolically. (Mapping the λ-form node over the interior
+        states in the NLP instead, as the path OCP does, is the same NLP to rounding, but
+        the third round of ``configs/five_bar_free_path.yaml``'s refinement then stalls
+        at IPOPT's acceptable level after 2538 iterations, where this converges in 122.)"""
         key = f"inside{points}"
         if key not in self._model:  # one Function per density, made when first asked for
             self._model[key] = inside_interval(self._model["lambda"], points, shared=1)

@@ -56,7 +56,7 @@ from ..trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw, 
 from .guess import multipliers_at, phase_samples
 from .result import REST, BoundaryState, OcpResult
 from .terms import Objective, bounds_for, objective_and_time
-from .transcription import NodeGrid, Transcription, advance, inside_interval, node_function
+from .transcription import NodeGrid, Transcription, advance, interior_states, node_function
 
 __all__ = ["ConditionForm", "PathOcp", "solve_path_ocp"]
 #: The limits a fixed-path OCP bounds (joint ranges are checks of the path).
@@ -208,11 +208,8 @@ class PathOcp:
         qd, qdd = path_model.qd, path_model.qdd
         W_p, W_b, A, B = path_model.W_p, path_model.W_b, path_model.A, path_model.B
         tau_point = W_b + ca.mtimes(B.T, ca.solve(A.T, W_p))
-        node_point = node_function("tau_point", [s, sd, sdd, theta], [tau_point], 1)
         node_kinematics = ca.Function("kinematics", [s, sd, sdd], [ca.vertcat(qd, qdd)])
         model = {
-            "interior": inside_interval(node_point, self.interior_points, shared=1),
-            "interval_kinematics": inside_interval(node_kinematics, self.kinematic_points),
             "node_kinematics": node_kinematics,
             "point": node_function("node_point", [s, sd, sdd, theta], [tau_point], 1),
             # τ in the λ-form, at the nodes (ConditionForm.LAMBDA) and inside the marked
@@ -237,12 +234,14 @@ class PathOcp:
         self._crossing_data = [_crossing_data(path_model, s_star) for s_star in self.crossings]
         return model
 
-    def _inside(self, points: int) -> ca.Function:
-        """τ in the λ-form and its residual at ``points`` points inside an interval."""
-        key = f"inside{points}"
-        if key not in self._model:  # one Function per density, made when first asked for
-            self._model[key] = inside_interval(self._model["lambda"], points, shared=1)
-        return self._model[key]
+    def _lambda_nodes(self) -> ca.Function:
+        """τ in the λ-form and its residual, at nodes or at points inside the marked
+        intervals; compiled (when asked) the first time an interval is marked."""
+        model = self._model
+        if self.compile and model["lambda_nodes"] is model["lambda"]:
+            model["lambda_nodes"], record = compiled(model["lambda"])
+            self.compilation.append(record)
+        return model["lambda_nodes"]
 
     # ------------------------------------------------------------------ transcription
 
@@ -276,20 +275,24 @@ class PathOcp:
                     S[:, idx], Sd[:, idx], Sdd[:, idx], theta)
             values: dict[str, list[Any]] = {"torque_limit": [tau]}
             if self.interior_points:
-                values["torque_limit"].append(model["interior"].map(N)(*starts, theta))
+                inside = interior_states(*starts, self.interior_points)
+                values["torque_limit"].append(
+                    model["point_nodes"].map(N * self.interior_points)(*inside, theta))
             column = 0
             for points, marked in grid.marked(p):
-                lam = nlp.get(f"lam_inside{p}")[:, column:column + points * len(marked)]
-                column += points * len(marked)
-                inner, residual = self._inside(points).map(len(marked))(
-                    *(v[:, marked] for v in starts), lam, theta)
+                K = points * len(marked)
+                lam = nlp.get(f"lam_inside{p}")[:, column:column + K]
+                column += K
+                inside = interior_states(*(v[:, marked] for v in starts), points)
+                inner, residual = self._lambda_nodes().map(K)(*inside, lam, theta)
                 nlp.constrain(residual, 0, 0, f"lambda_inside{p}")
                 values["torque_limit"].append(inner)
             kinematic = ("joint_velocity_limit", "joint_acceleration_limit")
             if any(k in self.bounds for k in kinematic):
                 # Every node, the crossings included (joint rates need only B), and inside.
                 at_nodes = model["node_kinematics"].map(N + 1)(S, Sd, Sdd)
-                inner = model["interval_kinematics"].map(N)(*starts)
+                inner = model["node_kinematics"].map(N * self.kinematic_points)(
+                    *interior_states(*starts, self.kinematic_points))
                 for offset, key in enumerate(kinematic):
                     values[key] = [block[offset * n:(offset + 1) * n, :] for block in (at_nodes, inner)]
             if "torque_rate_limit" in self.bounds:

@@ -35,7 +35,7 @@ from .result import OcpNodes, OcpResult, OcpStatus
 from .terms import PhaseValues
 
 __all__ = ["Layout", "NodeGrid", "Phase", "SolverOutcome", "Transcription", "advance",
-           "inside_interval", "node_function"]
+           "inside_interval", "interior_states", "node_function"]
 
 #: Smallest step, as a fraction of its interval's share of the phase (keeps h > 0).
 MIN_STEP = 1e-3
@@ -266,6 +266,22 @@ def node_function(name: str, inputs, outputs, parameters: int = 0) -> ca.Functio
     86 inertial parameters would otherwise make its node derivatives 2.5x slower)."""
     return ca.Function(name, inputs, outputs,
                        {"is_diff_in": [True] * (len(inputs) - parameters) + [False] * parameters})
+
+
+def interior_states(x, xd, xdd, jerk, h, points: int):
+    """The states at ``points`` equally spaced points inside each of K intervals (exact:
+    the interval's cubic), for a node Function mapped over them.
+
+    ``x, xd, xdd`` (dim, K) at the intervals' starts, ``jerk`` (dim, K), ``h`` (1, K).
+    Returns ``(x, xd, xdd)`` at the points, each (dim, points · K), interval by interval
+    (the points of interval 0, then those of interval 1 …). One node Function, compiled or
+    not, serves every density and every interval this way.
+    """
+    K = x.shape[1]
+    h = ca.repmat(h, x.shape[0], 1)
+    at = [advance(x, xd, xdd, jerk, r / (points + 1) * h) for r in range(1, points + 1)]
+    order = [r * K + j for j in range(K) for r in range(points)]  # interval-major columns
+    return tuple(ca.horzcat(*[state[k] for state in at])[:, order] for k in range(3))
 
 
 def inside_interval(node: ca.Function, points: int, shared: int = 0) -> ca.Function:

@@ -201,12 +201,14 @@ def derive(
     L_theta, theta, inertial_names, inertial_values = _lagrangian(
         name, (x, xd, q, qd), bodies, lagrangian, gravity, potential)
     L = ca.substitute(L_theta, theta, ca.DM(inertial_values)) if inertial_names else L_theta
-    W_theta = _wrench(L_theta, z, zd, zdd)
+    # The wrench is derived once, with theta, and reduced once (ca.cse: PAMINSA's 38 537 SX
+    # nodes to 23 026, 0.2 s); the declared values substituted give the numeric one.
+    W_theta = ca.cse(_wrench(L_theta, z, zd, zdd))
+    W = ca.substitute(W_theta, theta, ca.DM(inertial_values)) if inertial_names else W_theta
+    W_p, W_b = W[:m], W[m:]
     p = ca.gradient(L, zd)
     M = ca.jacobian(p, zd)
-    h = ca.jtimes(p, z, zd) - ca.gradient(L, z)
-    W = _wrench(L, z, zd, zdd)
-    W_p, W_b = W[:m], W[m:]
+    h = ca.substitute(W, zdd, ca.DM.zeros(m + n))  # W at z̈ = 0
     energy = ca.dot(zd, p) - L
     G = ca.horzcat(A, -B)
 
@@ -217,12 +219,10 @@ def derive(
     F_A = fn("A", xq, [A], xq_names, ["A"])
     F_B = fn("B", xq, [B], xq_names, ["B"])
     F_c = fn("closure_bias", state, [c], state_names, ["c"])
-    F_Wp = fn("platform_wrench", full, [ca.cse(W_p)], full_names, ["W_p"])
-    F_Wb = fn("joint_wrench", full, [ca.cse(W_b)], full_names, ["W_b"])
-    shared = ca.cse(W)
-    F_W = fn("wrench", full, [shared[:m], shared[m:]], full_names, ["W_p", "W_b"])
-    shared = ca.cse(W_theta)
-    F_W_theta = fn("inertial_wrench", full + [theta], [shared[:m], shared[m:]],
+    F_Wp = fn("platform_wrench", full, [W_p], full_names, ["W_p"])
+    F_Wb = fn("joint_wrench", full, [W_b], full_names, ["W_b"])
+    F_W = fn("wrench", full, [W_p, W_b], full_names, ["W_p", "W_b"])
+    F_W_theta = fn("inertial_wrench", full + [theta], [W_theta[:m], W_theta[m:]],
                    full_names + ["theta"], ["W_p", "W_b"])
 
     # The composed quantities: linear solves in MX, so that they scale to 6 DOF.
@@ -294,7 +294,7 @@ def derive(
             ["x", "xd", "xdd", "xddd", "q"], ["tau_rate"],
         ),
         mass_matrix=fn("mass_matrix", xq, [ca.cse(M)], xq_names, ["M"]),
-        dynamic_bias=fn("dynamic_bias", state, [ca.cse(h)], state_names, ["h"]),
+        dynamic_bias=fn("dynamic_bias", state, [h], state_names, ["h"]),
         constraint_jacobian=fn("constraint_jacobian", xq, [G], xq_names, ["G"]),
         lagrangian=fn("lagrangian", state, [L], state_names, ["L"]),
         energy=fn("energy", state, [ca.cse(energy)], state_names, ["E"]),

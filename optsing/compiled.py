@@ -13,6 +13,8 @@ derivatives an exact-Hessian NLP asks of it (``fwd1_``, ``adj1_``, ``jac_`` and
   that build the same entry at once each get a whole library.
 - With no C compiler (none on ``PATH``, or ``$CC`` not found) the Function is returned
   interpreted, with one log line: slower, the same numbers.
+- A compile at -O1 that takes longer than :data:`BUDGET` is stopped and done at -O0
+  (one log line); that entry is a hit on later runs.
 - :func:`clear` empties the cache; ``$OPTSING_CACHE_DIR`` moves it.
 """
 
@@ -22,6 +24,7 @@ import hashlib
 import logging
 import os
 import shutil
+import signal
 import subprocess
 import tempfile
 import time
@@ -33,7 +36,8 @@ import casadi as ca
 
 from . import progress
 
-__all__ = ["CompileRecord", "compiled", "cache_folder", "compiler", "clear", "FLAGS"]
+__all__ = ["CompileRecord", "compiled", "cache_folder", "compiler", "clear", "FLAGS",
+           "FALLBACK_FLAGS", "BUDGET"]
 
 logger = logging.getLogger(__name__)
 
@@ -41,6 +45,12 @@ logger = logging.getLogger(__name__)
 FORMAT = "1"
 #: Compiler flags: -O1 costs about twice -O0's compile time for 2-3x faster derivatives.
 FLAGS = ("-O1", "-fPIC", "-shared")
+#: Used when -O1 takes longer than :data:`BUDGET`: gcc's register allocation on one very
+#: large function can (the Gough–Stewart platform's node torque: 5 minutes at -O1, 5 s at
+#: -O0, whose code runs at about half the speed).
+FALLBACK_FLAGS = ("-O0", "-fPIC", "-shared")
+#: Seconds -O1 may take (PAMINSA's node torque: 84 s).
+BUDGET = 150.0
 #: Whether this process has said that it has no compiler.
 _TOLD = False
 
@@ -60,6 +70,8 @@ class CompileRecord:
         Spent generating and compiling (a miss) or loading (a hit).
     key : str
     reason : str
+    flags : str
+        The compiler flags of the library (a hit or a miss).
     """
 
     name: str
@@ -67,6 +79,7 @@ class CompileRecord:
     seconds: float
     key: str = ""
     reason: str = ""
+    flags: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -123,7 +136,8 @@ def _reduced(function: ca.Function) -> ca.Function:
                        {"is_diff_in": function.is_diff_in(), "is_diff_out": function.is_diff_out()})
 
 
-def compiled(function: ca.Function, flags: Sequence[str] = FLAGS) -> tuple[ca.Function, CompileRecord]:
+def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
+             budget: float | None = None) -> tuple[ca.Function, CompileRecord]:
     """``function`` compiled (from the cache when it is there), or interpreted.
 
     Parameters
@@ -132,22 +146,30 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS) -> tuple[ca.Fu
         An SX Function (its derivatives are generated symbolically).
     flags : sequence of str, optional
         The compiler's flags (part of the cache key).
+    budget : float, optional
+        Seconds the compiler may take with ``flags`` (default :data:`BUDGET`); past it the
+        Function is compiled with :data:`FALLBACK_FLAGS` instead, and kept under their key.
 
     Returns
     -------
     (casadi.Function, CompileRecord)
         A Function with the same inputs and outputs, and what was done.
     """
-    name, key = function.name(), _key(function, flags)
+    name = function.name()
     folder = cache_folder() / "functions"
-    library = folder / f"{name}-{key}.so"
     started = time.perf_counter()
-    if library.is_file():
-        try:
-            return ca.external(name, str(library)), CompileRecord(
-                name, "hit", time.perf_counter() - started, key)
-        except RuntimeError as exc:  # a damaged entry: build it again
-            logger.warning("cache entry %s unusable (%s): compiling again", library, exc)
+    choices = [tuple(flags)] + ([FALLBACK_FLAGS] if tuple(flags) != FALLBACK_FLAGS else [])
+    for option in choices:  # an entry built with the fallback flags is a hit too
+        key = _key(function, option)
+        library = folder / f"{name}-{key}.so"
+        if library.is_file():
+            try:
+                return ca.external(name, str(library)), CompileRecord(
+                    name, "hit", time.perf_counter() - started, key, flags=" ".join(option))
+            except RuntimeError as exc:  # a damaged entry: build it again
+                logger.warning("cache entry %s unusable (%s): compiling again", library, exc)
+                library.unlink(missing_ok=True)
+    key = _key(function, flags)
     cc = compiler()
     if cc is None:
         global _TOLD
@@ -165,14 +187,39 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS) -> tuple[ca.Fu
             generator.add(_reduced(part))
         generator.generate(str(source.parent) + os.sep)
         partial = Path(scratch) / f"{name}.so"
-        with progress.task(f"compiling {name} to C ({' '.join(flags[:1])})", unit="s"):
-            done = subprocess.run([cc, *flags, str(source), "-o", str(partial), "-lm"],
-                                  capture_output=True, text=True)
-        if done.returncode != 0:
-            reason = (done.stderr.strip().splitlines() or ["failed"])[-1][:200]
-            logger.warning("compiling %s failed (%s): it runs interpreted", name, reason)
+        used, reason = tuple(flags), ""
+        failure = _compile(cc, used, source, partial, BUDGET if budget is None else budget)
+        if failure == "timeout" and used != FALLBACK_FLAGS:
+            reason = (f"{used[0]} took over {BUDGET if budget is None else budget:g} s: "
+                      f"compiled with {FALLBACK_FLAGS[0]}")
+            logger.warning("compiling %s: %s (about twice slower to run; kept in the cache)",
+                           name, reason)
+            used = FALLBACK_FLAGS
+            failure = _compile(cc, used, source, partial, None)
+        if failure:
+            logger.warning("compiling %s failed (%s): it runs interpreted", name, failure)
             return function, CompileRecord(name, "interpreted", time.perf_counter() - started,
-                                           key, f"compiler failed: {reason}")
-        os.replace(partial, library)  # atomic: a concurrent build of the same entry is whole too
-    return ca.external(name, str(library)), CompileRecord(
-        name, "miss", time.perf_counter() - started, key)
+                                           key, f"compiler failed: {failure}")
+        key = _key(function, used)
+        os.replace(partial, folder / f"{name}-{key}.so")  # atomic: a concurrent build is whole too
+    return ca.external(name, str(folder / f"{name}-{key}.so")), CompileRecord(
+        name, "miss", time.perf_counter() - started, key, reason, " ".join(used))
+
+
+def _compile(cc: str, flags: Sequence[str], source: Path, target: Path,
+             budget: float | None) -> str:
+    """Run the compiler; ``""`` when it succeeded, ``"timeout"`` past ``budget`` seconds
+    (the compiler and its children killed), else its last line of errors."""
+    with progress.task(f"compiling {source.stem} to C ({flags[0]})", unit="s"):
+        run = subprocess.Popen([cc, *flags, str(source), "-o", str(target), "-lm"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)
+        try:
+            _, errors = run.communicate(timeout=budget)
+        except subprocess.TimeoutExpired:
+            os.killpg(run.pid, signal.SIGKILL)  # gcc's cc1 too, not only the driver
+            run.communicate()
+            return "timeout"
+    if run.returncode != 0:
+        return (errors.strip().splitlines() or ["failed"])[-1][:200]
+    return ""

@@ -50,6 +50,19 @@ def test_a_function_is_compiled_once_then_loaded(empty_cache):
 
 
 @needs_compiler
+def test_a_compile_over_its_budget_falls_back_to_O0_and_is_kept(empty_cache, caplog):
+    with caplog.at_level("WARNING", logger="optsing.compiled"):
+        quick, record = compiled(_function("slow"), budget=0.0)  # -O1 cannot finish in 0 s
+    assert record.cache == "miss" and record.flags.startswith("-O0") and "took over" in record.reason
+    assert any("compiled with -O0" in r.getMessage() for r in caplog.records)
+    again, hit = compiled(_function("slow"))  # the -O0 entry serves later runs
+    assert hit.cache == "hit" and hit.flags.startswith("-O0") and hit.key == record.key
+    for function in (quick, again):
+        np.testing.assert_allclose(np.asarray(function([0.3, -0.7])),
+                                   np.asarray(_function()([0.3, -0.7])), rtol=1e-14)
+
+
+@needs_compiler
 def test_the_plan_is_the_same_compiled_and_counts_its_compiles(empty_cache, five_bar_rigid):
     line = LinePath(*PAPER_LINE)
     guess = paper_method_law(five_bar_rigid, line, 2.0, 1.0, 1.0).law

@@ -68,9 +68,9 @@ def test_the_plan_is_the_same_compiled_and_counts_its_compiles(empty_cache, five
     guess = paper_method_law(five_bar_rigid, line, 2.0, 1.0, 1.0).law
     plain = PathOcp(five_bar_rigid, line, torque_limit=0.3435, nodes=30).solve(guess)
     cold = PathOcp(five_bar_rigid, line, torque_limit=0.3435, nodes=30, compile=True)
-    warm = PathOcp(five_bar_rigid, line, torque_limit=0.3, nodes=30, compile=True)  # other limits
+    warm = PathOcp(five_bar_rigid, line, torque_limit=0.3, nodes=44, compile=True)  # other limits, N
     assert [r.cache for r in cold.compilation] == ["miss"]
-    assert [r.cache for r in warm.compilation] == ["hit"]  # limits are not in the code
+    assert [r.cache for r in warm.compilation] == ["hit"]  # limits and N are not in the code
     assert cold.solve(guess).duration == pytest.approx(plain.duration, rel=1e-12)
     # Other masses: the inertial parameters are an input of the compiled code, not in it.
     heavier = five_bar(m2=2.0, I2=0.015)

@@ -92,3 +92,26 @@ def test_initial_pose_error_is_corrected_by_pd(five_bar_rigid, planned):
     assert start == pytest.approx(1e-3, rel=1e-9)
     assert alone.final_deviation > 0.9 * start  # feed-forward alone keeps the offset
     assert run.final_deviation < 0.2 * start  # PD takes out most of it (to 14 % in 0.8 s)
+
+
+def test_the_gif_shows_the_mechanism_moving(five_bar_rigid, planned, tmp_path):
+    """Read back: as many frames as asked, the skeleton drawn in its colour, the
+    mechanism in another place at the end than at the start, the title's clock moving."""
+    from PIL import Image, ImageChops
+
+    from optsing.plots import save_animation
+
+    run = simulate(five_bar_rigid, planned, passive=True, start_time=0.6, duration=0.6)
+    save_animation(five_bar_rigid, run, tmp_path / "run.gif", frames=12)
+    gif = Image.open(tmp_path / "run.gif")
+    assert gif.n_frames == 12
+    frames = []
+    for k in (0, 11):
+        gif.seek(k)
+        frames.append(gif.convert("RGB"))
+    blue = np.array([31, 119, 180])  # matplotlib's tab:blue, the skeleton
+    for frame in frames:
+        pixels = np.asarray(frame).reshape(-1, 3).astype(int)
+        assert np.count_nonzero(np.abs(pixels - blue).sum(axis=1) < 30) > 200
+    moved = ImageChops.difference(*frames).getbbox()
+    assert moved is not None and (moved[2] - moved[0]) > 50  # the links swept across

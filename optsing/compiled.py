@@ -110,8 +110,11 @@ def clear() -> int:
     return count
 
 
-def _key(function: ca.Function, flags: Sequence[str]) -> str:
-    text = "\n".join([FORMAT, ca.CasadiMeta.version(), " ".join(flags), function.serialize()])
+def _key(function: ca.Function, flags: Sequence[str], derivatives: bool = True) -> str:
+    parts = [FORMAT, ca.CasadiMeta.version(), " ".join(flags), function.serialize()]
+    if not derivatives:
+        parts.insert(3, "values only")
+    text = "\n".join(parts)
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
@@ -137,7 +140,7 @@ def _reduced(function: ca.Function) -> ca.Function:
 
 
 def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
-             budget: float | None = None) -> tuple[ca.Function, CompileRecord]:
+             budget: float | None = None, derivatives: bool = True) -> tuple[ca.Function, CompileRecord]:
     """``function`` compiled (from the cache when it is there), or interpreted.
 
     Parameters
@@ -149,6 +152,9 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
     budget : float, optional
         Seconds the compiler may take with ``flags`` (default :data:`BUDGET`); past it the
         Function is compiled with :data:`FALLBACK_FLAGS` instead, and kept under their key.
+    derivatives : bool, optional
+        Also generate the derivatives an NLP asks for; False for a Function that is only
+        evaluated (re-timing coefficients): quicker to build, not differentiable.
 
     Returns
     -------
@@ -160,7 +166,7 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
     started = time.perf_counter()
     choices = [tuple(flags)] + ([FALLBACK_FLAGS] if tuple(flags) != FALLBACK_FLAGS else [])
     for option in choices:  # an entry built with the fallback flags is a hit too
-        key = _key(function, option)
+        key = _key(function, option, derivatives)
         library = folder / f"{name}-{key}.so"
         if library.is_file():
             try:
@@ -169,7 +175,7 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
             except RuntimeError as exc:  # a damaged entry: build it again
                 logger.warning("cache entry %s unusable (%s): compiling again", library, exc)
                 library.unlink(missing_ok=True)
-    key = _key(function, flags)
+    key = _key(function, flags, derivatives)
     cc = compiler()
     if cc is None:
         global _TOLD
@@ -182,8 +188,11 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
     with tempfile.TemporaryDirectory(dir=folder, prefix=f".{name}-") as scratch:
         source = Path(scratch) / f"{name}.c"
         generator = ca.CodeGenerator(str(source.name), {"with_header": False})
-        reverse = function.reverse(1)
-        for part in (function, function.forward(1), reverse, function.jacobian(), reverse.jacobian()):
+        parts = [function]
+        if derivatives:
+            reverse = function.reverse(1)
+            parts += [function.forward(1), reverse, function.jacobian(), reverse.jacobian()]
+        for part in parts:
             generator.add(_reduced(part))
         generator.generate(str(source.parent) + os.sep)
         partial = Path(scratch) / f"{name}.so"
@@ -200,7 +209,7 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
             logger.warning("compiling %s failed (%s): it runs interpreted", name, failure)
             return function, CompileRecord(name, "interpreted", time.perf_counter() - started,
                                            key, f"compiler failed: {failure}")
-        key = _key(function, used)
+        key = _key(function, used, derivatives)
         os.replace(partial, folder / f"{name}-{key}.so")  # atomic: a concurrent build is whole too
     return ca.external(name, str(folder / f"{name}-{key}.so")), CompileRecord(
         name, "miss", time.perf_counter() - started, key, reason, " ".join(used))

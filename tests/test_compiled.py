@@ -143,3 +143,17 @@ def test_the_free_path_plan_is_the_same_compiled(empty_cache, five_bar_rigid):
     fast = FreePathOcp(five_bar_rigid, *PAPER_LINE, torque_limit=0.3435, nodes=30, compile=True)
     assert [r.cache for r in fast.compilation] == ["miss"]
     assert fast.solve(guess).duration == pytest.approx(plain.duration, rel=1e-10)
+
+
+@needs_compiler
+def test_retiming_through_compiled_coefficients_is_the_same(empty_cache, five_bar_rigid):
+    from optsing.retime import retime
+
+    line = LinePath(*PAPER_LINE)
+    plain = retime(five_bar_rigid, line, torque_limit=0.3435, grid=200)
+    fast = retime(five_bar_rigid, line, torque_limit=0.3435, grid=200, compile=True)
+    assert fast.duration == pytest.approx(plain.duration, rel=1e-12)
+    np.testing.assert_allclose(fast.sd, plain.sd, rtol=1e-10, atol=1e-12)
+    again = retime(five_bar_rigid, line, torque_limit=0.3, grid=200, compile=True)
+    assert again.duration > fast.duration  # another limit, the same compiled entries
+    assert len(list((cache_folder() / "functions").glob("*.so"))) == 2  # coefficients, A(s)

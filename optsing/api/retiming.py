@@ -39,10 +39,11 @@ class RetimePlanner:
     that limit alone is backed off."""
 
     def __init__(self, mechanism: Mechanism, path: GeometricPath, limits: DriveLimits,
-                 settings: CertificationSettings, policy: RefinementPolicy, budget: int) -> None:
+                 settings: CertificationSettings, policy: RefinementPolicy, budget: int,
+                 compile: bool = False) -> None:
         self.mechanism, self.path, self.limits = mechanism, path, limits
         self.settings, self.policy, self.budget = settings, policy, budget
-        self.model = PathModel(mechanism, path)  # once for every round
+        self.model = PathModel(mechanism, path, compile=compile)  # once for every round
 
     def plan(self, settings: RetimeSettings) -> RetimeResult | PlanFailure:
         try:
@@ -107,6 +108,7 @@ def retime(
     refinement: RefinementPolicy | Mapping[str, Any] | None = None,
     out_dir: str | os.PathLike | None = None,
     config: Mapping[str, Any] | None = None,
+    compile: bool = False,
     **limit_values: Any,
 ) -> PlanReport:
     """Re-time a path to the drives' limits with toppra (through its crossings), certified.
@@ -129,6 +131,9 @@ def retime(
     out_dir : path, optional
         The same files as :func:`solve`.
     config : mapping, optional
+    compile : bool, optional
+        Evaluate the path's coefficients through compiled C (:class:`PathModel`; the
+        cache folder of :mod:`optsing.compiled`).
     **limit_values : Any
         The limits by name, instead of ``limits``.
 
@@ -141,7 +146,7 @@ def retime(
     policy = _policy(refinement)
     budget = grid if policy.max_added_nodes is None else policy.max_added_nodes
     planner = RetimePlanner(mechanism, path, limits, certification_settings(settings), policy,
-                            budget)
+                            budget, compile)
     outcome = certify_and_refine(planner, RetimeSettings(grid, limits), policy.max_rounds)
     last, solved = outcome.result, outcome.certificate is not None
     summary = {
@@ -150,6 +155,7 @@ def retime(
         "duration": last.duration if solved else None,
         "grid_points": int(last.grid.size) if solved else None,
         "condition_correction": last.condition_correction if solved else None,
+        "compilation": [record.to_dict() for record in planner.model.compilation],
     }
     return plan_report("retime", mechanism, outcome, summary, limits,
                        outcome.settings.limits, workspace, out_dir, config)

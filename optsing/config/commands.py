@@ -219,6 +219,7 @@ class RetimeSpec(_LimitFields):
 
     grid: Integer = Field(400, ge=10, le=100_000)
     refinement: RefinementSpec = Field(default_factory=RefinementSpec)
+    compile: bool = False  # the path's coefficients through compiled C (optsing.compiled)
 
     @model_validator(mode="after")
     def _some_limit(self) -> "RetimeSpec":
@@ -247,6 +248,7 @@ class RetimeConfig(_MechanismPathConfig):
             "workspace": None if self.workspace is None else self.workspace.build(mechanism),
             "refinement": self.retime.refinement.build(),
             "config": self.source,
+            "compile": self.retime.compile,
         }
 
 

@@ -339,6 +339,7 @@ def retime(
     grid: int | Sequence[float] = 400,
     stock_torque: bool = False,
     model: PathModel | None = None,
+    compile: bool = False,
     **limit_values,
 ) -> RetimeResult:
     """Time-optimal re-timing of a path under drive limits, through its crossings.
@@ -360,6 +361,8 @@ def retime(
         stock re-timing would (it breaks there: for comparison only).
     model : PathModel, optional
         A path model built before, to reuse (its construction is ~10 ms).
+    compile : bool, optional
+        Build the path model (when none is given) with its coefficients compiled to C.
     **limit_values : Any
         The limits by name, instead of ``limits``.
 
@@ -394,6 +397,7 @@ def retime(
         raise InputError("give at least one limit (torque, joint velocity or joint acceleration)")
 
     t0 = time.perf_counter()
+    model = model or PathModel(mechanism, path, compile=compile)
     coeff = path_coefficients(mechanism, path, grid, crossings_on_grid=not stock_torque,
                               model=model)
     constraints: list = []

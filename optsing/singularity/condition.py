@@ -10,6 +10,7 @@ from typing import Sequence
 import casadi as ca
 import numpy as np
 
+from ..compiled import CompileRecord, compiled
 from ..errors import InputError
 from ..mechanism import Mechanism
 from ..trajectory import GeometricPath
@@ -296,9 +297,12 @@ class PathModel:
         With a closed-form inverse kinematics.
     path : GeometricPath
         With a ``symbolic(s)`` method.
+    compile : bool, optional
+        Evaluate the coefficients (and ``A`` along the path) through C compiled into the
+        cache folder of :mod:`optsing.compiled` (what was done: :attr:`compilation`).
     """
 
-    def __init__(self, mechanism: Mechanism, path: GeometricPath) -> None:
+    def __init__(self, mechanism: Mechanism, path: GeometricPath, compile: bool = False) -> None:
         F = mechanism.functions
         if F.closed_form_ik is None:
             raise InputError(f"{mechanism.name!r} declares no closed-form inverse kinematics")
@@ -335,6 +339,13 @@ class PathModel:
         self._m, self._n = mechanism.m, mechanism.n
         self._mapped: dict[int, ca.Function] = {}
         self._A = ca.Function("A_of_s", [s], [ca.vec(self.A), x])
+        #: What :mod:`optsing.compiled` did with the evaluated Functions (empty if not asked).
+        self.compilation: list[CompileRecord] = []
+        self._evaluated = self.coefficients
+        if compile:  # evaluated on whole grids, never differentiated
+            self._evaluated, record = compiled(self.coefficients, derivatives=False)
+            self._A, record_A = compiled(self._A, derivatives=False)
+            self.compilation += [record, record_A]
         self._E = None if mechanism.rates_are_twist else F.rate_to_twist
         self._scale = mechanism.coordinate_scale
 
@@ -342,7 +353,7 @@ class PathModel:
         """The coefficients on a grid ``s`` (shape (K,)): arrays with a leading axis K."""
         s = np.atleast_1d(np.asarray(s, dtype=float))
         if s.size not in self._mapped:
-            self._mapped[s.size] = self.coefficients.map(s.size)
+            self._mapped[s.size] = self._evaluated.map(s.size)
         raw = self._mapped[s.size].call([s.reshape(1, -1), self.theta_values])
         out = {}
         for name, value in zip(self.coefficients.name_out(), raw):

@@ -13,8 +13,11 @@ closure as a constraint (DESIGN.md §5):
 integration runs straight through the locus. The last rows are Baumgarte's stabilised
 constraint acceleration (``f`` the closure, ``c`` its bias); the drift ``max |f|`` is
 reported. This index-1 system is solved for ``(z̈, λ)`` at every evaluation (the KKT
-matrix stays regular on the locus) and integrated by CasADi's CVODES (BDF, a stiff
-integrator), the drive references held over each controller period.
+matrix stays regular on the locus) and integrated by CasADi's CVODES, the drive
+references held over each controller period. CVODES restarts at every period (the torque
+jumps there): its Adams method with functional iteration restarts cheaply, 4–10 times
+faster than BDF with Newton's method on the shipped robots (a PAMINSA run of 2.3 s: 11 s
+against about 2 minutes); BDF is the fallback, for a stiff plant.
 
 Controllers: the planned torques fed forward, optionally plus joint-space PD, saturated
 at the drives' limits. Perturbations, seeded and reproducible: a plant with other
@@ -125,6 +128,8 @@ class SimulationResult:
         Ends in the planned mode and deviates less than the tolerance (None: no tolerance).
     integrator_tolerance : float
         The CVODES tolerance used.
+    integrator_method : str
+        CVODES's method used: ``"adams"`` (the default) or ``"bdf"`` (its fallback).
     wall_time : float
         Seconds spent.
     """
@@ -144,6 +149,7 @@ class SimulationResult:
     final_mode_planned: bool
     success: bool | None
     integrator_tolerance: float = 0.0
+    integrator_method: str = ""
     wall_time: float = field(default=0.0)
 
     def metrics(self) -> dict:
@@ -155,6 +161,7 @@ class SimulationResult:
             "final_assembly_mode": "planned" if self.final_mode_planned else "other",
             "success": self.success,
             "integrator_tolerance": self.integrator_tolerance,
+            "integrator_method": self.integrator_method,
             "wall_time": self.wall_time,
         }
 
@@ -183,7 +190,8 @@ class _Plant:
     saturation act on the plant's state inside the DAE.
     """
 
-    def __init__(self, mechanism: Mechanism, grid: np.ndarray, baumgarte: float, tolerance: float):
+    def __init__(self, mechanism: Mechanism, grid: np.ndarray, baumgarte: float, tolerance: float,
+                 method: str = "adams"):
         m, n = mechanism.m, mechanism.n
         F = mechanism.functions
         z, zd = ca.MX.sym("z", m + n), ca.MX.sym("zd", m + n)
@@ -213,9 +221,11 @@ class _Plant:
                          -c - 2 * a * ca.mtimes(G, zd) - b**2 * f)
         zdd = ca.solve(kkt, rhs)[: m + n]
         ode = {"t": t, "x": ca.vertcat(z, zd), "p": p, "u": u, "ode": ca.vertcat(zd, zdd)}
-        self.run = ca.integrator("plant", "cvodes", ode, float(grid[0]), list(grid[1:]),
-                                 {"abstol": tolerance, "reltol": tolerance,
-                                  "max_num_steps": 200000, "disable_internal_warnings": True})
+        options = {"abstol": tolerance, "reltol": tolerance, "max_num_steps": 200000,
+                   "disable_internal_warnings": True}
+        if method == "adams":  # cheap restarts at every controller period (module doc)
+            options.update(linear_multistep_method="adams", nonlinear_solver_iteration="functional")
+        self.run = ca.integrator("plant", "cvodes", ode, float(grid[0]), list(grid[1:]), options)
         self.torque = ca.Function("applied", [t, ca.vertcat(z, zd), u, p], [tau])
         self.m, self.n = m, n
 
@@ -230,7 +240,7 @@ def simulate(
     duration: float | None = None,
     tolerance: float | None = None,
     baumgarte: float = 20.0,
-    integrator_tolerance: float = 1e-10,
+    integrator_tolerance: float = 1e-13,
     start_time: float = 0.0,
 ) -> SimulationResult:
     """Simulate a plant following a planned trajectory (or moving freely).
@@ -257,7 +267,9 @@ def simulate(
     baumgarte : float, optional
         Baumgarte's constants ``a = b``, 1/s.
     integrator_tolerance : float, optional
-        CVODES's absolute and relative tolerances.
+        CVODES's absolute and relative tolerances. The feed-forward runs through the locus
+        amplify integration error: on the 5R's paper's-method run the deviation is 0.040 µm
+        converged, 0.041 µm at 1e-13 (Adams), 0.23 µm at 1e-12, 2.0 µm at 1e-10.
     start_time : float, optional
         Start from the plan's state at this time (e.g. a passive run already moving).
 
@@ -315,17 +327,18 @@ def simulate(
     controls = np.hstack([feedforward, q_plan[:-1], qd_plan[:-1], qdd_plan[:-1],
                           t[:-1, None]]).T  # (4n + 1, steps)
     parameters = np.concatenate([*gains, limit])
-    # The torque jumps at period boundaries; should CVODES's error test fail there at the
-    # requested tolerance, retry looser (the tolerance used is reported).
-    for used_tolerance in (integrator_tolerance, 100 * integrator_tolerance,
-                           1e4 * integrator_tolerance):
-        dae = _Plant(plant, t, baumgarte, used_tolerance)
+    # The torque jumps at period boundaries; should CVODES fail there (or the Adams
+    # method on a stiff plant), retry with BDF, then looser (what was used is reported).
+    attempts = [("adams", integrator_tolerance), ("bdf", integrator_tolerance),
+                ("bdf", 100 * integrator_tolerance), ("bdf", 1e4 * integrator_tolerance)]
+    for method, used_tolerance in attempts:
+        dae = _Plant(plant, t, baumgarte, used_tolerance, method)
         try:
             out = dae.run(x0=state, p=parameters, u=controls)
             break
         except RuntimeError as exc:
             failure = str(exc).splitlines()[-1][:160]
-            logger.info("CVODES failed at tolerance %g: %s", used_tolerance, failure)
+            logger.info("CVODES (%s) failed at tolerance %g: %s", method, used_tolerance, failure)
     else:
         raise SimulationFailure(
             f"the integrator failed down to tolerance {used_tolerance:g} (a torque jump it "
@@ -357,5 +370,6 @@ def simulate(
         tau_planned=tau_plan, max_deviation=float(deviation.max()),
         final_deviation=float(deviation[-1]), drift=drift, energy_error=energy_error,
         final_mode_planned=final_mode, success=success,
-        integrator_tolerance=used_tolerance, wall_time=time.perf_counter() - start,
+        integrator_tolerance=used_tolerance, integrator_method=method,
+        wall_time=time.perf_counter() - start,
     )

@@ -21,7 +21,7 @@ def planned(five_bar_rigid):
 
 def test_passive_motion_through_the_locus_conserves_energy(five_bar_rigid, planned):
     """τ = 0 from the plan's state at 0.6 s: the platform coasts through the locus
-    (det A changes sign) and E = T stays constant to 1e-8 (CVODES at 1e-10)."""
+    (det A changes sign) and E = T stays constant to 1e-8 (CVODES at 1e-13)."""
     run = simulate(five_bar_rigid, planned, passive=True, start_time=0.6, duration=1.0)
     det_A = five_bar_rigid.det_A(run.x, run.q)
     assert np.count_nonzero(np.diff(np.sign(det_A))) == 1
@@ -60,7 +60,8 @@ def test_pd_on_a_perfect_model_leaves_the_plan_alone(five_bar_rigid, planned):
 
 def test_coarse_controller_periods_still_integrate(five_bar_rigid, planned):
     run = simulate(five_bar_rigid, planned, controller=Controller(dt=1e-2), tolerance=1e-3)
-    assert run.success and run.integrator_tolerance >= 1e-10
+    assert run.success and run.integrator_tolerance >= 1e-13  # the default, or a retry's
+    assert run.integrator_method in ("adams", "bdf")
 
 
 def test_mass_errors_with_pd_feedback_still_cross(five_bar_rigid, planned):

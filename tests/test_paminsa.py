@@ -389,3 +389,33 @@ def test_simulated_crossing_planned_law_passes_the_quintic_does_not(robot):
                                                          dt=2e-3),
                    start_time=1.6, duration=0.15, tolerance=1e-3)
     assert not run.success and run.max_deviation > 1e-3
+
+
+def _counterweight_run(robot, error_percent: float):
+    """The config's PD run from t = 1.6 s with m_7 off by ``error_percent`` (docs/paminsa.md)."""
+    planned = PathTrajectory(PAPER_LINE, paper_method_law(robot, PAPER_LINE, 2.3, 2.0, 0.05 / 0.3,
+                                                          pieces=2).law)
+    pd = Controller(kp=(2000.0, 2000.0, 2000.0, 20000.0), kd=(100.0, 100.0, 100.0, 1000.0),
+                    torque_limit=(30.0, 30.0, 30.0, 320.0))
+    plant = paminsa(m_7=PaminsaParameters().m_7 * (1.0 + error_percent / 100.0))
+    return simulate(plant, planned, model=robot, controller=pd, start_time=1.6, tolerance=1e-3)
+
+
+def test_the_counterweight_error_that_breaks_the_crossing_is_under_one_percent(robot):
+    """docs/paminsa.md: with joint PD the crossing passes within 1 mm at m_7 + 0.625 %
+    (0.88 mm) and fails at + 0.781 % (1.10 mm); the slow test bisects between them."""
+    passes, fails = _counterweight_run(robot, 0.625), _counterweight_run(robot, 0.781)
+    assert passes.success and passes.max_deviation == pytest.approx(0.877e-3, rel=0.01)
+    assert not fails.success and fails.max_deviation == pytest.approx(1.096e-3, rel=0.01)
+
+
+@pytest.mark.slow
+def test_bisection_of_the_counterweight_error_the_crossing_survives(robot):
+    """The largest m_7 error (%) that PD still carries through the crossing within 1 mm,
+    bisected from [0.25, 2.5] % to 0.02 %: docs/paminsa.md says between 0.63 and 0.78 %."""
+    low, high = 0.25, 2.5
+    assert _counterweight_run(robot, low).success and not _counterweight_run(robot, high).success
+    while high - low > 0.02:
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if _counterweight_run(robot, middle).success else (low, middle)
+    assert 0.63 <= low < high <= 0.78

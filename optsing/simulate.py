@@ -329,8 +329,10 @@ def simulate(
     parameters = np.concatenate([*gains, limit])
     # The torque jumps at period boundaries; should CVODES fail there (or the Adams
     # method on a stiff plant), retry with BDF, then looser (what was used is reported).
-    attempts = [("adams", integrator_tolerance), ("bdf", integrator_tolerance),
-                ("bdf", 100 * integrator_tolerance), ("bdf", 1e4 * integrator_tolerance)]
+    # (BDF's rungs as before Adams became the default: down to 1e-6 whatever is asked.)
+    attempts = [("adams", integrator_tolerance), ("bdf", max(integrator_tolerance, 1e-10)),
+                ("bdf", max(100 * integrator_tolerance, 1e-8)),
+                ("bdf", max(1e4 * integrator_tolerance, 1e-6))]
     for method, used_tolerance in attempts:
         dae = _Plant(plant, t, baumgarte, used_tolerance, method)
         try:

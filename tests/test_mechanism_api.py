@@ -159,3 +159,10 @@ def test_velocity_linear_lagrangian_is_refused_by_the_path_condition():
     sample = path_sample(gyro, LinePath((0.0, 0.0), (1.0, 2.0)), 0.3)
     with pytest.raises(InputError, match="linear in them"):
         path_wrench_coefficients(gyro, sample)
+
+
+def test_the_inertial_parameters_are_read_only(five_bar_rigid):
+    """They are baked into the numeric Functions: another mass is another mechanism."""
+    with pytest.raises(TypeError):
+        five_bar_rigid.inertial_parameters["AB.mass"] = 3.0
+    assert five_bar_rigid.inertial_parameters["AB.mass"] == pytest.approx(2.81)

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Callable, Mapping, Sequence
 
 import casadi as ca
@@ -246,7 +247,10 @@ class Mechanism(Kinematics):
         self.passive_joint_names = derived.passive_joint_names
         #: The bodies' non-zero inertial parameters, ``{"<body>.<parameter>": value}``
         #: (kg, kg·m²), in the order of ``functions.inertial_wrench``'s ``theta``.
-        self.inertial_parameters = dict(zip(derived.inertial_names, derived.inertial_values))
+        #: Read-only: the numeric Functions have these values in them (another mass is
+        #: another mechanism, e.g. ``paminsa(m_7=…)``).
+        self.inertial_parameters = MappingProxyType(
+            dict(zip(derived.inertial_names, derived.inertial_values)))
         self._newton = None if inverse_kinematics is not None else build_newton(
             self.functions.closure
         )

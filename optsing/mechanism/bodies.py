@@ -134,9 +134,9 @@ class RigidBody:
         if isinstance(self.inertia, ca.SX):
             raise MechanismDeclarationError(f"RigidBody {self.name!r}: inertia must be numbers")
         I = np.asarray(self.inertia, dtype=float)
-        if I.shape != (3, 3) or not np.allclose(I, I.T):
-            raise MechanismDeclarationError(
-                f"RigidBody {self.name!r}: inertia must be a symmetric 3x3 matrix")
+        if I.shape != (3, 3):
+            raise MechanismDeclarationError(f"RigidBody {self.name!r}: inertia must be 3x3")
+        I = 0.5 * (I + I.T)  # the kinetic energy sees only the symmetric part
         return _nonzero((("mass", self.mass), *((f"I_{'xyz'[i]}{'xyz'[j]}", I[i, j])
                                                   for i, j in _TENSOR_ENTRIES)))
 

@@ -165,10 +165,14 @@ def path_coefficients(
         base = np.unique(np.clip(np.asarray(grid, dtype=float), 0.0, 1.0))
     # The coefficients do not depend on the limits: a model re-timed again on the same
     # grid (other limits, a study's next case) reuses them.
-    key = (base.tobytes(), float(fd_step), bool(crossings_on_grid))
+    key = (id(mechanism), id(path), base.tobytes(), float(fd_step), bool(crossings_on_grid))
     known = _COMPUTED.setdefault(model, {})
     if key not in known:
-        known[key] = _path_coefficients(mechanism, path, base, fd_step, crossings_on_grid, model)
+        computed = _path_coefficients(mechanism, path, base, fd_step, crossings_on_grid, model)
+        for value in vars(computed).values():  # shared by later calls: not to be edited
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+        known[key] = computed
     return known[key]
 
 

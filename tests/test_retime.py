@@ -119,3 +119,19 @@ def test_adjugate_on_and_off_the_locus():
     for k in range(6):
         np.testing.assert_allclose(adj[k] @ A[k], np.linalg.det(A[k]) * np.eye(3), atol=1e-9)
     assert np.abs(adj[3]).max() > 0.1  # rank 2: the adjugate is not zero
+
+
+def test_another_limit_on_the_same_model_reuses_its_coefficients(five_bar_rigid):
+    """The coefficients do not depend on the limits: a second re-timing on the same path
+    model and grid takes the first one's, which no caller can edit in place."""
+    from optsing.singularity import PathModel
+
+    line = LinePath(*PAPER_LINE)
+    model = PathModel(five_bar_rigid, line)
+    first = retime(five_bar_rigid, line, torque_limit=0.3435, grid=200, model=model)
+    second = retime(five_bar_rigid, line, torque_limit=0.3, grid=200, model=model)
+    assert second.coefficients is first.coefficients and second.duration > first.duration
+    fresh = retime(five_bar_rigid, line, torque_limit=0.3, grid=200)  # a model of its own
+    assert fresh.duration == pytest.approx(second.duration, rel=1e-12)
+    with pytest.raises(ValueError):
+        first.coefficients.a_N[0, 0] = 0.0

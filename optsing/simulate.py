@@ -31,7 +31,7 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import Callable, ClassVar, Protocol, Sequence
 
 import casadi as ca
 import numpy as np
@@ -41,7 +41,7 @@ from .mechanism import Mechanism
 from .trajectory import Trajectory
 
 __all__ = ["Controller", "Perturbation", "SimulationResult", "SimulationFailure", "simulate",
-           "feedforward_torque"]
+           "feedforward_torque", "SimulationCase", "Engine", "DescriptorEngine", "ENGINES"]
 
 logger = logging.getLogger(__name__)
 
@@ -132,6 +132,8 @@ class SimulationResult:
         CVODES's method used: ``"adams"`` (the default) or ``"bdf"`` (its fallback).
     wall_time : float
         Seconds spent.
+    engine : str
+        The engine that simulated it (:data:`ENGINES`).
     """
 
     t: np.ndarray
@@ -151,6 +153,7 @@ class SimulationResult:
     integrator_tolerance: float = 0.0
     integrator_method: str = ""
     wall_time: float = field(default=0.0)
+    engine: str = ""
 
     def metrics(self) -> dict:
         return {
@@ -163,6 +166,7 @@ class SimulationResult:
             "integrator_tolerance": self.integrator_tolerance,
             "integrator_method": self.integrator_method,
             "wall_time": self.wall_time,
+            "engine": self.engine,
         }
 
 
@@ -373,5 +377,79 @@ def simulate(
         final_deviation=float(deviation[-1]), drift=drift, energy_error=energy_error,
         final_mode_planned=final_mode, success=success,
         integrator_tolerance=used_tolerance, integrator_method=method,
-        wall_time=time.perf_counter() - start,
+        wall_time=time.perf_counter() - start, engine=DescriptorEngine.name,
     )
+
+
+@dataclass(frozen=True)
+class SimulationCase:
+    """What one run asks of a simulation engine.
+
+    Attributes
+    ----------
+    plan : Trajectory
+        The planned platform motion (its initial state; the feed-forward through the model).
+    plant : Mechanism
+        The true mechanism, simulated (perhaps with other parameters than the model).
+    model : Mechanism or None
+        The mechanism the plan and the controller believe in; the plant if None.
+    controller : Controller
+    perturbation : Perturbation
+    passive : bool
+        No torque at all: the plan gives only the initial state.
+    start_time : float
+        Start from the plan's state at this time, s.
+    duration : float or None
+        Simulated time, s; the rest of the plan if None.
+    tolerance : float or None
+        Largest deviation for success, m; no verdict if None.
+    """
+
+    plan: Trajectory
+    plant: Mechanism
+    model: Mechanism | None = None
+    controller: Controller = Controller()
+    perturbation: Perturbation = Perturbation()
+    passive: bool = False
+    start_time: float = 0.0
+    duration: float | None = None
+    tolerance: float | None = None
+
+
+class Engine(Protocol):
+    """A forward-simulation engine: a case in, a :class:`SimulationResult` out (its states
+    at the controller's periods, the torques applied, deviation, final assembly mode,
+    drift and the tolerance used). The built-in :class:`DescriptorEngine` is one; an
+    engine of another physics library implements the same call."""
+
+    name: str
+
+    def run(self, case: SimulationCase) -> SimulationResult: ...
+
+
+@dataclass(frozen=True)
+class DescriptorEngine:
+    """The built-in engine: the descriptor form integrated by CVODES (module doc).
+
+    Attributes
+    ----------
+    integrator_tolerance : float
+        CVODES's tolerances (see :func:`simulate`).
+    baumgarte : float
+        Baumgarte's constants, 1/s.
+    """
+
+    integrator_tolerance: float = 1e-13
+    baumgarte: float = 20.0
+    name: ClassVar[str] = "descriptor"
+
+    def run(self, case: SimulationCase) -> SimulationResult:
+        return simulate(case.plant, case.plan, model=case.model, controller=case.controller,
+                        perturbation=case.perturbation, passive=case.passive,
+                        duration=case.duration, tolerance=case.tolerance,
+                        baumgarte=self.baumgarte, integrator_tolerance=self.integrator_tolerance,
+                        start_time=case.start_time)
+
+
+#: The engines by name (``engine:`` in a simulate config).
+ENGINES: dict[str, Callable[[], Engine]] = {DescriptorEngine.name: DescriptorEngine}

@@ -497,3 +497,8 @@ def test_min_time_paminsa_agrees_with_toppra(tmp_path):
         assert main([command, str(config), "--out", str(out)]) == 0
         durations.append(json.loads((out / "result.json").read_text())["duration"])
     assert durations[0] == pytest.approx(durations[1], rel=0.05)
+
+
+def test_an_unknown_simulation_engine_is_refused(tmp_path, capsys):
+    config = _config(SIMULATE_CONFIG, engine="mujoco")
+    _run_bad(tmp_path, capsys, "simulate", config, r"engine: .*unknown engine 'mujoco'; known: descriptor")

@@ -116,3 +116,39 @@ def test_the_gif_shows_the_mechanism_moving(five_bar_rigid, planned, tmp_path):
         assert np.count_nonzero(np.abs(pixels - blue).sum(axis=1) < 30) > 200
     moved = ImageChops.difference(*frames).getbbox()
     assert moved is not None and (moved[2] - moved[0]) > 50  # the links swept across
+
+
+def test_the_api_hands_each_run_to_its_engine_as_a_case(five_bar_rigid, planned, tmp_path):
+    """An engine of one's own (here one that records its cases, then runs the built-in
+    engine) gets the plan, the true plant and the planner's model apart; the report and
+    result.json name it, and its numbers are the built-in engine's."""
+    import json
+
+    from optsing import api
+    from optsing.errors import InputError
+    from optsing.simulate import DescriptorEngine
+
+    class Recording:
+        name = "recording"
+
+        def __init__(self):
+            self.cases = []
+
+        def run(self, case):
+            self.cases.append(case)
+            return DescriptorEngine().run(case)
+
+    heavier = five_bar(m2=1.5)
+    runs = [api.SimulationRun("nominal", planned, duration=0.3),
+            api.SimulationRun("heavier", planned, plant=heavier, duration=0.3)]
+    engine = Recording()
+    report = api.simulate(five_bar_rigid, runs, engine=engine, animate=False,
+                          out_dir=tmp_path / "out")
+    assert [case.plant for case in engine.cases] == [five_bar_rigid, heavier]
+    assert all(case.model is five_bar_rigid and case.plan is planned for case in engine.cases)
+    assert json.loads((tmp_path / "out" / "result.json").read_text())["engine"] == "recording"
+    direct = simulate(five_bar_rigid, planned, duration=0.3, tolerance=1e-3)
+    assert report.results["nominal"].max_deviation == pytest.approx(direct.max_deviation, rel=1e-12)
+    assert direct.engine == "descriptor"
+    with pytest.raises(InputError, match="engine: unknown 'mujoco'"):
+        api.simulate(five_bar_rigid, runs[:1], engine="mujoco")

@@ -12,8 +12,9 @@ import numpy as np
 from .. import plots, progress
 from ..mechanism import Mechanism
 from ..output import write_csv, write_files, write_json
-from ..simulate import Controller, Perturbation, SimulationFailure, SimulationResult
-from ..simulate import simulate as simulate_plant
+from ..errors import InputError
+from ..simulate import (ENGINES, Controller, DescriptorEngine, Engine, Perturbation, SimulationCase,
+                        SimulationFailure, SimulationResult)
 from ..singularity import WorkspaceMap
 from .common import PaperMethodRequest, WorkspaceSpec, file_stem, map_workspace, result_header
 
@@ -92,6 +93,7 @@ def simulate(
     animate: bool = True,
     out_dir: str | os.PathLike | None = None,
     config: Mapping[str, Any] | None = None,
+    engine: Engine | str = DescriptorEngine.name,
 ) -> SimulationReport:
     """Simulate planned motions on the mechanism (the paper's ADAMS runs and prototype).
 
@@ -111,18 +113,24 @@ def simulate(
         ``result.json`` (metrics, verdicts, versions, config), ``<run>.csv``,
         ``simulation.png``, and ``<run>.gif``.
     config : mapping, optional
+    engine : Engine or str, optional
+        The simulation engine, or its name in :data:`optsing.simulate.ENGINES`.
 
     Returns
     -------
     SimulationReport
     """
+    if isinstance(engine, str):
+        if engine not in ENGINES:
+            raise InputError(f"engine: unknown {engine!r}; known: {', '.join(sorted(ENGINES))}")
+        engine = ENGINES[engine]()
     results, entries = {}, []
     with progress.task("simulating", total=len(runs), unit="run") as task:
         for run in runs:
             task.update()
-            _simulate_run(mechanism, run, tolerance, results, entries)
-    summary = {**result_header("simulate", mechanism, config), "tolerance": tolerance,
-               "runs": entries}
+            _simulate_run(engine, mechanism, run, tolerance, results, entries)
+    summary = {**result_header("simulate", mechanism, config), "engine": engine.name,
+               "tolerance": tolerance, "runs": entries}
     report = SimulationReport(results, summary, mechanism,
                               map_workspace(mechanism, workspace) if out_dir is not None else None,
                               animate)
@@ -131,17 +139,17 @@ def simulate(
     return report
 
 
-def _simulate_run(mechanism: Mechanism, run: SimulationRun, tolerance: float, results: dict,
-                  entries: list) -> None:
+def _simulate_run(engine: Engine, mechanism: Mechanism, run: SimulationRun, tolerance: float,
+                  results: dict, entries: list) -> None:
     """One scenario: its result into ``results`` and its metrics into ``entries``."""
     file_stem(run.name)
     plan = run.plan.resolve(mechanism)[0] if isinstance(run.plan, PaperMethodRequest) else run.plan
     try:
-        result = simulate_plant(
-            run.plant or mechanism, plan, model=mechanism, controller=run.controller,
+        result = engine.run(SimulationCase(
+            plan, run.plant or mechanism, model=mechanism, controller=run.controller,
             perturbation=run.perturbation, passive=run.passive, duration=run.duration,
             tolerance=None if run.passive else tolerance, start_time=run.start_time,
-        )
+        ))
     except SimulationFailure as exc:
         raise SimulationFailure(f"{run.name}: {exc}") from None
     results[run.name] = result

@@ -7,13 +7,13 @@ from pathlib import Path
 from typing import Any, Literal, Union
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from ..api import PaperMethodRequest, SimulationRun, solve, solve_free_path
 from ..errors import ConfigError, InputError
 from ..mechanism import Mechanism
 from ..ocp import BoundaryState, ConditionForm, Objective
-from ..simulate import Perturbation
+from ..simulate import ENGINES, Perturbation
 from ..trajectory import LinePath, PathTrajectory
 from .specs import (BoundaryStateSpec, CertificationSpec, ControllerSpec, Integer, LawSpec,
                     LinePathSpec, MechanismSpec, Name, Number, ObjectiveSpec, PositiveFloat,
@@ -274,6 +274,14 @@ class SimulateConfig(_MechanismPathConfig):
     runs: list[SimulationRunSpec] = Field(min_length=1)
     tolerance: PositiveFloat = 1e-3
     animate: bool = True
+    engine: str = "descriptor"  # a name in optsing.simulate.ENGINES
+
+    @field_validator("engine")
+    @classmethod
+    def _known_engine(cls, name: str) -> str:
+        if name not in ENGINES:
+            raise ValueError(f"unknown engine {name!r}; known: {', '.join(sorted(ENGINES))}")
+        return name
     workspace: WorkspaceMapSpec | None = None
 
     @model_validator(mode="after")
@@ -318,4 +326,5 @@ class SimulateConfig(_MechanismPathConfig):
             "workspace": None if self.workspace is None else self.workspace.build(mechanism),
             "animate": self.animate,
             "config": self.source,
+            "engine": self.engine,
         }

@@ -110,8 +110,9 @@ def clear() -> int:
     return count
 
 
-def _key(function: ca.Function, flags: Sequence[str], derivatives: bool = True) -> str:
-    parts = [FORMAT, ca.CasadiMeta.version(), " ".join(flags), function.serialize()]
+def _key(graph: str, flags: Sequence[str], derivatives: bool = True) -> str:
+    """The cache key of a Function's serialized ``graph`` built with ``flags``."""
+    parts = [FORMAT, ca.CasadiMeta.version(), " ".join(flags), graph]
     if not derivatives:
         parts.insert(3, "values only")
     text = "\n".join(parts)
@@ -164,9 +165,11 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
     name = function.name()
     folder = cache_folder() / "functions"
     started = time.perf_counter()
+    graph = function.serialize()  # once: PAMINSA's node torque takes 44 ms
+    limit = BUDGET if budget is None else budget
     choices = [tuple(flags)] + ([FALLBACK_FLAGS] if tuple(flags) != FALLBACK_FLAGS else [])
     for option in choices:  # an entry built with the fallback flags is a hit too
-        key = _key(function, option, derivatives)
+        key = _key(graph, option, derivatives)
         library = folder / f"{name}-{key}.so"
         if library.is_file():
             try:
@@ -175,7 +178,7 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
             except RuntimeError as exc:  # a damaged entry: build it again
                 logger.warning("cache entry %s unusable (%s): compiling again", library, exc)
                 library.unlink(missing_ok=True)
-    key = _key(function, flags, derivatives)
+    key = _key(graph, flags, derivatives)
     cc = compiler()
     if cc is None:
         global _TOLD
@@ -197,10 +200,9 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
         generator.generate(str(source.parent) + os.sep)
         partial = Path(scratch) / f"{name}.so"
         used, reason = tuple(flags), ""
-        failure = _compile(cc, used, source, partial, BUDGET if budget is None else budget)
+        failure = _compile(cc, used, source, partial, limit)
         if failure == "timeout" and used != FALLBACK_FLAGS:
-            reason = (f"{used[0]} took over {BUDGET if budget is None else budget:g} s: "
-                      f"compiled with {FALLBACK_FLAGS[0]}")
+            reason = f"{used[0]} took over {limit:g} s: compiled with {FALLBACK_FLAGS[0]}"
             logger.warning("compiling %s: %s (about twice slower to run; kept in the cache)",
                            name, reason)
             used = FALLBACK_FLAGS
@@ -209,7 +211,7 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
             logger.warning("compiling %s failed (%s): it runs interpreted", name, failure)
             return function, CompileRecord(name, "interpreted", time.perf_counter() - started,
                                            key, f"compiler failed: {failure}")
-        key = _key(function, used, derivatives)
+        key = _key(graph, used, derivatives)
         os.replace(partial, folder / f"{name}-{key}.so")  # atomic: a concurrent build is whole too
     return ca.external(name, str(folder / f"{name}-{key}.so")), CompileRecord(
         name, "miss", time.perf_counter() - started, key, reason, " ".join(used))

@@ -231,7 +231,7 @@ class PathOcp:
             model[f"{key}_nodes"], record = compiled(model[key])
             self.compilation.append(record)
         #: Per crossing, the crossing Function's data (see :func:`_crossing_function`).
-        self._crossing_data = [_crossing_data(path_model, s_star) for s_star in self.crossings]
+        self._crossing_data = _crossing_data(path_model, self.crossings)
         return model
 
     def _lambda_nodes(self) -> ca.Function:
@@ -449,9 +449,12 @@ def _crossing_function(m: int, n: int) -> ca.Function:
                          len(data))
 
 
-def _crossing_data(model: PathModel, s_star: float) -> list[ca.DM]:
-    """The path's data at a crossing ``s*`` for :func:`_crossing_function` (with the
-    model's inertial parameters), and its null vectors ``t_s`` (right), ``u`` (left)."""
+def _crossing_data(model: PathModel, crossings: Sequence[float]) -> list[list[ca.DM]]:
+    """Per crossing ``s*``, the path's data for :func:`_crossing_function` (with the
+    model's inertial parameters) and its null vectors ``t_s`` (right), ``u`` (left). The
+    Functions that give them are built once, for all the crossings."""
+    if not crossings:
+        return []
     s, theta = model.s, model.theta
     a_p, b_p, c_p, a_b, b_b, c_b, A_vec, B_vec = model.coefficients(s, theta)[:8]
     m, n = a_p.numel(), a_b.numel()
@@ -459,21 +462,24 @@ def _crossing_data(model: PathModel, s_star: float) -> list[ca.DM]:
     at = ca.Function("at_crossing", [s, theta], [
         a_p, b_p, c_p, ca.jacobian(a_p, s), ca.jacobian(b_p, s), ca.jacobian(c_p, s),
         a_b, b_b, c_b, A, ca.reshape(ca.jacobian(ca.vec(A), s), m, m), B])
-    values = [np.asarray(v, dtype=float) for v in at(s_star, model.theta_values)]
-    # The form above holds for a kinetic energy quadratic in the velocities (every body
-    # declaration, and L = T − V of the shipped robots): checked, at ṡ = 2, s̈ = 3.
     direct = ca.Function("W_at", [s, model.sd, model.sdd, theta], [model.W_p, model.W_b])
-    for got, (a, b, c) in zip(direct(s_star, 2.0, 3.0, model.theta_values),
-                              ((values[0], values[1], values[2]), (values[6], values[7], values[8]))):
-        expected = 3.0 * a + 4.0 * b + c
-        if not np.allclose(np.asarray(got, float), expected, rtol=1e-9,
-                           atol=1e-9 * max(1.0, np.abs(expected).max())):
-            raise InputError("the crossing's torque formula needs a kinetic energy quadratic in "
-                             "the velocities (W = a(s) s̈ + b(s) ṡ² + c(s) along the path); "
-                             "the declared Lagrangian is not")
-    U, S, Vt = np.linalg.svd(values[9])
-    pinv_AT = U[:, :-1] @ np.diag(1.0 / S[:-1]) @ Vt[:-1, :]
-    return [ca.DM(v) for v in (*values, Vt[-1], U[:, -1], pinv_AT)]
+    data = []
+    for s_star in crossings:
+        values = [np.asarray(v, dtype=float) for v in at(s_star, model.theta_values)]
+        # The form above holds for a kinetic energy quadratic in the velocities (every
+        # body declaration, and L = T − V of the shipped robots): checked, at ṡ = 2, s̈ = 3.
+        for got, (a, b, c) in zip(direct(s_star, 2.0, 3.0, model.theta_values),
+                                  (values[0:3], values[6:9])):
+            expected = 3.0 * a + 4.0 * b + c
+            if not np.allclose(np.asarray(got, float), expected, rtol=1e-9,
+                               atol=1e-9 * max(1.0, np.abs(expected).max())):
+                raise InputError("the crossing's torque formula needs a kinetic energy quadratic "
+                                 "in the velocities (W = a(s) s̈ + b(s) ṡ² + c(s) along the "
+                                 "path); the declared Lagrangian is not")
+        U, S, Vt = np.linalg.svd(values[9])
+        pinv_AT = U[:, :-1] @ np.diag(1.0 / S[:-1]) @ Vt[:-1, :]
+        data.append([ca.DM(v) for v in (*values, Vt[-1], U[:, -1], pinv_AT)])
+    return data
 
 
 def solve_path_ocp(

@@ -65,6 +65,22 @@ def _parser() -> argparse.ArgumentParser:
                          help="no progress bars")
         job.set_defaults(run=run)
 
+    study = sub.add_parser("study", help="run a command over many cases on Dask: sweeps, grids, "
+                           "Monte Carlo (resumable)")
+    study.add_argument("study", help="study YAML (see configs/study_five_bar_torque_limit.yaml)")
+    study.add_argument("--out", required=True, help="output folder (an earlier run is resumed)")
+    study.add_argument("--scheduler", help="a Dask scheduler's address (default: an embedded "
+                       "local cluster)")
+    study.add_argument("--workers", type=int, help="worker processes of the embedded cluster "
+                       "(default: one per core)")
+    study.add_argument("--retry-failed", action="store_true",
+                       help="run again the cases that failed (infeasible, rejected, over time)")
+    study.add_argument("--dashboard", action="store_true",
+                       help="serve the embedded cluster's Dask dashboard on port 8787")
+    study.add_argument("-q", "--quiet", action="store_true", default=argparse.SUPPRESS,
+                       help="no progress bars")
+    study.set_defaults(run=_study)
+
     mech = sub.add_parser("mechanisms", help="list the registered mechanisms")
     mech.set_defaults(run=_mechanisms)
     cache = sub.add_parser("clear-cache", help="remove the compiled functions (ocp.compile)")
@@ -162,6 +178,24 @@ def _simulate(args: argparse.Namespace) -> int:
         print(f"{run['name']:>28}  {run['max_deviation'] * 1e3:11.4g} mm  "
               f"{run['final_assembly_mode']:>10}  {run['constraint_drift']:8.1e}  {verdict}")
     print(f"wrote {args.out}")
+    return EXIT_OK
+
+
+def _study(args: argparse.Namespace) -> int:
+    from .study import run_study  # Dask is imported only for a study
+
+    report = run_study(args.study, args.out, scheduler=args.scheduler, workers=args.workers,
+                       retry_failed=args.retry_failed, dashboard=args.dashboard)
+    counts = ", ".join(f"{n} {status}" for status, n in report.counts.items())
+    retried = f", {report.retried} retried after a lost worker" if report.retried else ""
+    ran = (f"{report.ran} run now on {report.workers} worker(s), " if report.ran else "")
+    print(f"{len(report.rows)} cases: {counts} ({ran}{report.reused} kept from earlier{retried}) "
+          f"in {report.elapsed:.1f} s")
+    print(f"wrote {args.out}")
+    if report.lost:
+        print(f"optsing: failed: {report.lost} case(s) lost with their workers; run the study "
+              "again to run them", file=sys.stderr)
+        return EXIT_FAILED
     return EXIT_OK
 
 

@@ -8,7 +8,7 @@ result objects and returns the figure; :func:`save` writes it.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
 
@@ -22,7 +22,7 @@ from .singularity import WorkspaceMap
 from .verify import Certificate, Verdict
 
 __all__ = ["torque_figure", "nodes_figure", "workspace_figure", "profile_figure",
-           "simulation_figure", "save_animation", "save"]
+           "simulation_figure", "study_figure", "save_animation", "save"]
 
 #: Line style of a certified trajectory, by verdict.
 _VERDICT_STYLE = {Verdict.PASSABLE: "-", Verdict.NO_CROSSING: "-", Verdict.LIMITS_EXCEEDED: "--",
@@ -349,3 +349,122 @@ def save_animation(mechanism: Mechanism, run: SimulationResult, path: str | Path
             task.update()
     images[0].save(str(path), save_all=True, append_images=images[1:],
                    duration=int(round(1000 / fps)), loop=0)
+
+
+#: Colours of the categories a study collects: verdicts, case statuses, booleans.
+_CATEGORY_COLOURS = {
+    Verdict.PASSABLE.value: "tab:green", Verdict.NO_CROSSING.value: "tab:blue",
+    Verdict.LIMITS_EXCEEDED.value: "tab:orange", Verdict.NOT_PASSABLE.value: "tab:red",
+    Verdict.JOINT_RANGE_EXCEEDED.value: "tab:purple", "ok": "tab:green", "failed": "tab:red",
+    "rejected": "tab:brown", "timeout": "tab:gray", "crashed": "black", "pending": "0.85",
+    "True": "tab:green", "False": "tab:red",
+}
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def study_figure(axes: Sequence[str], outputs: Sequence[str], rows: Sequence[Mapping[str, Any]],
+                 combine: str) -> Figure | None:
+    """A study's collected outputs against its axes.
+
+    One varying axis: each numeric output against it, a line, its points coloured by the
+    first categorical output (a verdict, a success flag) or else the case status. Two axes
+    on a grid: a heat map per numeric output and a map of the category. Otherwise (samples,
+    several zipped axes): histograms of the numeric outputs and counts of the category.
+    None when there is nothing to draw.
+    """
+    numeric = [c for c in outputs if all(_is_number(r[c]) for r in rows if r.get(c) is not None)
+               and any(r.get(c) is not None for r in rows)][:6]
+    categories = [c for c in outputs if c not in numeric
+                  and all(isinstance(r.get(c), (str, bool)) for r in rows if r.get(c) is not None)
+                  and any(r.get(c) is not None for r in rows)]
+    category = categories[0] if categories else "status"
+    varying = [a for a in axes if all(_is_number(r[a]) for r in rows) and len({r[a] for r in rows}) > 1]
+    if not rows:
+        return None
+    labels = [str(r.get(category)) if r.get(category) is not None else r["status"] for r in rows]
+    kinds = list(dict.fromkeys(labels))
+    colours = {k: _CATEGORY_COLOURS.get(k, f"C{n % 10}") for n, k in enumerate(kinds)}
+    if len(varying) == 2 and combine == "grid" and len(axes) == 2:
+        return _study_maps(varying, numeric, category, rows, labels, colours)
+    panels = numeric or [None]
+    fig = _figure(figsize=(8, 2.4 * len(panels) + 0.8), layout="constrained")
+    grid = fig.subplots(len(panels), 1, squeeze=False, sharex=len(varying) == 1)[:, 0]
+    if len(varying) == 1:
+        x_name = varying[0]
+        x = np.array([r[x_name] for r in rows], float)
+        order = np.argsort(x, kind="stable")
+        for ax, column in zip(grid, panels):
+            y = (np.array([np.nan if r.get(column) is None else r[column] for r in rows], float)
+                 if column else np.zeros(len(rows)))
+            if column:
+                ax.plot(x[order], y[order], "-", color="0.5", lw=1.0)
+                ax.set_ylabel(column)
+            else:
+                ax.set_yticks([])
+            for kind in kinds:
+                mask = np.array([label == kind for label in labels])
+                ax.plot(x[mask], y[mask], "o", ms=5, color=colours[kind], label=kind)
+            ax.grid(alpha=0.3)
+        grid[-1].set_xlabel(x_name)
+    else:
+        for ax, column in zip(grid, panels):
+            if column:
+                for kind in kinds:
+                    values = [r[column] for r, label in zip(rows, labels)
+                              if label == kind and r.get(column) is not None]
+                    if values:
+                        ax.hist(values, bins=min(30, max(5, len(rows) // 5)), alpha=0.7,
+                                color=colours[kind], label=kind)
+                ax.set_xlabel(column)
+                ax.set_ylabel("cases")
+            else:
+                ax.bar(kinds, [labels.count(k) for k in kinds], color=[colours[k] for k in kinds])
+                ax.set_ylabel("cases")
+            ax.grid(alpha=0.3)
+    if grid[0].get_legend_handles_labels()[0]:
+        grid[0].legend(title=category, fontsize=8, loc="best")
+    fig.suptitle(f"study: {len(rows)} cases; {category}: " + ", ".join(
+        f"{labels.count(k)} {k}" for k in kinds))
+    return fig
+
+
+def _study_maps(varying, numeric, category, rows, labels, colours) -> Figure:
+    """Heat maps over a grid of two axes: each numeric output, then the category."""
+    from matplotlib.colors import ListedColormap, LogNorm
+
+    xs = sorted({r[varying[1]] for r in rows})
+    ys = sorted({r[varying[0]] for r in rows})
+    panels = [*numeric, category]
+    fig = _figure(figsize=(5.2 * min(len(panels), 3), 4.2 * -(-len(panels) // 3)), layout="constrained")
+    grid = fig.subplots(-(-len(panels) // 3), min(len(panels), 3), squeeze=False).ravel()
+    kinds = list(colours)
+    for ax, column in zip(grid, panels):
+        values = np.full((len(ys), len(xs)), np.nan)
+        for r, label in zip(rows, labels):
+            i, j = ys.index(r[varying[0]]), xs.index(r[varying[1]])
+            if column == category:
+                values[i, j] = kinds.index(label)
+            elif r.get(column) is not None:
+                values[i, j] = r[column]
+        extent = dict(shading="nearest")
+        if column == category:
+            cmap = ListedColormap([colours[k] for k in kinds])
+            ax.pcolormesh(xs, ys, values, cmap=cmap, vmin=-0.5, vmax=len(kinds) - 0.5, **extent)
+            for k in kinds:
+                ax.plot([], [], "s", color=colours[k], label=k)
+            ax.legend(title=category, fontsize=8, loc="upper right")
+        else:
+            finite = values[np.isfinite(values)]
+            spread = finite.size and finite.min() > 0 and finite.max() > 30 * finite.min()
+            norm = LogNorm() if spread else None  # a few huge values must not flatten the rest
+            mesh = ax.pcolormesh(xs, ys, values, cmap="viridis", norm=norm, **extent)
+            fig.colorbar(mesh, ax=ax, label=column)
+        ax.set_xlabel(varying[1])
+        ax.set_ylabel(varying[0])
+        ax.set_title(column)
+    for ax in grid[len(panels):]:
+        ax.set_visible(False)
+    return fig

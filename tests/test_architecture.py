@@ -14,7 +14,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "optsing"
 ORDER = ["errors", "progress", "compiled", "trajectory", "limits", "mechanism", "singularity", "feasibility", "laws",
-         "ocp", "retime", "verify", "simulate", "plots", "output", "api", "config", "cli"]
+         "ocp", "retime", "verify", "simulate", "plots", "output", "api", "config", "study", "cli"]
 PLANNERS = {"laws", "ocp", "retime"}
 #: Longest module file (STYLE.md: a reader loses the thread past it).
 MAX_LINES = 600
@@ -86,6 +86,8 @@ def test_heavy_dependencies_have_one_home(module):
         assert module == "plots"
     if "toppra" in external:
         assert module == "retime"
+    if {"dask", "distributed"} & external:
+        assert module == "study"
 
 
 @pytest.mark.parametrize("module", MODULES)
@@ -117,6 +119,6 @@ def test_importing_optsing_leaves_the_heavy_packages_for_later():
     import sys
 
     code = ("import sys, optsing; print(sorted(m for m in ('toppra', 'matplotlib', "
-            "'scipy.optimize') if m in sys.modules))")
+            "'scipy.optimize', 'distributed') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

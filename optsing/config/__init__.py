@@ -24,16 +24,17 @@ Example (``configs/five_bar_inverse_dynamics.yaml``)::
 
 from __future__ import annotations
 
-from .commands import (SCHEMA_VERSION, AnalyzeConfig, InverseDynamicsConfig, OcpSpec,
+from .commands import (COMMAND_CONFIGS, SCHEMA_VERSION, AnalyzeConfig, InverseDynamicsConfig, OcpSpec,
                        RetimeConfig, RetimeSpec, SimulateConfig, SimulationRunSpec, SolveConfig)
-from .load import load_config
+from .load import load_config, read_mapping, validate_config
 from .specs import (MECHANISM_ENTRY_POINT_GROUP, CertificationSpec, LinePathSpec, MechanismSpec,
                     PaperMethodLawSpec, PiecewisePolynomialLawSpec, PolynomialLawSpec,
-                    QuinticLawSpec, WorkspaceMapSpec, registered_mechanisms)
+                    QuinticLawSpec, WorkspaceMapSpec, mechanism_cache, registered_mechanisms)
 
 __all__ = [
     "MECHANISM_ENTRY_POINT_GROUP",
     "SCHEMA_VERSION",
+    "COMMAND_CONFIGS",
     "MechanismSpec",
     "LinePathSpec",
     "QuinticLawSpec",
@@ -51,5 +52,8 @@ __all__ = [
     "SimulationRunSpec",
     "SimulateConfig",
     "registered_mechanisms",
+    "mechanism_cache",
     "load_config",
+    "read_mapping",
+    "validate_config",
 ]

@@ -22,6 +22,7 @@ from .specs import (BoundaryStateSpec, CertificationSpec, ControllerSpec, Intege
 __all__ = [
     "SCHEMA_VERSION", "InverseDynamicsConfig", "AnalyzeConfig", "OcpSpec", "FreePathSpec",
     "SolveConfig", "RetimeSpec", "RetimeConfig", "SimulationRunSpec", "SimulateConfig",
+    "COMMAND_CONFIGS",
 ]
 
 #: The config schema version this optsing reads.
@@ -328,3 +329,13 @@ class SimulateConfig(_MechanismPathConfig):
             "config": self.source,
             "engine": self.engine,
         }
+
+
+#: The config model of each command, by the command's name on the command line.
+COMMAND_CONFIGS: dict[str, type[_MechanismPathConfig]] = {
+    "inverse-dynamics": InverseDynamicsConfig,
+    "analyze": AnalyzeConfig,
+    "solve": SolveConfig,
+    "retime": RetimeConfig,
+    "simulate": SimulateConfig,
+}

@@ -12,10 +12,55 @@ from pydantic import BaseModel, ValidationError
 
 from ..errors import ConfigError
 
-__all__ = ["load_config"]
+__all__ = ["load_config", "read_mapping", "validate_config"]
 
 
 ConfigModel = TypeVar("ConfigModel", bound=BaseModel)
+
+
+def read_mapping(path: str | Path, what: str = "config") -> dict:
+    """Read a YAML file that must hold a mapping.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the cause: a missing file, invalid YAML, or not a mapping.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such {what} file") from None
+    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot read the {what}: {exc.__class__.__name__}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or "parse error"
+        raise ConfigError(f"{path}: not valid YAML{where}: {problem}") from None
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{path}: a {what} must be a YAML mapping, got {type(data).__name__}")
+    return dict(data)
+
+
+def validate_config(data: Mapping, model: type[ConfigModel], base_dir: str | Path,
+                    where: str) -> ConfigModel:
+    """Validate a config mapping against ``model``; relative files resolve from ``base_dir``.
+
+    Raises
+    ------
+    ConfigError
+        ``"<where>: <dotted field>: <message>"``, for the first invalid field.
+    """
+    for internal in ("base_dir", "source"):
+        if internal in data:
+            raise ConfigError(f"{where}: {internal}: extra inputs are not permitted")
+    try:
+        return model.model_validate({**data, "base_dir": Path(base_dir), "source": dict(data)})
+    except ValidationError as exc:
+        raise ConfigError(f"{where}: {_first_error(exc)}") from None
 
 
 def load_config(path: str | Path, model: type[ConfigModel]) -> ConfigModel:
@@ -28,28 +73,7 @@ def load_config(path: str | Path, model: type[ConfigModel]) -> ConfigModel:
         the first invalid field (with its dotted path).
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: no such config file") from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read the config: {exc.__class__.__name__}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or "parse error"
-        raise ConfigError(f"{path}: not valid YAML{where}: {problem}") from None
-    if not isinstance(data, Mapping):
-        raise ConfigError(f"{path}: a config must be a YAML mapping, got {type(data).__name__}")
-    for internal in ("base_dir", "source"):
-        if internal in data:
-            raise ConfigError(f"{path}: {internal}: extra inputs are not permitted")
-    try:
-        return model.model_validate({**data, "base_dir": path.parent, "source": dict(data)})
-    except ValidationError as exc:
-        raise ConfigError(f"{path}: {_first_error(exc)}") from None
+    return validate_config(read_mapping(path), model, path.parent, str(path))
 
 
 def _first_error(exc: ValidationError) -> str:

@@ -4,11 +4,14 @@ workspace map, the refinement, the objective and the controller."""
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import inspect
+import json
+from contextvars import ContextVar
 from importlib.metadata import entry_points
 from pathlib import Path
-from typing import Annotated, Any, Literal, Mapping, Union
+from typing import Annotated, Any, Iterator, Literal, Mapping, Union
 
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
@@ -23,7 +26,7 @@ from ..trajectory import (GeometricPath, LinePath, PiecewisePolynomialLaw, Polyn
 
 __all__ = [
     "MECHANISM_ENTRY_POINT_GROUP", "Number", "PositiveFloat", "Integer", "Name",
-    "registered_mechanisms", "MechanismSpec", "LinePathSpec", "QuinticLawSpec",
+    "registered_mechanisms", "mechanism_cache", "MechanismSpec", "LinePathSpec", "QuinticLawSpec",
     "PolynomialLawSpec", "PiecewisePolynomialLawSpec", "PaperMethodLawSpec", "LawSpec",
     "CertificationSpec", "WorkspaceMapSpec", "RefinementSpec", "BoundaryStateSpec",
     "ObjectiveSpec", "ControllerSpec",
@@ -56,6 +59,24 @@ def registered_mechanisms() -> dict[str, object]:
     return {ep.name: ep for ep in entry_points(group=MECHANISM_ENTRY_POINT_GROUP)}
 
 
+_BUILT: ContextVar[dict | None] = ContextVar("optsing_built_mechanisms", default=None)
+
+
+@contextlib.contextmanager
+def mechanism_cache() -> Iterator[dict]:
+    """Within the block, a mechanism spec with the same source and options is built once.
+
+    For validating many configs of one mechanism (the cases of a study): deriving a
+    mechanism is the costly part of building a config. Yields the cache (spec → Mechanism).
+    """
+    cache: dict = {}
+    token = _BUILT.set(cache)
+    try:
+        yield cache
+    finally:
+        _BUILT.reset(token)
+
+
 class MechanismSpec(_Spec):
     """Which mechanism, and the keyword arguments of its factory.
 
@@ -80,6 +101,17 @@ class MechanismSpec(_Spec):
 
     def build(self, base_dir: Path, overrides: Mapping[str, Any] | None = None) -> Mechanism:
         """Call the factory with the options (and ``overrides``); errors name the field."""
+        cache = _BUILT.get()
+        if cache is None:
+            return self._build(base_dir, overrides)
+        source = self.name if self.file is None else str((base_dir / self.file).resolve())
+        key = json.dumps([source, self.factory, {**self.options, **(overrides or {})}],
+                         sort_keys=True, default=repr)
+        if key not in cache:
+            cache[key] = self._build(base_dir, overrides)
+        return cache[key]
+
+    def _build(self, base_dir: Path, overrides: Mapping[str, Any] | None) -> Mechanism:
         if self.name is not None:
             factories = registered_mechanisms()
             if self.name not in factories:

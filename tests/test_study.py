@@ -148,6 +148,20 @@ def test_the_shipped_studies_are_valid(path):
     assert len({case.id for case in cases}) == len(cases) > 1
 
 
+def test_validation_builds_each_distinct_mechanism_once(tmp_path, monkeypatch):
+    built = []
+    real = MechanismSpec._build
+    monkeypatch.setattr(MechanismSpec, "_build", lambda self, *a: built.append(self) or real(self, *a))
+    study = _study(tmp_path, axes=[{"field": "retime.torque_limit", "values": LIMITS},
+                                   {"field": "mechanism.options.model",
+                                    "values": ["rigid_bodies", "point_masses"]}])
+    spec, base = load_study(study)
+    cases = prepare_cases(spec, base)
+    assert len(cases) == 2 * len(LIMITS)
+    validate_cases(spec, base, cases)
+    assert sorted(b.options["model"] for b in built) == ["point_masses", "rigid_bodies"]
+
+
 # --- bad studies: one line, exit 2, nothing run ---------------------------------------
 
 BAD_STUDIES = {
@@ -245,6 +259,18 @@ def test_a_collected_field_missing_from_a_finished_case_stops_before_running(fin
     assert code == 2 and re.match(r"optsing: error: collect\.verdict: case \w+'s result has no "
                                   r"field 'certificate\.verdit'\n$", err), err
     assert (out / "study.csv").read_text() == before
+
+
+def test_a_new_collected_column_needs_no_rerun(finished, tmp_path, monkeypatch):
+    study, out, report = finished
+    spec, base = load_study(study)
+    more = spec.model_copy(update={"collect": {**spec.collect, "points": "grid_points"}})
+    import shutil
+    copy = tmp_path / "out"
+    shutil.copytree(out, copy)
+    monkeypatch.setattr(study_run, "_client", _no_cluster)
+    again = run_study(more, copy, study_dir=base)
+    assert again.ran == 0 and [r["points"] for r in again.rows] == [201] * len(LIMITS)
 
 
 def test_a_case_over_its_time_limit_is_kept_failed_until_retried(tmp_path):
@@ -368,6 +394,30 @@ def _alive(process: psutil.Process) -> bool:
         return process.is_running() and process.status() != psutil.STATUS_ZOMBIE
     except psutil.NoSuchProcess:
         return False
+
+
+def test_the_shipped_torque_limit_study(tmp_path, capsys):
+    """20 rows, each certified, the minimum time falling as the limit rises as the time
+    scaling says; run again, it runs nothing and writes the same table."""
+    study = Path(__file__).resolve().parents[1] / "configs" / "study_five_bar_torque_limit.yaml"
+    out = tmp_path / "out"
+    assert main(["study", str(study), "--out", str(out)]) == 0
+    first = (out / "study.csv").read_text()
+    rows = [dict(zip(first.splitlines()[0].split(","), line.split(",")))
+            for line in first.splitlines()[1:]]
+    assert len(rows) == 20 and {r["status"] for r in rows} == {"ok"}
+    assert {r["verdict"] for r in rows} == {"passable"}
+    limits = [float(r["ocp.torque_limit"]) for r in rows]
+    durations = [float(r["duration"]) for r in rows]
+    assert limits == sorted(limits) and durations == sorted(durations, reverse=True)
+    # No gravity on the 5R: τ is quadratic in the time scale, so s(t/T) needs τ_max ∝ 1/T²
+    # and the minimum time is T·√τ_max = const — across the 20 independent plans.
+    scaled = [d * np.sqrt(limit) for d, limit in zip(durations, limits)]
+    assert max(scaled) - min(scaled) < 1e-6 * min(scaled)
+    capsys.readouterr()
+    assert main(["study", str(study), "--out", str(out)]) == 0
+    assert "20 ok (20 kept from earlier)" in capsys.readouterr().out
+    assert (out / "study.csv").read_text() == first
 
 
 # --- the figure ---------------------------------------------------------------------------

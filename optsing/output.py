@@ -24,8 +24,8 @@ import numpy as np
 from .errors import InputError
 from .mechanism import Mechanism, MotionSamples
 
-__all__ = ["versions", "motion_table", "check_output_folder", "staged_output", "write_csv",
-           "write_json", "write_files", "RESULT_FILES"]
+__all__ = ["versions", "motion_table", "check_output_folder", "staged_output", "replace_file",
+           "write_csv", "write_json", "write_files", "RESULT_FILES"]
 
 
 def versions() -> dict[str, str]:
@@ -89,13 +89,14 @@ def check_output_folder(out_dir: str | os.PathLike) -> Path:
 
 
 @contextlib.contextmanager
-def staged_output(out_dir: str | os.PathLike) -> Iterator[Path]:
+def staged_output(out_dir: str | os.PathLike, check: bool = True) -> Iterator[Path]:
     """Write files into a staging folder; on success it replaces ``out_dir`` whole.
 
     A re-run into the same folder leaves no file of the earlier run behind; a failure
-    leaves ``out_dir`` as it was.
+    leaves ``out_dir`` as it was. With ``check`` (the default), ``out_dir`` must be new,
+    empty or an earlier optsing output (:func:`check_output_folder`).
     """
-    out = check_output_folder(out_dir)
+    out = check_output_folder(out_dir) if check else Path(out_dir)
     out.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.staging-", dir=out.parent))
     old = None
@@ -109,6 +110,21 @@ def staged_output(out_dir: str | os.PathLike) -> Iterator[Path]:
         shutil.rmtree(stage, ignore_errors=True)
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
+
+
+def replace_file(path: str | os.PathLike, write: Callable[[Path], None]) -> None:
+    """Replace the file ``path`` atomically: ``write(staged)`` beside it, then a rename.
+
+    A reader sees the old file or the new one, whole; a failure leaves the old one.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    staged = path.with_name(f".{path.stem}.{os.getpid()}.staged{path.suffix}")
+    try:
+        write(staged)
+        os.replace(staged, path)
+    finally:
+        staged.unlink(missing_ok=True)
 
 
 def write_csv(path: Path, names: Sequence[str], values: np.ndarray) -> None:

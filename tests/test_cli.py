@@ -502,3 +502,12 @@ def test_min_time_paminsa_agrees_with_toppra(tmp_path):
 def test_an_unknown_simulation_engine_is_refused(tmp_path, capsys):
     config = _config(SIMULATE_CONFIG, engine="mujoco")
     _run_bad(tmp_path, capsys, "simulate", config, r"engine: .*unknown engine 'mujoco'; known: descriptor")
+
+
+def test_exponents_without_a_dot_are_numbers(tmp_path):
+    """PyYAML (YAML 1.1) reads ``1e-3`` as a string; optsing reads it as YAML 1.2 and JSON do."""
+    from optsing.config import read_mapping
+
+    path = tmp_path / "c.yaml"
+    path.write_text("a: 1e-3\nb: -5E+2\nc: 1.0e-3\nd: 3\ne: 1e3x\nf: '1e-3'\n")
+    assert read_mapping(path) == {"a": 1e-3, "b": -500.0, "c": 1e-3, "d": 3, "e": "1e3x", "f": "1e-3"}

@@ -4,6 +4,7 @@ by address), resuming, failures kept, a worker killed mid-case, the table and it
 from __future__ import annotations
 
 import io
+import json
 import os
 import re
 import signal
@@ -22,8 +23,9 @@ from optsing import progress
 from optsing.cli import main
 from optsing.config import MechanismSpec
 from optsing.errors import InputError
-from optsing.study import StudySpec, load_study, prepare_cases, run_study
+from optsing.study import Case, StudySpec, load_study, prepare_cases, run_study
 from optsing.study import run as study_run
+from optsing.study.run import version_mismatches
 from optsing.study.spec import axis_points, get_field, set_field, validate_cases
 
 #: A user's mechanism file (the 5R): a study ships it to the workers.
@@ -127,6 +129,20 @@ def test_fields_by_dotted_path_index_and_name():
         get_field(config, "ocp.other")
 
 
+def test_a_grid_value_is_each_case_s_own(tmp_path):
+    """A mapping value serves several cases of a grid: each case gets (and ships) a copy."""
+    (tmp_path / "mech").mkdir()
+    (tmp_path / "mech" / "robot.py").write_text(ROBOT)
+    mechanism = {"file": "mech/robot.py", "factory": "robot"}
+    study = _study(tmp_path, axes=[{"field": "mechanism", "values": [mechanism]},
+                                   {"field": "retime.torque_limit", "values": [0.2, 0.4]}])
+    spec, base = load_study(study)
+    cases = prepare_cases(spec, base)
+    assert [c.config["mechanism"]["file"] for c in cases] == ["robot.py", "robot.py"]
+    assert [list(c.files) for c in cases] == [["robot.py"], ["robot.py"]]
+    assert spec.axes[0].values == [mechanism]  # the spec as given
+
+
 def test_a_case_id_is_its_config_and_shipped_files(tmp_path):
     study = _study(tmp_path)
     spec, base = load_study(study)
@@ -135,6 +151,8 @@ def test_a_case_id_is_its_config_and_shipped_files(tmp_path):
     assert ids == [case.id for case in prepare_cases(spec, base)]  # stable
     (tmp_path / "robot.py").write_text(ROBOT + "\n# another robot file\n")
     assert set(ids).isdisjoint(case.id for case in prepare_cases(spec, base))
+    config = {"laws": [{"name": "quintic", "kind": "quintic", "duration": 2.0}]}
+    assert Case(0, {}, "analyze", config).id != Case(0, {}, "inverse-dynamics", config).id
 
 
 STUDIES = sorted((Path(__file__).resolve().parents[1] / "configs").glob("study_*.yaml"))
@@ -181,7 +199,18 @@ BAD_STUDIES = {
                      r"case 1 \(path\.goal = \[0\.9, 0\.9\]\): .*reach"),
     "unknown-command": ({"command": "plot"}, r"command: Input should be 'inverse-dynamics', "),
     "both-axis-and-fixed": ({"fixed": {"retime.torque_limit": 0.3}},
-                            r"a field is an axis or fixed, not both"),
+                            r"the axis .retime.torque_limit. would overwrite the fixed"),
+    "collect-clash": ({"collect": {"status": "status"}}, r"collect\.status: the name of a column"),
+    "same-case-twice": ({"axes": [{"field": "retime.torque_limit", "values": [0.3, 0.3]}]},
+                        r"cases 0 and 1 are the same config"),
+    "negative-seed": ({"axes": [{"field": "retime.torque_limit", "samples": {
+        "distribution": "uniform", "low": 0.2, "high": 0.4, "count": 2, "seed": -1}}]},
+                      r"axes\.0\.samples\.seed: Input should be greater than or equal to 0"),
+    "infinite-range": ({"axes": [{"field": "retime.torque_limit", "range": {"start": 0.2, "stop": float("inf"), "num": 2}}]},
+                       r"axes\.0\.range\.stop: Input should be a finite number"),
+    "too-many-cases": ({"axes": [{"field": "retime.torque_limit", "range": {"start": 0.2, "stop": 0.4, "num": 1000}},
+                                 {"field": "retime.grid", "range": {"start": 100, "stop": 200, "num": 1000}}]},
+                       r"1000000 cases; a study may have at most 100000"),
     "zip-lengths": ({"combine": "zip", "axes": [{"field": "retime.torque_limit", "values": [0.3]},
                                                 {"field": "retime.grid", "values": [100, 200]}]},
                     r"zipped axes need one length"),
@@ -207,6 +236,7 @@ def test_an_unanswering_scheduler_is_a_bad_argument(tmp_path, capsys, monkeypatc
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1
     assert err.startswith("optsing: error: --scheduler tcp://127.0.0.1:9: no Dask scheduler answered")
+    assert not (tmp_path / "out").exists()
 
 
 def _no_cluster(*args, **kwargs):
@@ -250,15 +280,19 @@ def test_a_finished_study_resumes_without_a_cluster_or_a_mechanism(finished, mon
 
 def test_a_collected_field_missing_from_a_finished_case_stops_before_running(finished, tmp_path, capsys):
     study, out, _ = finished
-    text = study.read_text().replace("certificate.verdict", "certificate.verdit")
+    data = yaml.safe_load(study.read_text())
+    data["collect"]["verdict"] = "certificate.verdit"
+    data["axes"][0]["values"] = [*LIMITS, 0.6]  # a case to run, if anything ran
     changed = study.with_name("changed.yaml")
-    changed.write_text(text)
+    changed.write_text(yaml.safe_dump(data, sort_keys=False))
     before = (out / "study.csv").read_text()
+    cases_before = sorted(p.name for p in (out / "cases").iterdir())
     code = main(["study", str(changed), "--out", str(out)])
     err = capsys.readouterr().err
     assert code == 2 and re.match(r"optsing: error: collect\.verdict: case \w+'s result has no "
                                   r"field 'certificate\.verdit'\n$", err), err
     assert (out / "study.csv").read_text() == before
+    assert sorted(p.name for p in (out / "cases").iterdir()) == cases_before
 
 
 def test_a_new_collected_column_needs_no_rerun(finished, tmp_path, monkeypatch):
@@ -291,6 +325,24 @@ def test_a_case_over_its_time_limit_is_kept_failed_until_retried(tmp_path):
     assert retried.ran == 1 and retried.counts == {"ok": 1}
 
 
+def test_a_failed_case_keeps_its_status_and_reason_until_retried(tmp_path):
+    """IPOPT stopped after one iteration: the command exits 1, the case is ``failed``."""
+    base = str(Path(__file__).resolve().parents[1] / "configs" / "five_bar_min_time.yaml")
+    study = _study(tmp_path, command="solve", base=base, fixed={"workspace": None},
+                   axes=[{"field": "ocp.ipopt", "values": [{"max_iter": 1}, {}]}],
+                   collect={"duration": "duration"})
+    out = tmp_path / "out"
+    first = run_study(study, out, workers=2)
+    assert [r["status"] for r in first.rows] == ["failed", "ok"]
+    assert "Maximum_Iterations_Exceeded" in first.rows[0]["reason"]
+    assert first.rows[0]["duration"] is None and first.rows[1]["duration"] > 1.0
+    again = run_study(study, out, workers=2)
+    assert again.ran == 0 and [r["status"] for r in again.rows] == ["failed", "ok"]
+    retried = run_study(study, out, workers=2, retry_failed=True)
+    assert retried.ran == 1 and retried.reused == 1
+    assert [r["reason"] for r in retried.rows] == [r["reason"] for r in first.rows]
+
+
 def test_a_new_value_on_an_axis_runs_only_that_case(finished, tmp_path):
     study, out, report = finished
     spec, base = load_study(study)
@@ -308,26 +360,31 @@ def test_a_new_value_on_an_axis_runs_only_that_case(finished, tmp_path):
 # --- a cluster started apart: the same table; a worker killed mid-case -----------------
 
 
-@pytest.fixture
-def cluster(tmp_path):
-    """A Dask scheduler and two single-threaded workers, each its own process."""
-    scheduler_file = tmp_path / "scheduler.json"
+def _start_cluster(folder: Path, workers: int, preload: Path | None = None):
+    """A Dask scheduler and ``workers`` single-threaded workers, each its own process."""
+    scheduler_file = folder / "scheduler.json"
     dask = [sys.executable, "-m", "dask"]
-    processes = [subprocess.Popen([*dask, "scheduler", "--host", "127.0.0.1", "--port", "0",
-                                   "--no-dashboard", "--scheduler-file", str(scheduler_file)],
-                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    scheduler = subprocess.Popen([*dask, "scheduler", "--host", "127.0.0.1", "--port", "0",
+                                  "--no-dashboard", "--scheduler-file", str(scheduler_file)], **quiet)
     deadline = time.monotonic() + 60
     while not scheduler_file.exists() and time.monotonic() < deadline:
         time.sleep(0.1)
-    workers = [subprocess.Popen([*dask, "worker", "--scheduler-file", str(scheduler_file),
-                                 "--nthreads", "1", "--no-nanny", "--no-dashboard"],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-               for _ in range(2)]
-    processes += workers
-    import json
+    extra = ["--preload", str(preload)] if preload else []
+    started = [subprocess.Popen([*dask, "worker", "--scheduler-file", str(scheduler_file),
+                                 "--nthreads", "1", "--no-nanny", "--no-dashboard", *extra], **quiet)
+               for _ in range(workers)]
     address = json.loads(scheduler_file.read_text())["address"]
+    _wait_for_workers(address, workers)
+    return address, scheduler, started
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    """A scheduler and two workers started apart: (address, worker processes)."""
+    address, scheduler, workers = _start_cluster(tmp_path, 2)
     yield address, workers
-    for process in processes:
+    for process in [scheduler, *workers]:
         process.kill()
         process.wait()
 
@@ -341,7 +398,6 @@ def _wait_for_workers(address: str, count: int) -> None:
 
 def test_a_cluster_by_address_gives_the_same_table(finished, cluster, tmp_path):
     address, _ = cluster
-    _wait_for_workers(address, 2)
     study, out, _ = finished
     report = run_study(study, tmp_path / "out", scheduler=address)
     assert report.workers == 2 and report.ran == len(LIMITS)
@@ -361,7 +417,6 @@ def _case_child(worker: subprocess.Popen) -> psutil.Process | None:
 
 def test_a_worker_killed_mid_case_loses_nothing(finished, cluster, tmp_path):
     address, workers = cluster
-    _wait_for_workers(address, 2)
     study, reference, _ = finished
     result = {}
     runner = threading.Thread(target=lambda: result.update(
@@ -418,6 +473,41 @@ def test_the_shipped_torque_limit_study(tmp_path, capsys):
     assert main(["study", str(study), "--out", str(out)]) == 0
     assert "20 ok (20 kept from earlier)" in capsys.readouterr().out
     assert (out / "study.csv").read_text() == first
+
+
+def test_versions_are_compared_between_client_and_workers():
+    found = {"client": {"packages": {"optsing": "0.1.0", "numpy": "2.0"}},
+             "workers": {"tcp://a": {"packages": {"optsing": "0.1.0", "numpy": "2.0"}},
+                         "tcp://b": {"packages": {"optsing": "0.2.0", "numpy": "2.0"}}}}
+    assert version_mismatches(found) == ["optsing (client 0.1.0, tcp://b: 0.2.0)"]
+    found["workers"]["tcp://b"]["packages"]["optsing"] = "0.1.0"
+    assert version_mismatches(found) == []
+
+
+#: A worker plugin that reports another optsing (what a worker of another install says).
+OTHER_OPTSING = """
+import distributed.versions as versions
+_real = versions._version_cached
+versions._version_cached = lambda name: "0.0.0-other" if name == "optsing" else _real(name)
+"""
+
+
+def test_a_worker_with_other_software_stops_the_study_before_any_case(finished, tmp_path, capsys):
+    plugin = tmp_path / "other_optsing.py"
+    plugin.write_text(OTHER_OPTSING)
+    address, scheduler, workers = _start_cluster(tmp_path, 1, preload=plugin)
+    try:
+        study, _, _ = finished
+        code = main(["study", str(study), "--out", str(tmp_path / "out"), "--scheduler", address])
+    finally:
+        for process in [scheduler, *workers]:
+            process.kill()
+            process.wait()
+    err = capsys.readouterr().err
+    assert code == 1 and err.count("\n") == 1, err
+    assert re.match(r"optsing: failed: the workers' software differs from the client's: optsing "
+                    r"\(client [^,]+, tcp://[\d.:]+: 0\.0\.0-other\)$", err.strip()), err
+    assert not (tmp_path / "out").exists()
 
 
 # --- the figure ---------------------------------------------------------------------------

@@ -18,6 +18,18 @@ __all__ = ["load_config", "read_mapping", "validate_config"]
 ConfigModel = TypeVar("ConfigModel", bound=BaseModel)
 
 
+class _Loader(yaml.SafeLoader):
+    """YAML's safe loader, reading ``1e-3`` and ``5E+2`` as numbers (as YAML 1.2 and JSON
+    do) and not as strings (PyYAML's YAML 1.1 wants a dot: ``1.0e-3``)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
 def read_mapping(path: str | Path, what: str = "config") -> dict:
     """Read a YAML file that must hold a mapping.
 
@@ -34,7 +46,7 @@ def read_mapping(path: str | Path, what: str = "config") -> dict:
     except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{path}: cannot read the {what}: {exc.__class__.__name__}") from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_Loader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""

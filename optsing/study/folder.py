@@ -18,32 +18,20 @@ import csv
 import io
 import json
 import os
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from ..errors import InputError
-from ..output import RESULT_FILES, write_json
-from .spec import Case, get_field
+from ..output import RESULT_FILES, replace_file, staged_output, write_json
+from .spec import RESERVED_COLUMNS, Case, get_field
 
 __all__ = ["StudyFolder", "FINAL_STATUSES", "table_rows", "statistics"]
 
-#: Statuses a case keeps: it is not run again unless ``--retry-failed`` (all but ``ok``).
-FINAL_STATUSES = ("ok", "failed", "rejected", "timeout", "crashed")
+#: Statuses of a case that fails for its own reasons: kept, run again only with
+#: ``--retry-failed``. A ``crashed`` case (killed by a signal, perhaps for the machine's
+#: sake) is recorded but run again on the next run.
+FINAL_STATUSES = ("ok", "failed", "rejected", "timeout")
 CASE_RECORD = "case.json"
-
-
-def _replace_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically."""
-    handle, staged = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8", newline="") as stream:
-            stream.write(text)
-        os.replace(staged, path)
-    except BaseException:
-        Path(staged).unlink(missing_ok=True)
-        raise
 
 
 class StudyFolder:
@@ -79,43 +67,33 @@ class StudyFolder:
         return None
 
     def save(self, case: Case, command: str, outcome: Mapping[str, Any], attempts: int | None) -> dict:
-        """Store a finished case's files and record in ``cases/<id>/``, atomically."""
-        self.cases.mkdir(parents=True, exist_ok=True)
-        stage = Path(tempfile.mkdtemp(prefix=f".{case.id}.", dir=self.cases))
-        try:
+        """Store a finished case's files and record in ``cases/<id>/``, all or nothing."""
+        record = {"id": case.id, "command": command, "status": outcome["status"],
+                  "reason": outcome["reason"], "exit_code": outcome["exit_code"],
+                  "wall_time": outcome["wall_time"], "attempts": attempts,
+                  "host": outcome["host"], "stdout": outcome["stdout"],
+                  "stderr": outcome["stderr"], "files": sorted(outcome["files"]),
+                  "config": case.config}
+        with staged_output(self.cases / case.id, check=False) as stage:
             for name, content in outcome["files"].items():
                 target = stage / name
                 target.parent.mkdir(parents=True, exist_ok=True)
                 target.write_bytes(content)
-            record = {"id": case.id, "command": command, "status": outcome["status"],
-                      "reason": outcome["reason"], "exit_code": outcome["exit_code"],
-                      "wall_time": outcome["wall_time"], "attempts": attempts,
-                      "host": outcome["host"], "stdout": outcome["stdout"],
-                      "files": sorted(outcome["files"]), "config": case.config}
             write_json(stage / CASE_RECORD, record)
-            final = self.cases / case.id
-            if final.exists():  # a failed case run again
-                old = Path(tempfile.mkdtemp(prefix=f".{case.id}.old.", dir=self.cases))
-                os.replace(final, old / "previous")
-                shutil.rmtree(old, ignore_errors=True)
-            os.replace(stage, final)
-        finally:
-            shutil.rmtree(stage, ignore_errors=True)
         return record
 
     def write_tables(self, columns: Sequence[str], rows: Sequence[Mapping[str, Any]],
                      summary: Mapping[str, Any]) -> None:
         """``study.csv`` and ``study.json``, each replaced atomically."""
-        self.path.mkdir(parents=True, exist_ok=True)
         text = io.StringIO()
         writer = csv.writer(text, lineterminator="\n")
         writer.writerow(columns)
         for row in rows:
             writer.writerow(["" if row.get(c) is None else _cell(row[c]) for c in columns])
-        _replace_text(self.path / "study.csv", text.getvalue())
-        staged = self.path / ".study.json.new"
-        write_json(staged, {**summary, "columns": list(columns), "cases": list(rows)})
-        os.replace(staged, self.path / "study.json")
+        replace_file(self.path / "study.csv",
+                     lambda path: path.write_text(text.getvalue(), encoding="utf-8"))
+        replace_file(self.path / "study.json", lambda path: write_json(
+            path, {**summary, "columns": list(columns), "cases": list(rows)}))
 
     def append_run(self, entry: Mapping[str, Any]) -> None:
         """One more entry in ``runs.json``."""
@@ -124,9 +102,7 @@ class StudyFolder:
             runs = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, ValueError):
             runs = []
-        staged = self.path / ".runs.json.new"
-        write_json(staged, [*runs, dict(entry)])
-        os.replace(staged, path)
+        replace_file(path, lambda staged: write_json(staged, [*runs, dict(entry)]))
 
 
 def _cell(value: Any) -> str:
@@ -154,7 +130,7 @@ def table_rows(cases: Sequence[Case], records: Mapping[str, dict], results: Mapp
     columns : list of str
     rows : list of dict
     missing : dict
-        ``{collected name: id of an ok case whose result lacks it}``.
+        ``{collected name: ids of the ok cases whose result lacks it}``.
     """
     rows, missing, collected = [], {}, {}
     for case in cases:
@@ -169,7 +145,7 @@ def table_rows(cases: Sequence[Case], records: Mapping[str, dict], results: Mapp
                     value = get_field(result, path)
                 except KeyError:
                     if record and record["status"] == "ok":
-                        missing.setdefault(name, case.id)
+                        missing.setdefault(name, []).append(case.id)
             for column, cell in _flatten(name, value).items():
                 collected.setdefault(column, None)
                 row[column] = cell

@@ -6,6 +6,8 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import signal
+import threading
 import time
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -14,12 +16,12 @@ from typing import Any, Iterator
 
 from .. import progress
 from ..errors import InputError, OptsingError
-from ..output import versions
-from .folder import StudyFolder, statistics, table_rows
+from ..output import replace_file, versions
+from .folder import FINAL_STATUSES, StudyFolder, statistics, table_rows
 from .spec import Case, StudySpec, load_study, prepare_cases, validate_cases
 from .worker import run_case
 
-__all__ = ["StudyReport", "StudyError", "run_study"]
+__all__ = ["StudyReport", "StudyError", "run_study", "default_workers", "version_mismatches"]
 
 log = logging.getLogger(__name__)
 
@@ -62,24 +64,42 @@ def default_workers() -> int:
 
 
 @contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """SIGINT ignored while worker processes start, so that they inherit it ignored: a
+    Ctrl-C then stops the client (which cancels the cases), not each worker with its
+    traceback. Only the main thread can do this (elsewhere: a no-op)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
 def _client(scheduler: str | None, workers: int, dashboard: bool) -> Iterator[Any]:
     """A Dask client: on an embedded cluster of single-threaded worker processes, or on
     the scheduler at ``scheduler``."""
     from distributed import Client, LocalCluster
 
-    if not logging.getLogger().isEnabledFor(logging.INFO):  # Dask's start-up news: with -v only
+    quiet = not logging.getLogger().isEnabledFor(logging.INFO)  # Dask's news: with -v only
+    if quiet:
         logging.getLogger("distributed").setLevel(logging.WARNING)
     if scheduler is None:
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                          dashboard_address=":8787" if dashboard else None) as cluster, \
-                Client(cluster) as client:
+        with _sigint_ignored():
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   silence_logs=logging.ERROR if quiet else logging.INFO,
+                                   dashboard_address=":8787" if dashboard else None)
+        with cluster, Client(cluster) as client:
             yield client
         return
     try:
         client = Client(scheduler, timeout=CONNECT_TIMEOUT)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise InputError(f"--scheduler {scheduler}: no Dask scheduler answered "
-                         f"({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})") from None
+    except Exception as exc:  # unreachable, refused, a scheme Dask does not speak …
+        cause = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise InputError(f"--scheduler {scheduler}: no Dask scheduler answered ({cause})") from None
     with client:
         try:
             client.wait_for_workers(1, timeout=CONNECT_TIMEOUT)
@@ -89,16 +109,28 @@ def _client(scheduler: str | None, workers: int, dashboard: bool) -> Iterator[An
         yield client
 
 
+def version_mismatches(found: dict) -> list[str]:
+    """Packages whose version differs between the client and a worker, from
+    ``Client.get_versions()``: ``["optsing (client 0.1.0, tcp://…: 0.2.0)", …]``."""
+    client = found["client"]["packages"]
+    mismatches = []
+    for name in sorted(client):
+        differing = {address: info["packages"].get(name) for address, info in found["workers"].items()
+                     if info["packages"].get(name) != client[name]}
+        if differing:
+            shown = ", ".join(f"{address}: {version}" for address, version in sorted(differing.items()))
+            mismatches.append(f"{name} (client {client[name]}, {shown})")
+    return mismatches
+
+
 def _check_versions(client) -> None:
-    """Client and workers run the same software (Dask's check, and optsing's own stack)."""
-    try:
-        client.get_versions(check=True, packages=CHECKED_PACKAGES)
-    except ValueError as exc:
-        rows = [line.split("|")[1].strip() for line in str(exc).splitlines()
-                if line.startswith("|") and line.count("|") > 2]
-        names = [name for name in rows[1:] if name] or ["see dask's get_versions"]
-        raise StudyError("the workers' software differs from the client's: "
-                         f"{', '.join(names)}") from None
+    """Client and workers run the same software: Dask's own packages, and optsing's stack.
+
+    (``get_versions(check=True)`` only warns, in today's Dask: the comparison is ours.)
+    """
+    mismatches = version_mismatches(client.get_versions(packages=CHECKED_PACKAGES))
+    if mismatches:
+        raise StudyError("the workers' software differs from the client's: " + "; ".join(mismatches))
 
 
 def _attempts(dask_scheduler, key: str) -> int | None:
@@ -108,23 +140,28 @@ def _attempts(dask_scheduler, key: str) -> int | None:
 
 
 class _Table:
-    """The study table as cases finish: kept in memory, written whole each time."""
+    """The study table as cases finish: kept in memory, written whole (at most every
+    ``interval`` s while cases come in, and at the end)."""
 
-    def __init__(self, spec: StudySpec, folder: StudyFolder, cases: list[Case]) -> None:
-        self.spec, self.folder, self.cases = spec, folder, cases
+    def __init__(self, spec: StudySpec, folder: StudyFolder, cases: list[Case],
+                 interval: float = 1.0) -> None:
+        self.spec, self.folder, self.cases, self.interval = spec, folder, cases, interval
         self.records = {c.id: r for c in cases if (r := folder.record(c.id)) is not None}
         self.results = {i: folder.result(i) for i in self.records}
+        self.written = -float("inf")
 
     def add(self, record: dict) -> None:
         self.records[record["id"]] = record
         self.results[record["id"]] = self.folder.result(record["id"])
 
-    def write(self) -> tuple[list[str], list[dict], dict[str, int]]:
-        columns, rows, missing = table_rows(self.cases, self.records, self.results,
-                                            self.spec.collect)
-        for name, case_id in missing.items():
-            raise InputError(f"collect.{name}: case {case_id}'s result has no field "
-                             f"{self.spec.collect[name]!r}")
+    def missing(self) -> dict[str, list[str]]:
+        """Collected fields absent from an ok case's result: name → case ids."""
+        return table_rows(self.cases, self.records, self.results, self.spec.collect)[2]
+
+    def write(self, force: bool = True) -> tuple[list[str], list[dict], dict[str, int]] | None:
+        if not force and time.monotonic() - self.written < self.interval:
+            return None
+        columns, rows, _ = table_rows(self.cases, self.records, self.results, self.spec.collect)
         counts: dict[str, int] = {}
         for row in rows:
             counts[row["status"]] = counts.get(row["status"], 0) + 1
@@ -135,6 +172,7 @@ class _Table:
             "counts": counts, "statistics": statistics(rows, outputs),
             "study": self.spec.model_dump(mode="json", exclude_none=True),
         })
+        self.written = time.monotonic()
         return columns, rows, counts
 
 
@@ -154,18 +192,27 @@ def run_study(study: str | os.PathLike | StudySpec, out_dir: str | os.PathLike, 
         A Dask scheduler's address (``tcp://host:8786``); by default an embedded
         ``LocalCluster`` of ``workers`` single-threaded processes (one per core).
     retry_failed : bool
-        Run again the cases that failed (infeasible, rejected, over time, crashed).
+        Run again the cases that failed (infeasible, rejected, over time).
     dashboard : bool
         Serve the embedded cluster's dashboard on port 8787.
 
     Raises
     ------
     ConfigError, InputError
-        A bad study, a bad case or a scheduler that does not answer: nothing is run.
+        A bad study, a bad case, a collected field missing from a finished case, or a
+        scheduler that does not answer: nothing is run, nothing written.
     StudyError
-        Mismatched software on the workers; cases lost with their workers; interrupted.
-        Every case finished until then is kept.
+        Mismatched software on the workers; interrupted (Ctrl-C). Every case finished
+        until then is kept.
     """
+    try:
+        return _run_study(study, out_dir, study_dir, scheduler, workers, retry_failed, dashboard)
+    except KeyboardInterrupt:
+        raise StudyError("interrupted: the cases finished until then are kept; run the study "
+                         "again to go on") from None
+
+
+def _run_study(study, out_dir, study_dir, scheduler, workers, retry_failed, dashboard) -> StudyReport:
     start = time.perf_counter()
     started = datetime.now(timezone.utc).isoformat(timespec="seconds")
     if isinstance(study, StudySpec):
@@ -179,19 +226,26 @@ def run_study(study: str | os.PathLike | StudySpec, out_dir: str | os.PathLike, 
     folder = StudyFolder(out_dir)
     cases = prepare_cases(spec, base)
     table = _Table(spec, folder, cases)
-    pending = [c for c in cases if c.id not in table.records
-               or (retry_failed and table.records[c.id]["status"] != "ok")]
+    kept = ("ok",) if retry_failed else FINAL_STATUSES
+    pending = [c for c in cases if table.records.get(c.id, {}).get("status") not in kept]
+    for name, ids in table.missing().items():  # before anything runs
+        raise InputError(f"collect.{name}: case {ids[0]}'s result has no field "
+                         f"{spec.collect[name]!r}")
     if pending:
         validate_cases(spec, base, pending)
-    table.write()  # a bad collect path in a finished case stops here, before any run
     ran = retried = lost = used_workers = 0
     if pending:
-        used_workers = min(workers or default_workers(), len(pending)) if scheduler is None else 0
-        with _client(scheduler, used_workers, dashboard) as client:
+        asked = min(workers or default_workers(), len(pending)) if scheduler is None else 0
+        with _client(scheduler, asked, dashboard) as client:
             _check_versions(client)
-            used_workers = len(client.scheduler_info()["workers"])
+            used_workers = len(client.nthreads())
+            table.write()
             ran, retried, lost = _run_pending(client, spec, folder, table, pending, used_workers)
     columns, rows, counts = table.write()
+    for name, ids in table.missing().items():
+        log.warning("collect.%s: %d ok case(s) have no field %r in their result (case %s …); "
+                    "fix the study and run it again: nothing runs again", name, len(ids),
+                    spec.collect[name], ids[0])
     _write_figure(folder, spec, columns, rows)
     elapsed = time.perf_counter() - start
     report = StudyReport(folder.path, columns, rows, counts, ran, len(cases) - len(pending),
@@ -207,7 +261,6 @@ def _run_pending(client, spec: StudySpec, folder: StudyFolder, table: _Table,
                  pending: list[Case], workers: int) -> tuple[int, int, int]:
     """Submit the pending cases, store each as it finishes; (ran, retried, lost)."""
     from distributed import as_completed
-    from distributed.client import FutureCancelledError
     from distributed.scheduler import KilledWorker
 
     futures = {client.submit(run_case, spec.command, case.config, case.files,
@@ -220,9 +273,15 @@ def _run_pending(client, spec: StudySpec, folder: StudyFolder, table: _Table,
                 case = futures.pop(future)
                 try:
                     outcome = future.result()
-                except (KilledWorker, FutureCancelledError) as exc:
+                except KilledWorker:
                     lost += 1
-                    log.warning("case %d (%s) lost: %s", case.index, case.label(), exc)
+                    log.warning("case %d (%s): its workers were lost too often; run the study "
+                                "again to retry it", case.index, case.label())
+                    continue
+                except Exception as exc:  # on the worker, around the command: not the case's fault
+                    lost += 1
+                    log.warning("case %d (%s) not run: %s: %s", case.index, case.label(),
+                                type(exc).__name__, str(exc).splitlines()[0] if str(exc) else "")
                     continue
                 try:
                     attempts = client.run_on_scheduler(_attempts, key=future.key)
@@ -231,17 +290,13 @@ def _run_pending(client, spec: StudySpec, folder: StudyFolder, table: _Table,
                 future.release()
                 retried += bool(attempts and attempts > 1)
                 table.add(folder.save(case, spec.command, outcome, attempts))
-                table.write()
+                table.write(force=False)
                 ran += 1
                 failed += outcome["status"] != "ok"
-                bar.update(ok=ran - failed, failed=failed,
-                           running=min(workers, len(futures)))
-    except KeyboardInterrupt:
-        for future in futures:
+                bar.update(ok=ran - failed, failed=failed, running=min(workers, len(futures)))
+    finally:
+        for future in futures:  # interrupted (or failed): stop what still runs
             future.cancel()
-        done = sum(1 for case in table.cases if case.id in table.records)
-        raise StudyError(f"interrupted: {done} of {len(table.cases)} cases done and kept; "
-                         "run the study again to go on") from None
     return ran, retried, lost
 
 
@@ -253,6 +308,4 @@ def _write_figure(folder: StudyFolder, spec: StudySpec, columns: list[str], rows
     figure = study_figure([a.field for a in spec.axes], outputs, rows, spec.combine)
     if figure is None:
         return
-    staged = folder.path / ".study.png.new.png"
-    save(figure, staged)
-    os.replace(staged, folder.path / "study.png")
+    replace_file(folder.path / "study.png", lambda path: save(figure, path))

@@ -35,12 +35,18 @@ from ..config import COMMAND_CONFIGS, mechanism_cache, read_mapping, validate_co
 from ..config.load import _first_error
 from ..errors import ConfigError, InputError
 
-__all__ = ["RangeSpec", "SamplesSpec", "AxisSpec", "StudySpec", "Case", "load_study",
+__all__ = ["MAX_CASES", "RESERVED_COLUMNS", "RangeSpec", "SamplesSpec", "AxisSpec", "StudySpec", "Case", "load_study",
            "axis_points", "set_field", "get_field", "prepare_cases", "validate_cases"]
 
 
 class _Spec(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+#: The most cases a study may have (a grid's product of axis lengths).
+MAX_CASES = 100_000
+#: The table's own columns, beside the axes and the collected outputs (no output takes them).
+RESERVED_COLUMNS = ("case", "id", "status", "reason", "wall_time")
 
 
 class RangeSpec(_Spec):
@@ -48,7 +54,7 @@ class RangeSpec(_Spec):
 
     start: float
     stop: float
-    num: int = Field(ge=1, le=100_000)
+    num: int = Field(ge=1, le=MAX_CASES)
     log: bool = False
 
     @model_validator(mode="after")
@@ -66,8 +72,8 @@ class SamplesSpec(_Spec):
     """``count`` seeded random values: uniform on [low, high], or normal (mean, std)."""
 
     distribution: Literal["uniform", "normal"]
-    count: int = Field(ge=1, le=100_000)
-    seed: int
+    count: int = Field(ge=1, le=MAX_CASES)
+    seed: int = Field(ge=0)
     low: float | None = None
     high: float | None = None
     mean: float | None = None
@@ -136,19 +142,33 @@ class StudySpec(_Spec):
     @model_validator(mode="after")
     def _consistent(self) -> "StudySpec":
         fields = [axis.field for axis in self.axes]
-        repeated = sorted({f for f in fields if fields.count(f) > 1})
-        if repeated:
-            raise ValueError(f"an axis may appear once; repeated: {repeated}")
-        both = sorted(set(fields) & set(self.fixed))
-        if both:
-            raise ValueError(f"a field is an axis or fixed, not both: {both}")
-        if self.combine == "zip":
-            lengths = {axis.field: len(axis.points()) for axis in self.axes}
-            if len(set(lengths.values())) > 1:
-                raise ValueError(f"zipped axes need one length, got {lengths}")
+
+        def overlap(one: str, other: str) -> bool:  # the same field, or one inside the other
+            return one == other or other.startswith(f"{one}.") or one.startswith(f"{other}.")
+
+        # Fixed fields are set first, then the axes: an axis may refine a fixed field
+        # (``runs`` fixed, ``runs.0.seed`` an axis) but not overwrite one.
+        for group in (fields, list(self.fixed)):
+            for k, one in enumerate(group):
+                for other in group[k + 1:]:
+                    if overlap(one, other):
+                        raise ValueError(f"{one!r} and {other!r} set the same field")
+        for axis in fields:
+            for fixed in self.fixed:
+                if axis == fixed or fixed.startswith(f"{axis}."):
+                    raise ValueError(f"the axis {axis!r} would overwrite the fixed {fixed!r}")
+        lengths = {axis.field: len(axis.points()) for axis in self.axes}
+        if self.combine == "zip" and len(set(lengths.values())) > 1:
+            raise ValueError(f"zipped axes need one length, got {lengths}")
+        total = int(np.prod(list(lengths.values()))) if self.combine == "grid" else max(lengths.values())
+        if total > MAX_CASES:
+            raise ValueError(f"{total} cases; a study may have at most {MAX_CASES}")
         for name, path in self.collect.items():
             if not path or any(not part for part in path.split(".")):
                 raise ValueError(f"collect.{name}: {path!r} is not a dotted field path")
+            if name in RESERVED_COLUMNS or name in fields or any(name.startswith(f"{f}.") for f in fields):
+                raise ValueError(f"collect.{name}: the name of a column of the table already "
+                                 f"({', '.join(RESERVED_COLUMNS)} and the axes)")
         return self
 
 
@@ -193,6 +213,7 @@ def set_field(config: dict, path: str, value: Any) -> dict:
     is a field); a list item is named by index or by its ``name``.
     """
     parts = path.split(".")
+    value = copy.deepcopy(value)  # a case's own copy: one grid value serves many cases
     node = config
     for part in parts[:-1]:
         container, key = _step(node, part, path)
@@ -218,23 +239,31 @@ def get_field(data: Any, path: str) -> Any:
 
 @dataclass(frozen=True)
 class Case:
-    """One run of a study: its place, its axis values, its config and its identity."""
+    """One run of a study: its place, its axis values, its command and config, its id.
+
+    Examples
+    --------
+    >>> Case(0, {}, "solve", {"ocp": {"torque_limit": 0.3}}).id
+    '3fd92ee1cbb967ea'
+    """
 
     index: int
     values: dict[str, Any]
+    command: str
     config: dict[str, Any]
     #: Files the config names (a ``mechanism.file``), shipped with the case: name → bytes.
     files: dict[str, bytes] = field(default_factory=dict, repr=False)
     #: Where each shipped file is on the client.
     origins: dict[str, str] = field(default_factory=dict, repr=False)
+    #: A hash of the command's input: the command, the config, the shipped files' contents.
+    id: str = field(init=False)
 
-    @property
-    def id(self) -> str:
-        """A hash of the command's input: the config and the shipped files' contents."""
-        digest = hashlib.sha256(json.dumps(self.config, sort_keys=True).encode())
+    def __post_init__(self) -> None:
+        text = json.dumps([self.command, self.config], sort_keys=True, default=str)
+        digest = hashlib.sha256(text.encode())
         for name in sorted(self.files):
             digest.update(name.encode() + hashlib.sha256(self.files[name]).digest())
-        return digest.hexdigest()[:16]
+        object.__setattr__(self, "id", digest.hexdigest()[:16])
 
     def label(self) -> str:
         return ", ".join(f"{k} = {v!r}" for k, v in self.values.items())
@@ -290,10 +319,16 @@ def prepare_cases(spec: StudySpec, study_dir: Path) -> list[Case]:
                 set_field(config, path, value)
             except InputError as exc:
                 raise ConfigError(f"axes.{k}.field: {exc}") from None
-        case = Case(index, values, config)
-        validate_config(config, model, base_dir, f"case {index} ({case.label()})")
+        where = f"case {index} ({', '.join(f'{k} = {v!r}' for k, v in values.items())})"
+        validate_config(config, model, base_dir, where)
         files, origins = _shipped(config, base_dir)
-        cases.append(Case(index, values, config, files, origins))
+        cases.append(Case(index, values, spec.command, config, files, origins))
+    seen: dict[str, int] = {}
+    for case in cases:
+        if case.id in seen:
+            raise ConfigError(f"cases {seen[case.id]} and {case.index} are the same config "
+                              f"({case.label()}): give each value once")
+        seen[case.id] = case.index
     return cases
 
 

@@ -3,6 +3,7 @@ by address), resuming, failures kept, a worker killed mid-case, the table and it
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import os
@@ -360,33 +361,38 @@ def test_a_new_value_on_an_axis_runs_only_that_case(finished, tmp_path):
 # --- a cluster started apart: the same table; a worker killed mid-case -----------------
 
 
-def _start_cluster(folder: Path, workers: int, preload: Path | None = None):
-    """A Dask scheduler and ``workers`` single-threaded workers, each its own process."""
+@contextlib.contextmanager
+def _cluster(folder: Path, workers: int, preload: Path | None = None):
+    """A Dask scheduler and ``workers`` single-threaded workers, each its own process:
+    yields (address, worker processes); all are killed after."""
     scheduler_file = folder / "scheduler.json"
     dask = [sys.executable, "-m", "dask"]
     quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
-    scheduler = subprocess.Popen([*dask, "scheduler", "--host", "127.0.0.1", "--port", "0",
-                                  "--no-dashboard", "--scheduler-file", str(scheduler_file)], **quiet)
-    deadline = time.monotonic() + 60
-    while not scheduler_file.exists() and time.monotonic() < deadline:
-        time.sleep(0.1)
-    extra = ["--preload", str(preload)] if preload else []
-    started = [subprocess.Popen([*dask, "worker", "--scheduler-file", str(scheduler_file),
-                                 "--nthreads", "1", "--no-nanny", "--no-dashboard", *extra], **quiet)
-               for _ in range(workers)]
-    address = json.loads(scheduler_file.read_text())["address"]
-    _wait_for_workers(address, workers)
-    return address, scheduler, started
+    processes = [subprocess.Popen([*dask, "scheduler", "--host", "127.0.0.1", "--port", "0",
+                                   "--no-dashboard", "--scheduler-file", str(scheduler_file)], **quiet)]
+    try:
+        deadline = time.monotonic() + 60
+        while not scheduler_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        extra = ["--preload", str(preload)] if preload else []
+        started = [subprocess.Popen([*dask, "worker", "--scheduler-file", str(scheduler_file),
+                                     "--nthreads", "1", "--no-nanny", "--no-dashboard", *extra],
+                                    **quiet) for _ in range(workers)]
+        processes += started
+        address = json.loads(scheduler_file.read_text())["address"]
+        _wait_for_workers(address, workers)
+        yield address, started
+    finally:
+        for process in processes:
+            process.kill()
+            process.wait()
 
 
 @pytest.fixture
 def cluster(tmp_path):
     """A scheduler and two workers started apart: (address, worker processes)."""
-    address, scheduler, workers = _start_cluster(tmp_path, 2)
-    yield address, workers
-    for process in [scheduler, *workers]:
-        process.kill()
-        process.wait()
+    with _cluster(tmp_path, 2) as started:
+        yield started
 
 
 def _wait_for_workers(address: str, count: int) -> None:
@@ -487,22 +493,18 @@ def test_versions_are_compared_between_client_and_workers():
 #: A worker plugin that reports another optsing (what a worker of another install says).
 OTHER_OPTSING = """
 import distributed.versions as versions
-_real = versions._version_cached
-versions._version_cached = lambda name: "0.0.0-other" if name == "optsing" else _real(name)
+if not hasattr(versions, "real_version"):  # Dask may import a preload twice
+    versions.real_version = versions._version_cached
+versions._version_cached = lambda name: "0.0.0-other" if name == "optsing" else versions.real_version(name)
 """
 
 
 def test_a_worker_with_other_software_stops_the_study_before_any_case(finished, tmp_path, capsys):
     plugin = tmp_path / "other_optsing.py"
     plugin.write_text(OTHER_OPTSING)
-    address, scheduler, workers = _start_cluster(tmp_path, 1, preload=plugin)
-    try:
-        study, _, _ = finished
+    study, _, _ = finished
+    with _cluster(tmp_path, 1, preload=plugin) as (address, _):
         code = main(["study", str(study), "--out", str(tmp_path / "out"), "--scheduler", address])
-    finally:
-        for process in [scheduler, *workers]:
-            process.kill()
-            process.wait()
     err = capsys.readouterr().err
     assert code == 1 and err.count("\n") == 1, err
     assert re.match(r"optsing: failed: the workers' software differs from the client's: optsing "

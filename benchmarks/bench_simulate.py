@@ -36,7 +36,7 @@ def runs_of(config: str):
 
 def with_method(method: str):
     """CVODES forced to one method (the engine tries Adams first, BDF as its fallback)."""
-    import optsing.simulate as engine
+    import optsing.simulate.descriptor as engine
 
     original = ca.integrator
 
@@ -51,7 +51,7 @@ def with_method(method: str):
 
 
 def compare(config: str) -> None:
-    import optsing.simulate as engine
+    import optsing.simulate.descriptor as engine
 
     print(f"{config}:")
     print(f"{'run':>36} {'BDF 1e-10':>10} {'Adams 1e-13':>12} {'ratio':>6} "

@@ -150,5 +150,5 @@ def test_the_api_hands_each_run_to_its_engine_as_a_case(five_bar_rigid, planned,
     direct = simulate(five_bar_rigid, planned, duration=0.3, tolerance=1e-3)
     assert report.results["nominal"].max_deviation == pytest.approx(direct.max_deviation, rel=1e-12)
     assert direct.engine == "descriptor"
-    with pytest.raises(InputError, match="engine: unknown 'mujoco'"):
-        api.simulate(five_bar_rigid, runs[:1], engine="mujoco")
+    with pytest.raises(InputError, match="engine: unknown 'bullet'"):
+        api.simulate(five_bar_rigid, runs[:1], engine="bullet")

@@ -1,0 +1,207 @@
+"""Forward simulation through Type-2 singularities: the check the paper made with ADAMS.
+
+The mechanism is integrated in its descriptor coordinates ``z = (x, q)`` with the
+closure as a constraint (DESIGN.md §5):
+
+.. math::
+
+    \\begin{bmatrix} M & -G^T \\\\ G & 0 \\end{bmatrix}
+    \\begin{bmatrix} \\ddot z \\\\ \\lambda \\end{bmatrix} =
+    \\begin{bmatrix} [0;\\ \\tau] - h \\\\ -c - 2a\\, G\\dot z - b^2 f \\end{bmatrix},
+
+``G = [A, −B]`` keeps full row rank at Type-2 poses (while ``det B ≠ 0``), so the
+integration runs straight through the locus. The last rows are Baumgarte's stabilised
+constraint acceleration (``f`` the closure, ``c`` its bias); the drift ``max |f|`` is
+reported. This index-1 system is solved for ``(z̈, λ)`` at every evaluation (the KKT
+matrix stays regular on the locus) and integrated by CasADi's CVODES, the drive
+references held over each controller period. CVODES restarts at every period (the torque
+jumps there): its Adams method with functional iteration restarts cheaply, 4–10 times
+faster than BDF with Newton's method on the shipped robots (a PAMINSA run of 2.3 s: 11 s
+against about 2 minutes); BDF is the fallback, for a stiff plant.
+
+Controllers: the planned torques fed forward, optionally plus joint-space PD, saturated
+at the drives' limits. Perturbations, seeded and reproducible: a plant with other
+parameters than the model the plan was made with, torque noise, an initial pose error.
+Near a crossing, joint feedback cannot act along ``t_s`` (``q̇ = 0`` for that motion):
+there the feed-forward does the work.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+from typing import ClassVar
+
+import casadi as ca
+import numpy as np
+
+from ..mechanism import Mechanism
+from ..trajectory import Trajectory
+from .common import (Controller, Perturbation, SimulationCase, SimulationFailure, SimulationResult,
+                     drive_reference, finish)
+
+__all__ = ["simulate", "DescriptorEngine"]
+
+logger = logging.getLogger(__name__)
+
+
+class _Plant:
+    """The closed loop, integrated over the whole controller grid in one call.
+
+    The references ``(τ_ff + noise, q_ref, q̇_ref)`` are piecewise constant over the
+    controller periods (CasADi's integrator controls ``u``); the PD law and the
+    saturation act on the plant's state inside the DAE.
+    """
+
+    def __init__(self, mechanism: Mechanism, grid: np.ndarray, baumgarte: float, tolerance: float,
+                 method: str = "adams"):
+        m, n = mechanism.m, mechanism.n
+        F = mechanism.functions
+        z, zd = ca.MX.sym("z", m + n), ca.MX.sym("zd", m + n)
+        # Per period: τ_ff + noise, and the reference's q, q̇, q̈ and time at its start.
+        u = ca.MX.sym("u", 4 * n + 1)
+        p = ca.MX.sym("p", 3 * n)  # kp, kd, τ_max
+        t = ca.MX.sym("t")
+        x, q, xd, qd = z[:m], z[m:], zd[:m], zd[m:]
+        kp, kd, limit = p[:n], p[n : 2 * n], p[2 * n :]
+        # The reference moves within the period (2nd order from its start), so that the
+        # PD acts on the tracking error, not on the time since the last sample.
+        elapsed = t - u[4 * n]
+        q_ref = u[n : 2 * n] + u[2 * n : 3 * n] * elapsed + 0.5 * u[3 * n : 4 * n] * elapsed**2
+        qd_ref = u[2 * n : 3 * n] + u[3 * n : 4 * n] * elapsed
+        tau = u[:n] + kp * (q_ref - q) + kd * (qd_ref - qd)
+        tau = ca.fmin(limit, ca.fmax(-limit, tau))
+        M = F.mass_matrix(x, q)
+        h = F.dynamic_bias(x, xd, q, qd)
+        G = F.constraint_jacobian(x, q)
+        f = F.closure(x, q)
+        c = F.closure_bias(x, xd, q, qd)
+        a = b = baumgarte
+        # The index-1 system solved for (z̈, λ): a KKT matrix that stays regular on the
+        # Type-2 locus (G keeps full rank there).
+        kkt = ca.blockcat([[M, -G.T], [G, ca.MX.zeros(m, m)]])
+        rhs = ca.vertcat(ca.vertcat(ca.MX.zeros(m), tau) - h,
+                         -c - 2 * a * ca.mtimes(G, zd) - b**2 * f)
+        zdd = ca.solve(kkt, rhs)[: m + n]
+        ode = {"t": t, "x": ca.vertcat(z, zd), "p": p, "u": u, "ode": ca.vertcat(zd, zdd)}
+        options = {"abstol": tolerance, "reltol": tolerance, "max_num_steps": 200000,
+                   "disable_internal_warnings": True}
+        if method == "adams":  # cheap restarts at every controller period (module doc)
+            options.update(linear_multistep_method="adams", nonlinear_solver_iteration="functional")
+        self.run = ca.integrator("plant", "cvodes", ode, float(grid[0]), list(grid[1:]), options)
+        self.torque = ca.Function("applied", [t, ca.vertcat(z, zd), u, p], [tau])
+        self.m, self.n = m, n
+
+
+def simulate(
+    plant: Mechanism,
+    trajectory: Trajectory,
+    model: Mechanism | None = None,
+    controller: Controller | None = None,
+    perturbation: Perturbation | None = None,
+    passive: bool = False,
+    duration: float | None = None,
+    tolerance: float | None = None,
+    baumgarte: float = 20.0,
+    integrator_tolerance: float = 1e-13,
+    start_time: float = 0.0,
+) -> SimulationResult:
+    """Simulate a plant following a planned trajectory (or moving freely).
+
+    Parameters
+    ----------
+    plant : Mechanism
+        The mechanism simulated (perhaps with other parameters than the model).
+    trajectory : Trajectory
+        The plan: the initial state and, through the model, the feed-forward torques.
+    model : Mechanism, optional
+        The mechanism the plan and the controller believe in; the plant by default.
+    controller : Controller, optional
+        Feed-forward only, no saturation, 1 ms period by default.
+    perturbation : Perturbation, optional
+    passive : bool, optional
+        Apply no torque at all (energy is then conserved): the plan gives only the
+        initial state.
+    duration : float, optional
+        Simulated time, s; the plan's duration by default.
+    tolerance : float, optional
+        Largest deviation for success (m, angles scaled as in ``max_deviation``); success
+        is then also reported.
+    baumgarte : float, optional
+        Baumgarte's constants ``a = b``, 1/s.
+    integrator_tolerance : float, optional
+        CVODES's absolute and relative tolerances. The feed-forward runs through the locus
+        amplify integration error: on the 5R's paper's-method run the deviation is 0.040 µm
+        converged, 0.041 µm at 1e-13 (Adams), 0.23 µm at 1e-12, 2.0 µm at 1e-10.
+    start_time : float, optional
+        Start from the plan's state at this time (e.g. a passive run already moving).
+
+    Returns
+    -------
+    SimulationResult
+    """
+    start = time.perf_counter()
+    case = SimulationCase(trajectory, plant, model=model, controller=controller or Controller(),
+                          perturbation=perturbation or Perturbation(), passive=passive,
+                          start_time=start_time, duration=duration, tolerance=tolerance)
+    reference = drive_reference(case)
+    t, n = reference.t, plant.n
+    steps = len(t) - 1
+    controls = np.hstack([reference.feedforward, reference.q[:-1], reference.qd[:-1],
+                          reference.qdd[:-1], t[:-1, None]]).T  # (4n + 1, steps)
+    parameters = np.concatenate([reference.kp, reference.kd, reference.limit])
+    state = reference.state
+    # The torque jumps at period boundaries; should CVODES fail there (or the Adams
+    # method on a stiff plant), retry with BDF, then looser (what was used is reported).
+    # (BDF's rungs as before Adams became the default: down to 1e-6 whatever is asked.)
+    attempts = [("adams", integrator_tolerance), ("bdf", max(integrator_tolerance, 1e-10)),
+                ("bdf", max(100 * integrator_tolerance, 1e-8)),
+                ("bdf", max(1e4 * integrator_tolerance, 1e-6))]
+    for method, used_tolerance in attempts:
+        dae = _Plant(plant, t, baumgarte, used_tolerance, method)
+        try:
+            out = dae.run(x0=state, p=parameters, u=controls)
+            break
+        except RuntimeError as exc:
+            failure = str(exc).splitlines()[-1][:160]
+            logger.info("CVODES (%s) failed at tolerance %g: %s", method, used_tolerance, failure)
+    else:
+        raise SimulationFailure(
+            f"the integrator failed down to tolerance {used_tolerance:g} (a torque jump it "
+            f"cannot step over, or a Type-1 singularity of the plant): {failure}"
+        )
+    states = np.vstack([state, np.asarray(out["xf"], dtype=float).T])
+    applied = np.asarray(dae.torque.map(steps)(t[:-1].reshape(1, -1), states[:-1].T, controls,
+                                               parameters), dtype=float).T
+    result = finish(case, reference, states, applied, start, DescriptorEngine.name,
+                    integrator_tolerance=used_tolerance, integrator_method=method)
+    logger.info("simulated %.3g s in %d steps: max deviation %.3g", t[-1] - t[0], steps,
+                result.max_deviation)
+    return result
+
+
+@dataclass(frozen=True)
+class DescriptorEngine:
+    """The built-in engine: the descriptor form integrated by CVODES (module doc).
+
+    Attributes
+    ----------
+    integrator_tolerance : float
+        CVODES's tolerances (see :func:`simulate`).
+    baumgarte : float
+        Baumgarte's constants, 1/s.
+    """
+
+    integrator_tolerance: float = 1e-13
+    baumgarte: float = 20.0
+    name: ClassVar[str] = "descriptor"
+
+    def run(self, case: SimulationCase) -> SimulationResult:
+        return simulate(case.plant, case.plan, model=case.model, controller=case.controller,
+                        perturbation=case.perturbation, passive=case.passive,
+                        duration=case.duration, tolerance=case.tolerance,
+                        baumgarte=self.baumgarte, integrator_tolerance=self.integrator_tolerance,
+                        start_time=case.start_time)
+
+

@@ -50,9 +50,11 @@ from enum import Enum
 import casadi as ca
 import numpy as np
 
-from optsing import InputError, Mechanism, PlanarRigidBody, PointMass, WorkingMode
+from optsing import (InputError, Mechanism, MjcfDescription, PlanarRigidBody, PlatformReading,
+                     PointMass, WorkingMode)
 
-__all__ = ["FiveBarParameters", "FiveBarModel", "five_bar", "point_mass_split", "PAPER_PATH"]
+__all__ = ["FiveBarParameters", "FiveBarModel", "five_bar", "five_bar_mjcf", "point_mass_split",
+           "PAPER_PATH"]
 
 #: The paper's straight line: C0 → Cf (m).
 PAPER_PATH = ((0.1, 0.345), (-0.1, 0.145))
@@ -245,7 +247,57 @@ def five_bar(
         skeleton=lambda x, q: [[base_A, *joints(x, q), base_E]],
         passive_joints=elbow_angles,
         parameters={"model": model.value, **asdict(p)},
+        mjcf=five_bar_mjcf(p),
     )
+
+
+#: Inertia of a planar link about its own axis in MJCF (kg·m²): MuJoCo wants every body's
+#: principal inertias to obey the triangle inequality, so a link is rod-like,
+#: ``(ε, I, I)``; no joint turns a link about its axis, so ε has no effect.
+_AXIAL_INERTIA = 1e-9
+
+
+def five_bar_mjcf(p: FiveBarParameters = FiveBarParameters()) -> MjcfDescription:
+    """The 5R as MJCF: two hinge chains A–B–C and E–D–C closed at C by an equality
+    ``connect`` of the sites ``C`` (on BC) and ``C_of_DC``; motors at A and E; the links'
+    masses and inertias of ``p`` (whichever dynamic model optsing uses: the two are
+    equivalent); contacts off (the links overlap in their plane). The elbow hinges are
+    named as the passive joints (``elbow_B``, ``elbow_D``: the same angles). Each link's
+    body frame has its x-axis along the link, so that a hinge's angle is optsing's.
+    """
+    def link(name, joint, at, length, r, mass, inertia, inside="", site=""):
+        return (f'<body name="{name}" pos="{at[0]!r} {at[1]!r} 0">'
+                f'<joint name="{joint}" type="hinge" axis="0 0 1"/>'
+                f'<inertial pos="{r * length!r} 0 0" mass="{mass!r}" '
+                f'diaginertia="{_AXIAL_INERTIA!r} {inertia!r} {inertia!r}"/>'
+                f'{site}{inside}</body>')
+
+    left = link("AB", "q1", (-p.a, 0.0), p.L1, p.r1, p.m1, p.I1, inside=link(
+        "BC", "elbow_B", (p.L1, 0.0), p.L2, p.r2, p.m2, p.I2,
+        site=f'<site name="C" pos="{p.L2!r} 0 0"/>'))
+    right = link("ED", "q2", (p.a, 0.0), p.L4, p.r4, p.m4, p.I4, inside=link(
+        "DC", "elbow_D", (p.L4, 0.0), p.L3, p.r3, p.m3, p.I3,
+        site=f'<site name="C_of_DC" pos="{p.L3!r} 0 0"/>'))
+    xml = f"""<mujoco model="five_bar">
+  <compiler angle="radian"/>
+  <option timestep="1e-4" integrator="RK4" gravity="0 {-p.gravity!r} 0">
+    <flag contact="disable"/>
+  </option>
+  <worldbody>
+    {left}
+    {right}
+  </worldbody>
+  <equality>
+    <connect site1="C" site2="C_of_DC" solref="0.0002 1" solimp="0.9999 0.9999 0.001"/>
+  </equality>
+  <actuator>
+    <motor name="q1" joint="q1"/>
+    <motor name="q2" joint="q2"/>
+  </actuator>
+</mujoco>
+"""
+    return MjcfDescription(xml, ("q1", "q2"), (PlatformReading("position", "C", 0),
+                                               PlatformReading("position", "C", 1)))
 
 
 def _cross(u, v):

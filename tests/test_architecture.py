@@ -88,6 +88,8 @@ def test_heavy_dependencies_have_one_home(module):
         assert module == "retime"
     if {"dask", "distributed"} & external:
         assert module == "study"
+    if "mujoco" in external:
+        assert module == "simulate"
 
 
 @pytest.mark.parametrize("module", MODULES)
@@ -119,6 +121,6 @@ def test_importing_optsing_leaves_the_heavy_packages_for_later():
     import sys
 
     code = ("import sys, optsing; print(sorted(m for m in ('toppra', 'matplotlib', "
-            "'scipy.optimize', 'distributed') if m in sys.modules))")
+            "'scipy.optimize', 'distributed', 'mujoco') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

@@ -114,13 +114,15 @@ CASES = [
 
 def _run_bad(tmp_path, capsys, command, content, message):
     out = tmp_path / "out"
-    code = main([command, str(_write(tmp_path, content)), "--out", str(out)])
+    config = _write(tmp_path, content)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    code = main([command, str(config), "--out", str(out)])
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1 and err.startswith("optsing: error: ")
     assert re.search(message, err), err
     assert not out.exists()
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["config.yaml"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
 
 
 @pytest.mark.parametrize("command, changes, message", CASES)
@@ -500,8 +502,9 @@ def test_min_time_paminsa_agrees_with_toppra(tmp_path):
 
 
 def test_an_unknown_simulation_engine_is_refused(tmp_path, capsys):
-    config = _config(SIMULATE_CONFIG, engine="mujoco")
-    _run_bad(tmp_path, capsys, "simulate", config, r"engine: .*unknown engine 'mujoco'; known: descriptor")
+    config = _config(SIMULATE_CONFIG, engine="bullet")
+    _run_bad(tmp_path, capsys, "simulate", config,
+             r"engine: .*unknown engine 'bullet'; known: descriptor, mujoco")
 
 
 def test_exponents_without_a_dot_are_numbers(tmp_path):
@@ -511,3 +514,13 @@ def test_exponents_without_a_dot_are_numbers(tmp_path):
     path = tmp_path / "c.yaml"
     path.write_text("a: 1e-3\nb: -5E+2\nc: 1.0e-3\nd: 3\ne: 1e3x\nf: '1e-3'\n")
     assert read_mapping(path) == {"a": 1e-3, "b": -500.0, "c": 1e-3, "d": 3, "e": "1e3x", "f": "1e-3"}
+
+
+def test_a_planned_law_must_plan_this_configs_mechanism_and_path(tmp_path, capsys):
+    solve = yaml.safe_load(SOLVE_CONFIG.read_text())
+    solve["path"]["goal"] = [-0.1, 0.15]
+    (tmp_path / "other.yaml").write_text(yaml.safe_dump(solve))
+    planned = {"name": "min_time", "kind": "planned", "config": "other.yaml"}
+    config = _config(SIMULATE_CONFIG, runs=[{"name": "replay", "plan": planned}])
+    _run_bad(tmp_path, capsys, "simulate", config,
+             r"runs\.0\.plan\.config: other\.yaml plans for another mechanism or path")

@@ -17,7 +17,7 @@ from __future__ import annotations
 from ..output import check_output_folder, motion_table, staged_output, versions, write_csv, write_json
 from .common import PaperMethodRequest, WorkspaceSpec
 from .evaluate import AnalysisReport, InverseDynamicsReport, analyze, inverse_dynamics
-from .plan import PlanReport, solve, solve_free_path
+from .plan import PlanReport, PlanRequest, solve, solve_free_path
 from .refine import (Change, PlanFailure, PlanStatus, RefineMode, Refinement, RefinementPolicy, Round,
                      certify_and_refine)
 from .retiming import retime
@@ -26,7 +26,7 @@ from .simulation import SimulationReport, SimulationRun, simulate
 
 __all__ = [
     "PaperMethodRequest", "WorkspaceSpec", "InverseDynamicsReport", "inverse_dynamics",
-    "AnalysisReport", "analyze", "PlanReport", "solve", "solve_free_path", "retime",
+    "AnalysisReport", "analyze", "PlanReport", "PlanRequest", "solve", "solve_free_path", "retime",
     "SimulationRun", "SimulationReport", "simulate", "RefineMode", "RefinementPolicy",
     "Refinement", "Round", "PlanStatus", "Change", "PlanFailure", "certify_and_refine", "versions",
     "motion_table", "check_output_folder", "staged_output", "write_csv", "write_json",

@@ -8,6 +8,7 @@ certified (DESIGN.md §4).
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,7 +30,7 @@ from .common import (PaperMethodRequest, WorkspaceSpec, certification_settings, 
                      map_workspace, result_header, sampled_paths)
 from .refine import Change, PlanStatus, RefinementPolicy, Refinement, RefineMode, backed_off, certify_and_refine
 
-__all__ = ["PlanReport", "solve", "solve_free_path"]
+__all__ = ["PlanReport", "PlanRequest", "solve", "solve_free_path"]
 
 
 @dataclass(frozen=True)
@@ -510,3 +511,39 @@ def _joinable_without_crossing(mechanism, workspace, start, goal) -> bool | None
         return False
     labels, _ = ndimage.label(sign == sign[a])
     return bool(labels[a] == labels[b])
+
+
+@dataclass(frozen=True)
+class PlanRequest:
+    """A plan to be made when it is used (``kind: planned`` in a simulate config): the
+    arguments of :func:`solve` (or :func:`solve_free_path`) and which of the two.
+
+    Attributes
+    ----------
+    arguments : dict
+        The keyword arguments of the planner's call (no ``out_dir``).
+    name : str
+    free_path : bool
+        Plan the path too (:func:`solve_free_path`).
+    """
+
+    arguments: dict
+    name: str = "planned"
+    free_path: bool = False
+
+    def resolve(self, mechanism: Mechanism) -> tuple[Trajectory, dict[str, Any]]:
+        """Plan and certify; the certified trajectory and what the plan was.
+
+        Raises
+        ------
+        InputError
+            The plan failed (infeasible, the solver, the certificate): named.
+        """
+        report = (solve_free_path if self.free_path else solve)(**self.arguments)
+        if not report.success:
+            raise InputError(f"{self.name}: the plan failed: {report.reason}")
+        trajectory = report.result.trajectory
+        if dataclasses.is_dataclass(trajectory) and hasattr(trajectory, "name"):
+            trajectory = dataclasses.replace(trajectory, name=self.name)
+        return trajectory, {"planned": {"duration": report.summary["duration"],
+                                        "reason": report.reason}}

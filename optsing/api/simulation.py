@@ -17,6 +17,7 @@ from ..simulate import (ENGINES, Controller, DescriptorEngine, Engine, Perturbat
                         SimulationFailure, SimulationResult)
 from ..singularity import WorkspaceMap
 from .common import PaperMethodRequest, WorkspaceSpec, file_stem, map_workspace, result_header
+from .plan import PlanRequest
 
 __all__ = ["SimulationRun", "SimulationReport", "simulate"]
 
@@ -29,7 +30,8 @@ class SimulationRun:
     ----------
     name : str
         Names its CSV file.
-    plan : Trajectory or PaperMethodRequest
+    plan : Trajectory, PaperMethodRequest or PlanRequest
+        The plan; a request is resolved (planned) when the run starts.
     plant : Mechanism or None
         The simulated mechanism (perturbed parameters); the model by default.
     controller : Controller
@@ -143,7 +145,8 @@ def _simulate_run(engine: Engine, mechanism: Mechanism, run: SimulationRun, tole
                   results: dict, entries: list) -> None:
     """One scenario: its result into ``results`` and its metrics into ``entries``."""
     file_stem(run.name)
-    plan = run.plan.resolve(mechanism)[0] if isinstance(run.plan, PaperMethodRequest) else run.plan
+    requested = isinstance(run.plan, (PaperMethodRequest, PlanRequest))
+    plan = run.plan.resolve(mechanism)[0] if requested else run.plan
     try:
         result = engine.run(SimulationCase(
             plan, run.plant or mechanism, model=mechanism, controller=run.controller,

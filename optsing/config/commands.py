@@ -4,19 +4,21 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Literal, Union
+from typing import Annotated, Any, Literal, Union
 
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from ..api import PaperMethodRequest, SimulationRun, solve, solve_free_path
+from ..api import PaperMethodRequest, PlanRequest, SimulationRun, solve, solve_free_path
 from ..errors import ConfigError, InputError
 from ..mechanism import Mechanism
 from ..ocp import BoundaryState, ConditionForm, Objective
 from ..simulate import ENGINES, Perturbation
 from ..trajectory import LinePath, PathTrajectory
+from .load import load_config
 from .specs import (BoundaryStateSpec, CertificationSpec, ControllerSpec, Integer, LawSpec,
-                    LinePathSpec, MechanismSpec, Name, Number, ObjectiveSpec, PositiveFloat,
+                    LinePathSpec, MechanismSpec, Name, Number, ObjectiveSpec, PaperMethodLawSpec,
+                    PiecewisePolynomialLawSpec, PolynomialLawSpec, PositiveFloat, QuinticLawSpec,
                     RefinementSpec, WorkspaceMapSpec, _LimitFields, _Spec)
 
 __all__ = [
@@ -253,11 +255,35 @@ class RetimeConfig(_MechanismPathConfig):
         }
 
 
+class PlannedLawSpec(_Spec):
+    """The certified plan of a ``solve`` config (a file, relative to this config), made
+    when the run starts: ``{kind: planned, name: min_time, config: five_bar_min_time.yaml}``.
+    Its mechanism and path must be this config's."""
+
+    kind: Literal["planned"]
+    name: Name
+    config: str
+    source: str | None = None
+
+    def request(self, field: str, base_dir: Path, mechanism: MechanismSpec, path: LinePathSpec
+                ) -> PlanRequest:
+        try:
+            solve_config = load_config(base_dir / self.config, SolveConfig)
+        except ConfigError as exc:
+            raise ConfigError(f"{field}.config: {exc}") from None
+        if solve_config.mechanism != mechanism or solve_config.path != path:
+            raise ConfigError(f"{field}.config: {self.config} plans for another mechanism or "
+                              "path than this config's")
+        arguments = {**solve_config.build(), "workspace": None}
+        return PlanRequest(arguments, self.name, free_path=solve_config.free_path is not None)
+
+
 class SimulationRunSpec(_Spec):
     """One simulated scenario: a plan, a controller, perturbations."""
 
     name: Name
-    plan: LawSpec
+    plan: Annotated[Union[QuinticLawSpec, PolynomialLawSpec, PiecewisePolynomialLawSpec,
+                          PaperMethodLawSpec, PlannedLawSpec], Field(discriminator="kind")]
     controller: ControllerSpec = Field(default_factory=ControllerSpec)
     #: Relative errors of the plant's parameters (e.g. ``{m2: 0.05}``: 5 % heavier).
     parameter_errors: dict[str, Number] = Field(default_factory=dict)
@@ -297,8 +323,11 @@ class SimulateConfig(_MechanismPathConfig):
         mechanism, path = self._build_mechanism_path()
         runs = []
         for k, spec in enumerate(self.runs):
-            plan, _ = self._build_law(f"runs.{k}.plan", spec.plan, mechanism, path)
-            if not isinstance(plan, PaperMethodRequest):
+            if isinstance(spec.plan, PlannedLawSpec):
+                plan = spec.plan.request(f"runs.{k}.plan", self.base_dir, self.mechanism, self.path)
+            else:
+                plan, _ = self._build_law(f"runs.{k}.plan", spec.plan, mechanism, path)
+            if not isinstance(plan, (PaperMethodRequest, PlanRequest)):
                 plan = PathTrajectory(path, plan, spec.plan.name)
             plant = None
             if spec.parameter_errors:

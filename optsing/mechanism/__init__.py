@@ -46,6 +46,7 @@ import numpy as np
 from ..errors import MechanismDeclarationError, UnreachablePoseError
 from ..trajectory import Trajectory
 from .bodies import Body, Expression, PlanarRigidBody, PointMass, RigidBody, WorkingMode
+from .mjcf import MjcfDescription, PlatformReading
 from .derive import MechanismFunctions, build_newton, derive, evaluate
 from .kinematics import Kinematics
 
@@ -57,6 +58,8 @@ __all__ = [
     "Mechanism",
     "MechanismFunctions",
     "MotionSamples",
+    "MjcfDescription",
+    "PlatformReading",
 ]
 
 logger = logging.getLogger(__name__)
@@ -153,6 +156,8 @@ class Mechanism(Kinematics):
         angles, rad, each a scalar CasADi expression of ``x`` and ``q`` (e.g. a 5R's
         elbow angles). They are outputs for reports and limits, not coordinates of
         the dynamics. None declared by default.
+    mjcf : MjcfDescription, optional
+        The mechanism as MJCF, for MuJoCo (``engine: mujoco`` in a simulate config).
 
     Examples
     --------
@@ -191,8 +196,11 @@ class Mechanism(Kinematics):
         type1_tolerance: float = 1e-9,
         skeleton: Callable[[ca.SX, ca.SX], Sequence[Sequence[Expression]]] | None = None,
         passive_joints: Callable[[ca.SX, ca.SX], Mapping[str, Expression]] | None = None,
+        mjcf: MjcfDescription | None = None,
     ) -> None:
         self.name = str(name)
+        #: The mechanism as MJCF, with its mapping (None if not described).
+        self.mjcf = mjcf
         self.platform_coordinates = tuple(str(c) for c in platform_coordinates)
         self.joint_coordinates = tuple(str(c) for c in joint_coordinates)
         self.m = len(self.platform_coordinates)

@@ -1,0 +1,55 @@
+"""A mechanism's MJCF description: the XML, and how its state maps onto optsing's.
+
+optsing's coordinates are the platform's ``x`` and the actuated joints' ``q``; an MJCF model
+has a tree of joints with the loops closed by equality constraints. The mapping names the
+MJCF actuators that drive optsing's joints (in the order of ``joint_coordinates``; each
+actuator's joint is that joint), and where each platform coordinate is read. Nothing here
+imports MuJoCo (the engine does: ``optsing.simulate.mujoco``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+__all__ = ["PlatformReading", "MjcfDescription"]
+
+
+@dataclass(frozen=True)
+class PlatformReading:
+    """Where one platform coordinate is read in the MJCF model.
+
+    Attributes
+    ----------
+    kind : {"position", "angle"}
+        ``"position"``: a component of a site's world position; ``"angle"``: the rotation
+        of a body about a world axis (a planar platform's angle; continuous along a run).
+    name : str
+        The site (position) or the body (angle).
+    axis : int
+        0, 1, 2 for x, y, z.
+    """
+
+    kind: Literal["position", "angle"]
+    name: str
+    axis: int
+
+
+@dataclass(frozen=True)
+class MjcfDescription:
+    """An MJCF model of a mechanism, with its mapping onto optsing's coordinates.
+
+    Attributes
+    ----------
+    xml : str
+        The MJCF document (loop closures as ``equality`` constraints, a motor per
+        actuated joint, contacts disabled where links overlap).
+    actuators : tuple of str
+        The MJCF actuators of optsing's joints, in the order of ``joint_coordinates``.
+    platform : tuple of PlatformReading
+        How to read each platform coordinate, in the order of ``platform_coordinates``.
+    """
+
+    xml: str
+    actuators: tuple[str, ...]
+    platform: tuple[PlatformReading, ...]

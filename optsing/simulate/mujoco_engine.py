@@ -1,0 +1,244 @@
+"""MuJoCo as a second, independent engine: the plan replayed on the mechanism's MJCF.
+
+The plant's :class:`~optsing.mechanism.MjcfDescription` is compiled by MuJoCo; its state is
+put at the plan's start (the actuated joints at optsing's ``q``, the platform at ``x``, every
+loop closed: Gauss–Newton on MuJoCo's own equality residuals), and the same drive
+references as the built-in engine (:func:`~optsing.simulate.common.drive_reference`) are
+applied through the MJCF's motors, the PD law recomputed at every MuJoCo step. The loops
+are closed by soft equality constraints: how open they get is reported as the
+``closure_gap``. Nothing of optsing's dynamics is used here: only the geometry's mapping
+(the platform's readings, the actuated joints) and, for the verdict, the plant's det A.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import ClassVar
+
+import mujoco
+import numpy as np
+
+from ..errors import InputError
+from ..mechanism import Mechanism, MjcfDescription
+from .common import SimulationCase, SimulationResult, drive_reference, finish
+
+__all__ = ["MujocoEngine", "MjcfModel"]
+
+#: The start state is solved to this closure and platform residual (m, rad).
+START_TOLERANCE = 1e-11
+
+
+class MjcfModel:
+    """A compiled MJCF description and its mapping onto a mechanism's coordinates.
+
+    Raises
+    ------
+    InputError
+        One line naming what is wrong: the XML, a missing actuator, site or body, an
+        actuator not on a hinge or slide joint, the counts, a moving body without mass
+        or inertia.
+    """
+
+    def __init__(self, description: MjcfDescription, mechanism: Mechanism) -> None:
+        try:
+            self.model = mujoco.MjModel.from_xml_string(description.xml)
+        except ValueError as exc:
+            raise InputError(f"mjcf of {mechanism.name!r}: {str(exc).splitlines()[0]}") from None
+        model = self.model
+        if len(description.actuators) != mechanism.n:
+            raise InputError(f"mjcf.actuators: {len(description.actuators)} given, "
+                             f"{mechanism.name!r} has {mechanism.n} actuated joints")
+        if len(description.platform) != mechanism.m:
+            raise InputError(f"mjcf.platform: {len(description.platform)} readings given, "
+                             f"{mechanism.name!r} has {mechanism.m} platform coordinates")
+        self.actuators, joints = [], []
+        for name in description.actuators:
+            index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
+            if index < 0:
+                raise InputError(f"mjcf.actuators: no actuator {name!r} in the MJCF")
+            joint = int(model.actuator_trnid[index, 0])
+            if (int(model.actuator_trntype[index]) != int(mujoco.mjtTrn.mjTRN_JOINT)
+                    or int(model.jnt_type[joint]) not in (int(mujoco.mjtJoint.mjJNT_HINGE),
+                                                          int(mujoco.mjtJoint.mjJNT_SLIDE))):
+                raise InputError(f"mjcf.actuators: {name!r} does not drive a hinge or slide joint")
+            self.actuators.append(index)
+            joints.append(joint)
+        self.qpos_of_joints = np.array([model.jnt_qposadr[j] for j in joints])
+        self.dof_of_joints = np.array([model.jnt_dofadr[j] for j in joints])
+        self.free_dofs = np.setdiff1d(np.arange(model.nv), self.dof_of_joints)
+        self.readings = []
+        for k, reading in enumerate(description.platform):
+            kind = mujoco.mjtObj.mjOBJ_SITE if reading.kind == "position" else mujoco.mjtObj.mjOBJ_BODY
+            index = mujoco.mj_name2id(model, kind, reading.name)
+            if index < 0:
+                what = "site" if reading.kind == "position" else "body"
+                raise InputError(f"mjcf.platform.{k}: no {what} {reading.name!r} in the MJCF")
+            self.readings.append((reading.kind, index, reading.axis))
+        for body in range(1, model.nbody):
+            if model.body_mass[body] <= 0 or np.any(model.body_inertia[body] <= 0):
+                name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body)
+                raise InputError(f"mjcf: body {name!r} moves with zero mass or inertia")
+        self.passive_names = {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j): j
+                              for j in range(model.njnt)}
+
+    # --- reading the state -------------------------------------------------------------
+
+    def platform(self, data) -> np.ndarray:
+        """optsing's platform coordinates of MuJoCo's state (positions computed)."""
+        values = []
+        for kind, index, axis in self.readings:
+            if kind == "position":
+                values.append(data.site_xpos[index, axis])
+            else:
+                R = data.xmat[index].reshape(3, 3)
+                i, j = [(1, 2), (2, 0), (0, 1)][axis]
+                values.append(np.arctan2(R[j, i], R[i, i]))
+        return np.array(values)
+
+    def platform_rate(self, data) -> np.ndarray:
+        """The rates of the platform coordinates."""
+        rates, velocity = [], np.zeros(6)
+        for kind, index, axis in self.readings:
+            obj = mujoco.mjtObj.mjOBJ_SITE if kind == "position" else mujoco.mjtObj.mjOBJ_BODY
+            mujoco.mj_objectVelocity(self.model, data, obj, index, velocity, 0)
+            rates.append(velocity[3 + axis] if kind == "position" else velocity[axis])
+        return np.array(rates)
+
+    def closure_residual(self, data) -> np.ndarray:
+        """The equality constraints' violations (positions computed)."""
+        rows = data.efc_type[:data.nefc] == int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+        return np.array(data.efc_pos[:data.nefc][rows])
+
+    # --- the start state -----------------------------------------------------------------
+
+    def _residual(self, data, qpos: np.ndarray, x: np.ndarray, angles: np.ndarray) -> np.ndarray:
+        data.qpos[:] = qpos
+        mujoco.mj_fwdPosition(self.model, data)
+        platform = self.platform(data)
+        platform[angles] = x[angles] + _wrapped(platform[angles] - x[angles])
+        return np.concatenate([self.closure_residual(data), platform - x])
+
+    def _jacobian(self, data, qpos: np.ndarray) -> np.ndarray:
+        """∂(closure, platform)/∂(velocity coordinates) at ``qpos``: MuJoCo's constraint
+        Jacobian and its site and body Jacobians."""
+        model = self.model
+        data.qpos[:] = qpos
+        mujoco.mj_fwdPosition(model, data)
+        rows = data.efc_type[:data.nefc] == int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+        if mujoco.mj_isSparse(model):
+            efc_J = np.zeros((data.nefc, model.nv))
+            mujoco.mju_sparse2dense(efc_J, data.efc_J, data.efc_J_rownnz, data.efc_J_rowadr,
+                                    data.efc_J_colind)
+        else:
+            efc_J = data.efc_J[:data.nefc * model.nv].reshape(data.nefc, model.nv)
+        platform = []
+        translation, rotation = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+        for kind, index, axis in self.readings:
+            if kind == "position":
+                mujoco.mj_jacSite(model, data, translation, None, index)
+                platform.append(translation[axis].copy())
+            else:
+                mujoco.mj_jacBody(model, data, None, rotation, index)
+                platform.append(rotation[axis].copy())
+        return np.vstack([efc_J[rows], *platform])
+
+    def start(self, data, mechanism: Mechanism, state: np.ndarray) -> float:
+        """Put ``data`` at optsing's state ``(x, q, ẋ, q̇)``; return the closure gap.
+
+        The actuated joints take ``q``; MJCF joints named as the mechanism's passive joints
+        start at their values; the other coordinates are solved so that every loop closes
+        with the platform at ``x`` (Gauss–Newton), and the velocities likewise.
+        """
+        m, n = mechanism.m, mechanism.n
+        x, q, xd, qd = state[:m], state[m:m + n], state[m + n:2 * m + n], state[2 * m + n:]
+        angles = np.array([kind == "angle" for kind, _, _ in self.readings])
+        qpos = self.model.qpos0.copy()
+        passive = (np.ravel(mechanism.passive_joint_values(x, q))
+                   if mechanism.passive_joint_names else ())
+        for name, value in zip(mechanism.passive_joint_names, passive):
+            joint = self.passive_names.get(name)
+            if joint is not None:
+                qpos[self.model.jnt_qposadr[joint]] = value
+        qpos[self.qpos_of_joints] = q
+        free = self.free_dofs
+        for _ in range(50):
+            residual = self._residual(data, qpos, x, angles)
+            if np.max(np.abs(residual), initial=0.0) < START_TOLERANCE:
+                break
+            J = self._jacobian(data, qpos)
+            step = np.zeros(self.model.nv)
+            step[free] = np.linalg.lstsq(J[:, free], -residual, rcond=None)[0]
+            mujoco.mj_integratePos(self.model, qpos, step, 1.0)
+        residual = self._residual(data, qpos, x, angles)
+        gap = float(np.max(np.abs(residual), initial=0.0))
+        if gap > 1e3 * START_TOLERANCE:
+            raise InputError(f"mjcf: the loops do not close at the start pose with the platform "
+                             f"at the plan's (residual {gap:.3g}): the MJCF's geometry is not "
+                             f"{mechanism.name!r}'s")
+        J = self._jacobian(data, qpos)
+        known = np.zeros(self.model.nv)
+        known[self.dof_of_joints] = qd
+        target = np.concatenate([np.zeros(len(residual) - m), xd]) - J @ known
+        qvel = known.copy()
+        qvel[free] = np.linalg.lstsq(J[:, free], target, rcond=None)[0]
+        data.qpos[:] = qpos
+        data.qvel[:] = qvel
+        mujoco.mj_forward(self.model, data)
+        return gap
+
+
+def _wrapped(angle: np.ndarray) -> np.ndarray:
+    return (angle + np.pi) % (2 * np.pi) - np.pi
+
+
+@dataclass(frozen=True)
+class MujocoEngine:
+    """MuJoCo on the plant's MJCF (:attr:`Mechanism.mjcf`), with its RK4 integrator.
+
+    Attributes
+    ----------
+    timestep : float
+        MuJoCo's step, s, at most (a divisor of the controller period is used).
+    """
+
+    timestep: float = 1e-4
+    name: ClassVar[str] = "mujoco"
+
+    def run(self, case: SimulationCase) -> SimulationResult:
+        started = time.perf_counter()
+        plant = case.plant
+        if plant.mjcf is None:
+            raise InputError(f"engine mujoco: {plant.name!r} has no MJCF description")
+        mjcf = MjcfModel(plant.mjcf, plant)
+        reference = drive_reference(case)
+        model, data = mjcf.model, mujoco.MjData(mjcf.model)
+        t = reference.t
+        period = float(t[1] - t[0])
+        substeps = max(1, int(np.ceil(period / self.timestep - 1e-9)))
+        model.opt.timestep = period / substeps
+        model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+        data.time = float(t[0])
+        gap = mjcf.start(data, plant, reference.state)
+        m = plant.m
+        angles = np.array([kind == "angle" for kind, _, _ in mjcf.readings])
+        states = [reference.state]
+        applied = np.zeros((len(t) - 1, plant.n))
+        for k in range(len(t) - 1):
+            for sub in range(substeps):
+                q, qd = data.qpos[mjcf.qpos_of_joints], data.qvel[mjcf.dof_of_joints]
+                tau = reference.torque(k, data.time, q, qd)
+                if sub == 0:
+                    applied[k] = tau
+                data.ctrl[mjcf.actuators] = tau
+                mujoco.mj_step(model, data)
+            mujoco.mj_forward(model, data)  # positions and velocities of the new state
+            x = mjcf.platform(data)
+            x[angles] = states[-1][:m][angles] + _wrapped(x[angles] - states[-1][:m][angles])
+            states.append(np.concatenate([x, data.qpos[mjcf.qpos_of_joints], mjcf.platform_rate(data),
+                                          data.qvel[mjcf.dof_of_joints]]))
+            gap = max(gap, float(np.max(np.abs(mjcf.closure_residual(data)), initial=0.0)))
+        return finish(case, reference, np.array(states), applied, started, self.name,
+                      integrator_tolerance=float("nan"),
+                      integrator_method=f"MuJoCo {mujoco.__version__} RK4, {model.opt.timestep:g} s",
+                      closure_gap=gap)

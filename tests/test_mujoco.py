@@ -1,0 +1,176 @@
+"""MuJoCo as a second engine: the shipped MJCF against optsing's dynamics, plans replayed in
+MuJoCo against the built-in engine, and a bad MJCF or mapping refused in one line."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+from optsing import LinePath, PathTrajectory, PolynomialLaw, paper_method_law  # noqa: E402
+from optsing.cli import main  # noqa: E402
+from optsing.simulate import (ENGINES, Controller, DescriptorEngine, SimulationCase,  # noqa: E402
+                              drive_reference)
+from optsing.simulate.mujoco_engine import MjcfModel  # noqa: E402
+from optsing_problems.five_bar import five_bar  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+PATH = LinePath((0.1, 0.345), (-0.1, 0.145))
+QUINTIC = PathTrajectory(PATH, PolynomialLaw((0, 0, 0, 1.25, -0.9375, 0.1875), 2.0, "quintic"),
+                         "quintic")
+
+
+def _mjcf_state(mjcf: MjcfModel, robot, plan, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """MuJoCo's (qpos, qvel) at the plan's state at time t (the loops closed)."""
+    case = SimulationCase(plan, robot, start_time=t, duration=1e-3)
+    data = mujoco.MjData(mjcf.model)
+    mjcf.start(data, robot, drive_reference(case).state)
+    return data.qpos.copy(), data.qvel.copy()
+
+
+@pytest.mark.parametrize("weight", [0.0, 9.81], ids=["horizontal", "with-gravity"])
+def test_the_5r_mjcf_has_optsings_inverse_dynamics(weight):
+    """Away from the locus: MuJoCo's inverse dynamics with the loop cut (equality off),
+    the closure force split off by the closure Jacobian, gives optsing's τ to 1e-6 of the
+    peak — an independent formulation (MuJoCo's tree, not optsing's descriptor form)."""
+    robot = five_bar(gravity=weight)
+    mjcf = MjcfModel(robot.mjcf, robot)
+    model, data = mjcf.model, mujoco.MjData(mjcf.model)
+    times = np.r_[np.linspace(0.1, 0.6, 4), np.linspace(1.4, 1.9, 4)]
+    h = 1e-4
+    taus, ours = [], []
+    for t in times:
+        x, xd, xdd = (QUINTIC(t, k) for k in range(3))
+        assert abs(robot.det_A(x, robot.inverse_kinematics(x))) > 1e-3  # away from the locus
+        qpos, qvel = _mjcf_state(mjcf, robot, QUINTIC, t)
+        qacc = (_mjcf_state(mjcf, robot, QUINTIC, t + h)[1]
+                - _mjcf_state(mjcf, robot, QUINTIC, t - h)[1]) / (2 * h)
+        J = mjcf._jacobian(data, qpos)[:-robot.m]  # the closure's rows
+        model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_EQUALITY)
+        data.qpos[:], data.qvel[:], data.qacc[:] = qpos, qvel, qacc
+        mujoco.mj_inverse(model, data)
+        model.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_EQUALITY)
+        S = np.zeros((model.nv, robot.n))
+        S[mjcf.dof_of_joints, np.arange(robot.n)] = 1.0
+        split = np.linalg.lstsq(np.hstack([J.T, S]), data.qfrc_inverse, rcond=None)[0]
+        taus.append(split[-robot.n:])
+        ours.append(robot.torque(x, xd, xdd, robot.inverse_kinematics(x)))
+    taus, ours = np.array(taus), np.array(ours)
+    assert np.max(np.abs(taus - ours)) <= 1e-6 * np.max(np.abs(ours))
+
+
+@pytest.fixture(scope="module")
+def mujoco_runs(tmp_path_factory):
+    """``optsing simulate configs/five_bar_mujoco.yaml`` and the same in the built-in engine."""
+    out = {}
+    for engine in ("mujoco", "descriptor"):
+        folder = tmp_path_factory.mktemp(engine)
+        config = folder / "config.yaml"
+        config.write_text((ROOT / "configs" / "five_bar_mujoco.yaml").read_text()
+                          .replace("engine: mujoco", f"engine: {engine}")
+                          .replace("config: five_bar_min_time.yaml",
+                                   f"config: {ROOT / 'configs' / 'five_bar_min_time.yaml'}"))
+        assert main(["simulate", str(config), "--out", str(folder / "out")]) == 0
+        result = json.loads((folder / "out" / "result.json").read_text())
+        out[engine] = result | {"by_name": {run["name"]: run for run in result["runs"]}}
+    return out
+
+
+def test_plans_cross_the_locus_in_mujoco(mujoco_runs):
+    runs = mujoco_runs["mujoco"]
+    assert runs["engine"] == "mujoco"
+    for name in ("minimum_time_feedforward", "paper_method_feedforward"):
+        run = runs["by_name"][name]
+        assert run["engine"] == "mujoco" and run["success"] and run["max_deviation"] < 1e-5
+        assert run["closure_gap"] < 1e-9 and run["final_assembly_mode"] == "planned"
+
+
+def test_mujoco_and_the_built_in_engine_agree(mujoco_runs):
+    """The clipped quintic (a 2-mm miss) within 5 %; the mass-error run with PD (its MJCF
+    has the plant's masses) within 1 %; the same verdicts."""
+    ours, theirs = mujoco_runs["descriptor"]["by_name"], mujoco_runs["mujoco"]["by_name"]
+    quintic = theirs["quintic_saturated"]["max_deviation"]
+    assert quintic == pytest.approx(ours["quintic_saturated"]["max_deviation"], rel=0.05)
+    assert quintic > 1e-3
+    masses = theirs["paper_method_pd_mass_errors"]["max_deviation"]
+    assert masses == pytest.approx(ours["paper_method_pd_mass_errors"]["max_deviation"], rel=0.01)
+    assert masses > 10 * theirs["paper_method_feedforward"]["max_deviation"]  # the masses matter
+    assert {n: r["success"] for n, r in ours.items()} == {n: r["success"] for n, r in theirs.items()}
+
+
+def test_the_plants_mjcf_has_the_plants_masses():
+    heavier = five_bar(m2=1.5)
+    masses = MjcfModel(heavier.mjcf, heavier).model.body_mass  # world, AB, BC, ED, DC
+    assert masses.tolist() == [0.0, 2.81, 1.5, 2.81, 1.41]
+
+
+ROBOT = '''
+import dataclasses
+from optsing_problems.five_bar import five_bar
+
+def robot(old="", new=""):
+    mechanism = five_bar()
+    mechanism.mjcf = dataclasses.replace(mechanism.mjcf, xml=mechanism.mjcf.xml.replace(old, new))
+    return mechanism
+
+def renamed_site():
+    from optsing import PlatformReading
+
+    mechanism = five_bar()
+    mechanism.mjcf = dataclasses.replace(mechanism.mjcf, platform=(
+        PlatformReading("position", "Z", 0), PlatformReading("position", "Z", 1)))
+    return mechanism
+
+def renamed_actuator():
+    mechanism = five_bar()
+    mechanism.mjcf = dataclasses.replace(mechanism.mjcf, actuators=("q1", "q3"))
+    return mechanism
+'''
+BAD_MJCF = {
+    "no-such-site": ({"factory": "renamed_site"}, r"mjcf\.platform\.0: no site 'Z' in the MJCF"),
+    "equality-on-no-site": ({"old": 'site name="C" ', "new": 'site name="Z" '},
+                            r"mjcf of 'five_bar\[rigid_bodies\]': Error: unknown element 'C' in equality"),
+    "no-actuated-joint": ({"factory": "renamed_actuator"}, r"mjcf\.actuators: no actuator 'q3' in the MJCF"),
+    "loop-does-not-close": ({"old": '<site name="C" pos="0.25 0 0"/>', "new": '<site name="C" pos="0.3 0 0"/>'},
+                            r"mjcf: the loops do not close at the start pose"),
+    "massless-link": ({"old": 'mass="1.41"', "new": 'mass="0"'},
+                      r"mass and inertia of moving bodies must be larger than mjMINVAL|zero mass"),
+    "not-xml": ({"old": "</mujoco>", "new": ""}, r"mjcf of 'five_bar\[rigid_bodies\]': "),
+}
+
+
+@pytest.mark.parametrize("options, message", BAD_MJCF.values(), ids=BAD_MJCF)
+def test_a_bad_mjcf_or_mapping_is_one_line_exit_2(tmp_path, capsys, options, message):
+    (tmp_path / "robot.py").write_text(ROBOT)
+    factory = options.pop("factory", "robot")
+    mechanism = {"file": "robot.py", "factory": factory, **({"options": options} if options else {})}
+    config = (ROOT / "configs" / "five_bar_mujoco.yaml").read_text()
+    config = re.sub(r"mechanism:\n  name: five_bar\n  options: \{model: rigid_bodies\}",
+                    "mechanism: " + json.dumps(mechanism), config)
+    config = config.split("runs:")[0] + (
+        "runs:\n  - name: quintic\n    plan: {name: q, kind: quintic, duration: 2.0}\n")
+    (tmp_path / "config.yaml").write_text(config)
+    out = tmp_path / "out"
+    code = main(["simulate", str(tmp_path / "config.yaml"), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and err.startswith("optsing: error: "), err
+    assert re.search(message, err), err
+    assert not out.exists()
+
+
+def test_a_mechanism_without_mjcf_is_refused_by_the_mujoco_engine():
+    robot = five_bar()
+    bare = dataclasses.replace(robot.mjcf)  # the description is data: a copy is the same
+    assert bare == robot.mjcf
+    robot.mjcf = None
+    from optsing.errors import InputError
+
+    with pytest.raises(InputError, match=r"engine mujoco: 'five_bar\[rigid_bodies\]' has no MJCF"):
+        ENGINES["mujoco"]().run(SimulationCase(QUINTIC, robot, duration=0.01))
+    assert DescriptorEngine().run(SimulationCase(QUINTIC, robot, duration=0.01)).engine == "descriptor"

@@ -26,12 +26,12 @@ from dataclasses import asdict, dataclass
 import casadi as ca
 import numpy as np
 
-from optsing import Mechanism, PlanarRigidBody, WorkingMode
+from optsing import Mechanism, MjcfDescription, PlanarRigidBody, PlatformReading, WorkingMode
 
 from ._parameters import checked_parameters
 
 __all__ = ["ThreeRPRParameters", "ThreeRRRParameters", "three_rpr", "three_rrr",
-           "base_points", "platform_points", "leg_lines"]
+           "three_rrr_mjcf", "base_points", "platform_points", "leg_lines"]
 
 ANGLES = np.radians([90.0, 210.0, 330.0])
 
@@ -193,4 +193,58 @@ def three_rrr(**parameters: float) -> Mechanism:
         parameters=asdict(p),
         skeleton=lambda x, q: [[A[i], elbows(q)[i], B] for i, B in enumerate(platform_points(x, p.R_p))]
         + [[*platform_points(x, p.R_p), platform_points(x, p.R_p)[0]]],
+        mjcf=three_rrr_mjcf(p),
     )
+
+
+def three_rrr_mjcf(p: ThreeRRRParameters = ThreeRRRParameters()) -> MjcfDescription:
+    """The 3-RRR as MJCF: the platform a body with two slides and a hinge (its planar pose),
+    three hinge chains A_i–C_i–B_i closed at the platform's joints by equality
+    ``connect`` s; motors at the A_i; contacts off. Link frames have their x-axis along
+    the link (a base hinge's angle is optsing's ``q_i``); every body's inertia is
+    ``(I, I, I)`` about its centre of mass (only the planar one, about z, is ever used).
+    """
+    def inertial(mass, inertia, at=0.0):
+        return (f'<inertial pos="{at!r} 0 0" mass="{mass!r}" '
+                f'diaginertia="{inertia!r} {inertia!r} {inertia!r}"/>')
+
+    legs, closures = [], []
+    for i, (a, angle) in enumerate(zip(base_points(p.R_b), ANGLES), start=1):
+        legs.append(
+            f'<body name="proximal{i}" pos="{float(a[0])!r} {float(a[1])!r} 0">'
+            f'<joint name="q{i}" type="hinge" axis="0 0 1"/>{inertial(p.m_proximal, p.I_proximal, p.l1 / 2)}'
+            f'<body name="distal{i}" pos="{p.l1!r} 0 0">'
+            f'<joint name="elbow{i}" type="hinge" axis="0 0 1"/>{inertial(p.m_distal, p.I_distal, p.l2 / 2)}'
+            f'<site name="B{i}_of_distal" pos="{p.l2!r} 0 0"/></body></body>')
+        closures.append(f'<connect site1="B{i}" site2="B{i}_of_distal" solref="0.0002 1" '
+                        f'solimp="0.9999 0.9999 0.001"/>')
+    joints = "".join(f'<site name="B{i}" pos="{float(p.R_p * np.cos(a))!r} '
+                     f'{float(p.R_p * np.sin(a))!r} 0"/>'
+                     for i, a in enumerate(ANGLES, start=1))
+    xml = f"""<mujoco model="three_rrr">
+  <compiler angle="radian"/>
+  <option timestep="1e-4" integrator="RK4" gravity="0 0 0">
+    <flag contact="disable"/>
+  </option>
+  <worldbody>
+    <body name="platform">
+      <joint name="x" type="slide" axis="1 0 0"/>
+      <joint name="y" type="slide" axis="0 1 0"/>
+      <joint name="phi" type="hinge" axis="0 0 1"/>
+      {inertial(p.m_platform, p.I_platform)}
+      <site name="P"/>
+      {joints}
+    </body>
+    {"".join(legs)}
+  </worldbody>
+  <equality>
+    {"".join(closures)}
+  </equality>
+  <actuator>
+    <motor name="q1" joint="q1"/><motor name="q2" joint="q2"/><motor name="q3" joint="q3"/>
+  </actuator>
+</mujoco>
+"""
+    return MjcfDescription(xml, ("q1", "q2", "q3"), (
+        PlatformReading("position", "P", 0), PlatformReading("position", "P", 1),
+        PlatformReading("angle", "platform", 2)))

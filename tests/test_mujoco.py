@@ -19,11 +19,12 @@ from optsing.simulate import (ENGINES, Controller, DescriptorEngine, SimulationC
                               drive_reference)
 from optsing.simulate.mujoco_engine import MjcfModel  # noqa: E402
 from optsing_problems.five_bar import five_bar  # noqa: E402
+from optsing_problems.planar_3dof import three_rrr  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 PATH = LinePath((0.1, 0.345), (-0.1, 0.145))
 QUINTIC = PathTrajectory(PATH, PolynomialLaw((0, 0, 0, 1.25, -0.9375, 0.1875), 2.0, "quintic"),
-                         "quintic")
+                         "quintic")  # the paper's eq. (39)
 
 
 def _mjcf_state(mjcf: MjcfModel, robot, plan, t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -34,23 +35,34 @@ def _mjcf_state(mjcf: MjcfModel, robot, plan, t: float) -> tuple[np.ndarray, np.
     return data.qpos.copy(), data.qvel.copy()
 
 
-@pytest.mark.parametrize("weight", [0.0, 9.81], ids=["horizontal", "with-gravity"])
-def test_the_5r_mjcf_has_optsings_inverse_dynamics(weight):
-    """Away from the locus: MuJoCo's inverse dynamics with the loop cut (equality off),
-    the closure force split off by the closure Jacobian, gives optsing's τ to 1e-6 of the
+ROBOTS = {
+    "five_bar": (lambda: five_bar(), PATH),
+    "five_bar-with-gravity": (lambda: five_bar(gravity=9.81), PATH),
+    "three_rrr": (lambda: three_rrr(), LinePath((0.02, 0.01, 0.3), (-0.02, 0.0, 0.9))),
+}
+
+
+@pytest.mark.parametrize("robot, path", ROBOTS.values(), ids=ROBOTS)
+def test_the_mjcf_has_optsings_inverse_dynamics(robot, path):
+    """Away from the locus: MuJoCo's inverse dynamics with the loops cut (equality off),
+    the closure forces split off by the closure Jacobian, gives optsing's τ to 1e-6 of the
     peak — an independent formulation (MuJoCo's tree, not optsing's descriptor form)."""
-    robot = five_bar(gravity=weight)
+    robot = robot()
+    plan = PathTrajectory(path, PolynomialLaw((0, 0, 0, 1.25, -0.9375, 0.1875), 2.0, "quintic"),
+                          "quintic")
     mjcf = MjcfModel(robot.mjcf, robot)
     model, data = mjcf.model, mujoco.MjData(mjcf.model)
-    times = np.r_[np.linspace(0.1, 0.6, 4), np.linspace(1.4, 1.9, 4)]
+    grid = np.linspace(0.05, 1.95, 39)
+    det = np.abs([robot.det_A(plan(t), robot.inverse_kinematics(plan(t))) for t in grid])
+    times = grid[det > 0.2 * det.max()][::3]  # away from the locus
+    assert len(times) >= 4
     h = 1e-4
     taus, ours = [], []
     for t in times:
-        x, xd, xdd = (QUINTIC(t, k) for k in range(3))
-        assert abs(robot.det_A(x, robot.inverse_kinematics(x))) > 1e-3  # away from the locus
-        qpos, qvel = _mjcf_state(mjcf, robot, QUINTIC, t)
-        qacc = (_mjcf_state(mjcf, robot, QUINTIC, t + h)[1]
-                - _mjcf_state(mjcf, robot, QUINTIC, t - h)[1]) / (2 * h)
+        x, xd, xdd = (plan(t, k) for k in range(3))
+        qpos, qvel = _mjcf_state(mjcf, robot, plan, t)
+        qacc = (_mjcf_state(mjcf, robot, plan, t + h)[1]
+                - _mjcf_state(mjcf, robot, plan, t - h)[1]) / (2 * h)
         J = mjcf._jacobian(data, qpos)[:-robot.m]  # the closure's rows
         model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_EQUALITY)
         data.qpos[:], data.qvel[:], data.qacc[:] = qpos, qvel, qacc
@@ -65,21 +77,23 @@ def test_the_5r_mjcf_has_optsings_inverse_dynamics(weight):
     assert np.max(np.abs(taus - ours)) <= 1e-6 * np.max(np.abs(ours))
 
 
-@pytest.fixture(scope="module")
-def mujoco_runs(tmp_path_factory):
-    """``optsing simulate configs/five_bar_mujoco.yaml`` and the same in the built-in engine."""
+def _both_engines(folder: Path, name: str) -> dict:
+    """``optsing simulate configs/<name>.yaml`` in MuJoCo and in the built-in engine."""
     out = {}
     for engine in ("mujoco", "descriptor"):
-        folder = tmp_path_factory.mktemp(engine)
-        config = folder / "config.yaml"
-        config.write_text((ROOT / "configs" / "five_bar_mujoco.yaml").read_text()
-                          .replace("engine: mujoco", f"engine: {engine}")
-                          .replace("config: five_bar_min_time.yaml",
-                                   f"config: {ROOT / 'configs' / 'five_bar_min_time.yaml'}"))
-        assert main(["simulate", str(config), "--out", str(folder / "out")]) == 0
-        result = json.loads((folder / "out" / "result.json").read_text())
+        config = folder / f"{engine}.yaml"
+        text = (ROOT / "configs" / f"{name}.yaml").read_text()
+        text = re.sub(r"config: (\S+\.yaml)", lambda m: f"config: {ROOT / 'configs' / m.group(1)}", text)
+        config.write_text(text.replace("engine: mujoco", f"engine: {engine}"))
+        assert main(["simulate", str(config), "--out", str(folder / engine)]) == 0
+        result = json.loads((folder / engine / "result.json").read_text())
         out[engine] = result | {"by_name": {run["name"]: run for run in result["runs"]}}
     return out
+
+
+@pytest.fixture(scope="module")
+def mujoco_runs(tmp_path_factory):
+    return _both_engines(tmp_path_factory.mktemp("five_bar"), "five_bar_mujoco")
 
 
 def test_plans_cross_the_locus_in_mujoco(mujoco_runs):
@@ -102,6 +116,17 @@ def test_mujoco_and_the_built_in_engine_agree(mujoco_runs):
     assert masses == pytest.approx(ours["paper_method_pd_mass_errors"]["max_deviation"], rel=0.01)
     assert masses > 10 * theirs["paper_method_feedforward"]["max_deviation"]  # the masses matter
     assert {n: r["success"] for n, r in ours.items()} == {n: r["success"] for n, r in theirs.items()}
+
+
+def test_the_3rrr_crosses_in_both_engines_alike(tmp_path):
+    runs = _both_engines(tmp_path, "three_rrr_mujoco")
+    ours, theirs = runs["descriptor"]["by_name"], runs["mujoco"]["by_name"]
+    for name, run in theirs.items():
+        assert run["success"] and ours[name]["success"] and run["max_deviation"] < 1e-5
+        assert run["closure_gap"] < 1e-9
+    # Sub-micrometre deviations (the plans' own discretisation): the same to 10 %.
+    assert theirs["minimum_time_feedforward"]["max_deviation"] == pytest.approx(
+        ours["minimum_time_feedforward"]["max_deviation"], rel=0.1)
 
 
 def test_the_plants_mjcf_has_the_plants_masses():

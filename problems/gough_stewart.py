@@ -26,11 +26,12 @@ from dataclasses import asdict, dataclass
 import casadi as ca
 import numpy as np
 
-from optsing import Mechanism, RigidBody, WorkingMode
+from optsing import Mechanism, MjcfDescription, PlatformReading, RigidBody, WorkingMode
 
 from ._parameters import checked_parameters
 
-__all__ = ["GoughStewartParameters", "gough_stewart", "joint_points", "plucker_lines"]
+__all__ = ["GoughStewartParameters", "gough_stewart", "gough_stewart_mjcf", "joint_points",
+           "plucker_lines"]
 
 
 @dataclass(frozen=True)
@@ -160,4 +161,65 @@ def gough_stewart(**parameters: float) -> Mechanism:
         parameters=asdict(p),
         skeleton=lambda x, q: [[A[i], B] for i, B in enumerate(platform_joints(x)[0])]
         + [[*platform_joints(x)[0], platform_joints(x)[0][0]]],
+        mjcf=gough_stewart_mjcf(p),
     )
+
+
+#: A leg's inertia about its own axis in MJCF, kg·m²: optsing neglects it (zero), MuJoCo
+#: wants it positive; the U joint turns a leg about its axis only by the small twist of
+#: its two hinges, so this leaves the dynamics unchanged to about 1e-9.
+_AXIAL_INERTIA = 1e-9
+
+
+def gough_stewart_mjcf(p: GoughStewartParameters = GoughStewartParameters()) -> MjcfDescription:
+    """The 6-UPS as MJCF: the platform a free body; per leg a cylinder on a U joint at
+    ``a_i`` (two hinges, about x then y) carrying the piston rod on the actuated slide
+    along its axis (z), whose end is closed onto the platform's ``b_i`` by an equality
+    ``connect`` (the S joint); a motor on each slide; gravity along −z; contacts off. A
+    slide's position is the leg length ``q_i`` (the rod's frame sits at its platform end).
+    """
+    a, b = joint_points(p)
+
+    def f(v):
+        return repr(float(v))
+
+    legs, closures, sites = [], [], []
+    for i in range(6):
+        legs.append(
+            f'<body name="cylinder{i + 1}" pos="{f(a[i, 0])} {f(a[i, 1])} {f(a[i, 2])}">'
+            f'<joint name="u{i + 1}x" type="hinge" axis="1 0 0"/>'
+            f'<joint name="u{i + 1}y" type="hinge" axis="0 1 0"/>'
+            f'<inertial pos="0 0 {f(p.c_cylinder)}" mass="{f(p.m_cylinder)}" '
+            f'diaginertia="{f(p.I_cylinder)} {f(p.I_cylinder)} {f(_AXIAL_INERTIA)}"/>'
+            f'<body name="rod{i + 1}"><joint name="q{i + 1}" type="slide" axis="0 0 1"/>'
+            f'<inertial pos="0 0 {f(-p.c_rod)}" mass="{f(p.m_rod)}" '
+            f'diaginertia="{f(p.I_rod)} {f(p.I_rod)} {f(_AXIAL_INERTIA)}"/>'
+            f'<site name="rod_end{i + 1}"/></body></body>')
+        sites.append(f'<site name="b{i + 1}" pos="{f(b[i, 0])} {f(b[i, 1])} {f(b[i, 2])}"/>')
+        closures.append(f'<connect site1="b{i + 1}" site2="rod_end{i + 1}" solref="0.0002 1" '
+                        f'solimp="0.9999 0.9999 0.001"/>')
+    motors = "".join(f'<motor name="q{i + 1}" joint="q{i + 1}"/>' for i in range(6))
+    xml = f"""<mujoco model="gough_stewart">
+  <compiler angle="radian"/>
+  <option timestep="1e-4" integrator="RK4" gravity="0 0 {f(-p.gravity)}">
+    <flag contact="disable"/>
+  </option>
+  <worldbody>
+    <body name="platform">
+      <freejoint name="platform"/>
+      <inertial pos="0 0 0" mass="{f(p.m_platform)}"
+                diaginertia="{f(p.I_platform_xx)} {f(p.I_platform_xx)} {f(p.I_platform_zz)}"/>
+      <site name="P"/>
+      {"".join(sites)}
+    </body>
+    {"".join(legs)}
+  </worldbody>
+  <equality>
+    {"".join(closures)}
+  </equality>
+  <actuator>{motors}</actuator>
+</mujoco>
+"""
+    return MjcfDescription(xml, tuple(f"q{i + 1}" for i in range(6)), (
+        *(PlatformReading("position", "P", k) for k in range(3)),
+        *(PlatformReading("rpy", "platform", k) for k in range(3))))

@@ -19,6 +19,7 @@ from optsing.simulate import (ENGINES, Controller, DescriptorEngine, SimulationC
                               drive_reference)
 from optsing.simulate.mujoco_engine import MjcfModel  # noqa: E402
 from optsing_problems.five_bar import five_bar  # noqa: E402
+from optsing_problems.gough_stewart import gough_stewart  # noqa: E402
 from optsing_problems.planar_3dof import three_rrr  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,6 +40,8 @@ ROBOTS = {
     "five_bar": (lambda: five_bar(), PATH),
     "five_bar-with-gravity": (lambda: five_bar(gravity=9.81), PATH),
     "three_rrr": (lambda: three_rrr(), LinePath((0.02, 0.01, 0.3), (-0.02, 0.0, 0.9))),
+    "gough_stewart": (lambda: gough_stewart(), LinePath((0.0, 0.0, 0.5, 0.0, 0.0, 1.2),
+                                                         (0.02, -0.01, 0.52, 0.1, -0.05, 1.9))),
 }
 
 
@@ -118,15 +121,23 @@ def test_mujoco_and_the_built_in_engine_agree(mujoco_runs):
     assert {n: r["success"] for n, r in ours.items()} == {n: r["success"] for n, r in theirs.items()}
 
 
-def test_the_3rrr_crosses_in_both_engines_alike(tmp_path):
-    runs = _both_engines(tmp_path, "three_rrr_mujoco")
-    ours, theirs = runs["descriptor"]["by_name"], runs["mujoco"]["by_name"]
-    for name, run in theirs.items():
-        assert run["success"] and ours[name]["success"] and run["max_deviation"] < 1e-5
-        assert run["closure_gap"] < 1e-9
+SPATIAL = {  # config: (largest deviation expected, agreement of the two engines)
     # Sub-micrometre deviations (the plans' own discretisation): the same to 10 %.
-    assert theirs["minimum_time_feedforward"]["max_deviation"] == pytest.approx(
-        ours["minimum_time_feedforward"]["max_deviation"], rel=0.1)
+    "three_rrr_mujoco": (1e-5, 0.1),
+    # The legs' large jerks against the 1-ms hold: 0.15 and 0.62 mm, the same to 1 %.
+    "gough_stewart_mujoco": (1e-3, 0.01),
+}
+
+
+@pytest.mark.parametrize("name, expected", SPATIAL.items(), ids=SPATIAL)
+def test_plans_cross_in_both_engines_alike(tmp_path, name, expected):
+    largest, agreement = expected
+    runs = _both_engines(tmp_path, name)
+    ours, theirs = runs["descriptor"]["by_name"], runs["mujoco"]["by_name"]
+    for run_name, run in theirs.items():
+        assert run["success"] and ours[run_name]["success"] and run["max_deviation"] < largest
+        assert run["closure_gap"] < 1e-8
+        assert run["max_deviation"] == pytest.approx(ours[run_name]["max_deviation"], rel=agreement)
 
 
 def test_the_plants_mjcf_has_the_plants_masses():

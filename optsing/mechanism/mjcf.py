@@ -21,16 +21,18 @@ class PlatformReading:
 
     Attributes
     ----------
-    kind : {"position", "angle"}
+    kind : {"position", "angle", "rpy"}
         ``"position"``: a component of a site's world position; ``"angle"``: the rotation
-        of a body about a world axis (a planar platform's angle; continuous along a run).
+        of a body about a world axis (a planar platform's angle); ``"rpy"``: a body's
+        roll, pitch or yaw, ``R = R_z(yaw) R_y(pitch) R_x(roll)``. Angles are continuous
+        along a run.
     name : str
-        The site (position) or the body (angle).
+        The site (position) or the body (angles).
     axis : int
-        0, 1, 2 for x, y, z.
+        0, 1, 2: x, y, z (position, angle); roll, pitch, yaw (rpy).
     """
 
-    kind: Literal["position", "angle"]
+    kind: Literal["position", "angle", "rpy"]
     name: str
     axis: int
 

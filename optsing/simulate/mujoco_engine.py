@@ -90,19 +90,32 @@ class MjcfModel:
         for kind, index, axis in self.readings:
             if kind == "position":
                 values.append(data.site_xpos[index, axis])
-            else:
+            elif kind == "angle":
                 R = data.xmat[index].reshape(3, 3)
                 i, j = [(1, 2), (2, 0), (0, 1)][axis]
                 values.append(np.arctan2(R[j, i], R[i, i]))
+            else:
+                values.append(_roll_pitch_yaw(data.xmat[index].reshape(3, 3))[axis])
         return np.array(values)
 
+    def _rate_map(self, data, kind: str, index: int) -> np.ndarray:
+        """The matrix from a body's angular velocity (world) to its readings' rates."""
+        if kind != "rpy":
+            return np.eye(3)
+        _, pitch, yaw = _roll_pitch_yaw(data.xmat[index].reshape(3, 3))
+        cb, sb, cg, sg = np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
+        # ω = E (roll˙, pitch˙, yaw˙), E's columns R_z R_y e_x, R_z e_y, e_z.
+        E = np.array([[cg * cb, -sg, 0.0], [sg * cb, cg, 0.0], [-sb, 0.0, 1.0]])
+        return np.linalg.inv(E)
+
     def platform_rate(self, data) -> np.ndarray:
-        """The rates of the platform coordinates."""
+        """The rates of the platform coordinates (velocities computed)."""
         rates, velocity = [], np.zeros(6)
         for kind, index, axis in self.readings:
             obj = mujoco.mjtObj.mjOBJ_SITE if kind == "position" else mujoco.mjtObj.mjOBJ_BODY
             mujoco.mj_objectVelocity(self.model, data, obj, index, velocity, 0)
-            rates.append(velocity[3 + axis] if kind == "position" else velocity[axis])
+            rates.append(velocity[3 + axis] if kind == "position"
+                         else (self._rate_map(data, kind, index) @ velocity[:3])[axis])
         return np.array(rates)
 
     def closure_residual(self, data) -> np.ndarray:
@@ -140,7 +153,7 @@ class MjcfModel:
                 platform.append(translation[axis].copy())
             else:
                 mujoco.mj_jacBody(model, data, None, rotation, index)
-                platform.append(rotation[axis].copy())
+                platform.append((self._rate_map(data, kind, index) @ rotation)[axis])
         return np.vstack([efc_J[rows], *platform])
 
     def start(self, data, mechanism: Mechanism, state: np.ndarray) -> float:
@@ -152,7 +165,7 @@ class MjcfModel:
         """
         m, n = mechanism.m, mechanism.n
         x, q, xd, qd = state[:m], state[m:m + n], state[m + n:2 * m + n], state[2 * m + n:]
-        angles = np.array([kind == "angle" for kind, _, _ in self.readings])
+        angles = np.array([kind != "position" for kind, _, _ in self.readings])
         qpos = self.model.qpos0.copy()
         passive = (np.ravel(mechanism.passive_joint_values(x, q))
                    if mechanism.passive_joint_names else ())
@@ -188,6 +201,12 @@ class MjcfModel:
         return gap
 
 
+def _roll_pitch_yaw(R: np.ndarray) -> np.ndarray:
+    """``(roll, pitch, yaw)`` of ``R = R_z(yaw) R_y(pitch) R_x(roll)``."""
+    return np.array([np.arctan2(R[2, 1], R[2, 2]), -np.arcsin(np.clip(R[2, 0], -1.0, 1.0)),
+                     np.arctan2(R[1, 0], R[0, 0])])
+
+
 def _wrapped(angle: np.ndarray) -> np.ndarray:
     return (angle + np.pi) % (2 * np.pi) - np.pi
 
@@ -221,7 +240,7 @@ class MujocoEngine:
         data.time = float(t[0])
         gap = mjcf.start(data, plant, reference.state)
         m = plant.m
-        angles = np.array([kind == "angle" for kind, _, _ in mjcf.readings])
+        angles = np.array([kind != "position" for kind, _, _ in mjcf.readings])
         states = [reference.state]
         applied = np.zeros((len(t) - 1, plant.n))
         for k in range(len(t) - 1):

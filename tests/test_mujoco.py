@@ -201,12 +201,72 @@ def test_a_bad_mjcf_or_mapping_is_one_line_exit_2(tmp_path, capsys, options, mes
 
 
 def test_a_mechanism_without_mjcf_is_refused_by_the_mujoco_engine():
-    robot = five_bar()
-    bare = dataclasses.replace(robot.mjcf)  # the description is data: a copy is the same
-    assert bare == robot.mjcf
-    robot.mjcf = None
     from optsing.errors import InputError
 
+    robot = five_bar()
+    robot.mjcf = None
     with pytest.raises(InputError, match=r"engine mujoco: 'five_bar\[rigid_bodies\]' has no MJCF"):
         ENGINES["mujoco"]().run(SimulationCase(QUINTIC, robot, duration=0.01))
     assert DescriptorEngine().run(SimulationCase(QUINTIC, robot, duration=0.01)).engine == "descriptor"
+
+
+def test_mujocos_rates_are_the_plans():
+    """The recorded ẋ (MuJoCo's site velocity) follows the plan's as closely as x does."""
+    robot = five_bar()
+    plan = PathTrajectory(PATH, paper_method_law(robot, PATH, 2.0, 1.0, 1.0).law, "pm")
+    result = ENGINES["mujoco"]().run(SimulationCase(plan, robot, duration=1.5))
+    planned = np.array([plan(t, 1) for t in result.t])
+    assert np.max(np.abs(result.xd - planned)) < 1e-5 * np.max(np.abs(planned))
+
+
+def test_an_unstable_mujoco_run_fails_in_one_line():
+    from optsing.simulate import Perturbation, SimulationFailure
+
+    robot = five_bar()
+    case = SimulationCase(QUINTIC, robot, perturbation=Perturbation(torque_noise=1e9), duration=0.2)
+    with pytest.raises(SimulationFailure, match=r"MuJoCo's integration became unstable at t = "):
+        ENGINES["mujoco"]().run(case)
+
+
+MAPPINGS = {  # XML edits that MuJoCo accepts but that are not optsing's model
+    "position-servo": ('<motor name="q1" joint="q1"/>', '<position name="q1" joint="q1" kp="10"/>',
+                       r"'q1' must be a plain motor"),
+    "gear-2": ('<motor name="q1" joint="q1"/>', '<motor name="q1" joint="q1" gear="2"/>',
+               r"'q1' must be a plain motor"),
+    "clipped": ('<motor name="q1" joint="q1"/>', '<motor name="q1" joint="q1" ctrlrange="-1 1"/>',
+                r"'q1' must be a plain motor"),
+    "extra-actuator": ('<motor name="q2" joint="q2"/>',
+                       '<motor name="q2" joint="q2"/><motor name="e" joint="elbow_B"/>',
+                       r"3 actuators in the MJCF, 'five_bar\[rigid_bodies\]' has 2"),
+    "open-loop": ('<connect site1', '<connect active="false" site1', r"an equality constraint is inactive"),
+    "damped": ('<joint name="elbow_B" type="hinge" axis="0 0 1"/>',
+               '<joint name="elbow_B" type="hinge" axis="0 0 1" damping="0.1"/>', r"damping"),
+}
+
+
+@pytest.mark.parametrize("old, new, message", MAPPINGS.values(), ids=MAPPINGS)
+def test_an_mjcf_that_is_not_the_mechanism_is_refused(old, new, message):
+    from optsing.errors import InputError
+
+    robot = five_bar()
+    assert old in robot.mjcf.xml
+    with pytest.raises(InputError, match=message):
+        MjcfModel(dataclasses.replace(robot.mjcf, xml=robot.mjcf.xml.replace(old, new)), robot)
+
+
+def test_a_body_without_joints_may_be_massless():
+    """A frame that only carries sites (no joint of its own) is lumped by MuJoCo: allowed."""
+    robot = five_bar()
+    xml = robot.mjcf.xml.replace('<site name="C" ', '<body name="tip"><site name="C_tip"/></body><site name="C" ')
+    mjcf = MjcfModel(dataclasses.replace(robot.mjcf, xml=xml), robot)
+    assert mjcf.model.nbody == 6
+
+
+def test_a_platform_reading_is_checked_when_declared():
+    from optsing import PlatformReading
+    from optsing.errors import MechanismDeclarationError
+
+    with pytest.raises(MechanismDeclarationError, match="axis 3 is not 0, 1 or 2"):
+        PlatformReading("position", "C", 3)
+    with pytest.raises(MechanismDeclarationError, match="kind 'orientation'"):
+        PlatformReading("orientation", "platform", 0)

@@ -230,6 +230,17 @@ def test_bad_study_is_one_line_exit_2_and_runs_nothing(tmp_path, capsys, monkeyp
     assert not out.exists()
 
 
+def test_a_planned_law_is_refused_in_a_study(tmp_path, capsys):
+    """Its solve config is another file, which the workers would not have."""
+    base = str(Path(__file__).resolve().parents[1] / "configs" / "five_bar_mujoco.yaml")
+    study = _study(tmp_path, command="simulate", base=base,
+                   axes=[{"field": "tolerance", "values": [1e-3, 2e-3]}], collect={})
+    code = main(["study", str(study), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1
+    assert "runs.0.plan: a planned law names another config file" in err, err
+
+
 def test_an_unanswering_scheduler_is_a_bad_argument(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(study_run, "CONNECT_TIMEOUT", 1.0)
     code = main(["study", str(_study(tmp_path)), "--out", str(tmp_path / "out"),

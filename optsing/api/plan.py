@@ -536,12 +536,12 @@ class PlanRequest:
 
         Raises
         ------
-        InputError
+        InfeasibleError
             The plan failed (infeasible, the solver, the certificate): named.
         """
         report = (solve_free_path if self.free_path else solve)(**self.arguments)
         if not report.success:
-            raise InputError(f"{self.name}: the plan failed: {report.reason}")
+            raise InfeasibleError(f"{self.name}: the plan failed: {report.reason}")
         trajectory = report.result.trajectory
         if dataclasses.is_dataclass(trajectory) and hasattr(trajectory, "name"):
             trajectory = dataclasses.replace(trajectory, name=self.name)

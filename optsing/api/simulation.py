@@ -145,8 +145,9 @@ def _simulate_run(engine: Engine, mechanism: Mechanism, run: SimulationRun, tole
                   results: dict, entries: list) -> None:
     """One scenario: its result into ``results`` and its metrics into ``entries``."""
     file_stem(run.name)
-    requested = isinstance(run.plan, (PaperMethodRequest, PlanRequest))
-    plan = run.plan.resolve(mechanism)[0] if requested else run.plan
+    plan, notes = run.plan, {}
+    if isinstance(run.plan, (PaperMethodRequest, PlanRequest)):
+        plan, notes = run.plan.resolve(mechanism)
     try:
         result = engine.run(SimulationCase(
             plan, run.plant or mechanism, model=mechanism, controller=run.controller,
@@ -156,5 +157,5 @@ def _simulate_run(engine: Engine, mechanism: Mechanism, run: SimulationRun, tole
     except SimulationFailure as exc:
         raise SimulationFailure(f"{run.name}: {exc}") from None
     results[run.name] = result
-    entries.append({"name": run.name, "plan": getattr(plan, "name", ""),
+    entries.append({"name": run.name, "plan": getattr(plan, "name", ""), "plan_notes": notes,
                     "passive": run.passive, "csv": f"{run.name}.csv", **result.metrics()})

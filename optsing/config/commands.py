@@ -271,7 +271,12 @@ class PlannedLawSpec(_Spec):
             solve_config = load_config(base_dir / self.config, SolveConfig)
         except ConfigError as exc:
             raise ConfigError(f"{field}.config: {exc}") from None
-        if solve_config.mechanism != mechanism or solve_config.path != path:
+        def same(spec: MechanismSpec, folder: Path) -> tuple:  # a file by where it is
+            source = spec.name if spec.file is None else str((folder / spec.file).resolve())
+            return source, spec.factory, spec.options
+
+        if (same(solve_config.mechanism, solve_config.base_dir) != same(mechanism, base_dir)
+                or solve_config.path != path):
             raise ConfigError(f"{field}.config: {self.config} plans for another mechanism or "
                               "path than this config's")
         arguments = {**solve_config.build(), "workspace": None}

@@ -4,13 +4,15 @@ optsing's coordinates are the platform's ``x`` and the actuated joints' ``q``; a
 has a tree of joints with the loops closed by equality constraints. The mapping names the
 MJCF actuators that drive optsing's joints (in the order of ``joint_coordinates``; each
 actuator's joint is that joint), and where each platform coordinate is read. Nothing here
-imports MuJoCo (the engine does: ``optsing.simulate.mujoco``).
+imports MuJoCo (the engine does: ``optsing.simulate.mujoco_engine``).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Literal
+
+from ..errors import MechanismDeclarationError
 
 __all__ = ["PlatformReading", "MjcfDescription"]
 
@@ -35,6 +37,13 @@ class PlatformReading:
     kind: Literal["position", "angle", "rpy"]
     name: str
     axis: int
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("position", "angle", "rpy"):
+            raise MechanismDeclarationError(f"PlatformReading: kind {self.kind!r} is not "
+                                            "'position', 'angle' or 'rpy'")
+        if self.axis not in (0, 1, 2):
+            raise MechanismDeclarationError(f"PlatformReading: axis {self.axis!r} is not 0, 1 or 2")
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from typing import Callable
 
+from ..errors import InputError
+
 from .common import (Controller, DriveReference, Engine, Perturbation, SimulationCase,
                      SimulationFailure, SimulationResult, drive_reference, feedforward_torque,
                      finish)
@@ -22,8 +24,12 @@ __all__ = ["Controller", "Perturbation", "SimulationResult", "SimulationFailure"
 
 
 def _mujoco_engine() -> Engine:
-    from .mujoco_engine import MujocoEngine  # MuJoCo is imported only for a MuJoCo run
-
+    try:
+        from .mujoco_engine import MujocoEngine  # MuJoCo is imported only for a MuJoCo run
+    except ModuleNotFoundError as exc:
+        if exc.name != "mujoco":
+            raise
+        raise InputError("engine: mujoco needs the mujoco package: pip install 'optsing[mujoco]'") from None
     return MujocoEngine()
 
 

@@ -321,7 +321,7 @@ def finish(case: "SimulationCase", reference: DriveReference, states: np.ndarray
         energy_error = float(np.max(np.abs(E - E[0])) / max(kinetic.max(), 1e-300))
     planned_sign = np.sign(model.det_A(reference.x[-1], reference.q[-1]))
     final_mode = bool(planned_sign == np.sign(plant.det_A(x[-1], q[-1])))
-    tolerance = None if case.passive else case.tolerance
+    tolerance = case.tolerance
     success = None if tolerance is None else bool(final_mode and deviation.max() <= tolerance)
     return SimulationResult(
         t=reference.t, x=x, q=q, xd=xd, qd=qd, x_planned=reference.x, tau_applied=applied,

@@ -21,12 +21,15 @@ import numpy as np
 
 from ..errors import InputError
 from ..mechanism import Mechanism, MjcfDescription
-from .common import SimulationCase, SimulationResult, drive_reference, finish
+from .common import SimulationCase, SimulationFailure, SimulationResult, drive_reference, finish
 
 __all__ = ["MujocoEngine", "MjcfModel"]
 
 #: The start state is solved to this closure and platform residual (m, rad).
 START_TOLERANCE = 1e-11
+#: MuJoCo's warnings that it reset an unstable simulation.
+_UNSTABLE = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS),
+             int(mujoco.mjtWarning.mjWARN_BADQVEL)]
 
 
 class MjcfModel:
@@ -52,6 +55,9 @@ class MjcfModel:
         if len(description.platform) != mechanism.m:
             raise InputError(f"mjcf.platform: {len(description.platform)} readings given, "
                              f"{mechanism.name!r} has {mechanism.m} platform coordinates")
+        if model.nu != mechanism.n:
+            raise InputError(f"mjcf: {model.nu} actuators in the MJCF, {mechanism.name!r} has "
+                             f"{mechanism.n} actuated joints (one motor each, nothing else)")
         self.actuators, joints = [], []
         for name in description.actuators:
             index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
@@ -62,8 +68,27 @@ class MjcfModel:
                     or int(model.jnt_type[joint]) not in (int(mujoco.mjtJoint.mjJNT_HINGE),
                                                           int(mujoco.mjtJoint.mjJNT_SLIDE))):
                 raise InputError(f"mjcf.actuators: {name!r} does not drive a hinge or slide joint")
+            motor = (int(model.actuator_gaintype[index]) == int(mujoco.mjtGain.mjGAIN_FIXED)
+                     and int(model.actuator_biastype[index]) == int(mujoco.mjtBias.mjBIAS_NONE)
+                     and model.actuator_gainprm[index, 0] * model.actuator_gear[index, 0] == 1.0
+                     and not model.actuator_ctrllimited[index]
+                     and not model.actuator_forcelimited[index])
+            if not motor:
+                raise InputError(f"mjcf.actuators: {name!r} must be a plain motor (gain and gear 1, "
+                                 "no bias, no ctrl or force range: the torque is optsing's)")
             self.actuators.append(index)
             joints.append(joint)
+        if len(set(joints)) != len(joints):
+            raise InputError("mjcf.actuators: two actuators drive the same joint")
+        if not np.all(model.eq_active0):
+            raise InputError("mjcf: an equality constraint is inactive (every loop closure must act)")
+        if np.any(model.dof_damping) or np.any(model.dof_armature) or np.any(model.dof_frictionloss):
+            raise InputError("mjcf: joint damping, armature or friction loss is not in optsing's model")
+        if np.any(model.jnt_limited):
+            raise InputError("mjcf: joint limits are not in optsing's model (check ranges with "
+                             "its joint limits instead)")
+        if model.ngeom and not model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_CONTACT):
+            raise InputError("mjcf: contacts must be disabled (<flag contact=\"disable\"/>)")
         self.qpos_of_joints = np.array([model.jnt_qposadr[j] for j in joints])
         self.dof_of_joints = np.array([model.jnt_dofadr[j] for j in joints])
         self.free_dofs = np.setdiff1d(np.arange(model.nv), self.dof_of_joints)
@@ -75,8 +100,9 @@ class MjcfModel:
                 what = "site" if reading.kind == "position" else "body"
                 raise InputError(f"mjcf.platform.{k}: no {what} {reading.name!r} in the MJCF")
             self.readings.append((reading.kind, index, reading.axis))
-        for body in range(1, model.nbody):
-            if model.body_mass[body] <= 0 or np.any(model.body_inertia[body] <= 0):
+        for body in range(1, model.nbody):  # MuJoCo lumps a massless body with no joint
+            if model.body_dofnum[body] and (model.body_mass[body] <= 0
+                                            or np.any(model.body_inertia[body] <= 0)):
                 name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body)
                 raise InputError(f"mjcf: body {name!r} moves with zero mass or inertia")
         self.passive_names = {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j): j
@@ -181,14 +207,16 @@ class MjcfModel:
                 break
             J = self._jacobian(data, qpos)
             step = np.zeros(self.model.nv)
+            if not np.all(np.isfinite(J)) or not np.all(np.isfinite(residual)):
+                break  # reported below
             step[free] = np.linalg.lstsq(J[:, free], -residual, rcond=None)[0]
             mujoco.mj_integratePos(self.model, qpos, step, 1.0)
         residual = self._residual(data, qpos, x, angles)
         gap = float(np.max(np.abs(residual), initial=0.0))
-        if gap > 1e3 * START_TOLERANCE:
+        if not gap <= 1e3 * START_TOLERANCE:  # NaN too
             raise InputError(f"mjcf: the loops do not close at the start pose with the platform "
                              f"at the plan's (residual {gap:.3g}): the MJCF's geometry is not "
-                             f"{mechanism.name!r}'s")
+                             f"that of {mechanism.name!r}")
         J = self._jacobian(data, qpos)
         known = np.zeros(self.model.nv)
         known[self.dof_of_joints] = qd
@@ -251,6 +279,10 @@ class MujocoEngine:
                     applied[k] = tau
                 data.ctrl[mjcf.actuators] = tau
                 mujoco.mj_step(model, data)
+            if any(data.warning[w].number for w in _UNSTABLE):
+                raise SimulationFailure(f"MuJoCo's integration became unstable at t = "
+                                        f"{data.time:.6g} s (it reset the state): a torque it "
+                                        "cannot follow, or a Type-1 singularity of the plant")
             mujoco.mj_forward(model, data)  # positions and velocities of the new state
             x = mjcf.platform(data)
             x[angles] = states[-1][:m][angles] + _wrapped(x[angles] - states[-1][:m][angles])

@@ -321,6 +321,12 @@ def prepare_cases(spec: StudySpec, study_dir: Path) -> list[Case]:
                 raise ConfigError(f"axes.{k}.field: {exc}") from None
         where = f"case {index} ({', '.join(f'{k} = {v!r}' for k, v in values.items())})"
         validate_config(config, model, base_dir, where)
+        for k, run in enumerate(config.get("runs") or []):
+            if isinstance(run, dict) and isinstance(run.get("plan"), dict) \
+                    and run["plan"].get("kind") == "planned":
+                raise ConfigError(f"{where}: runs.{k}.plan: a planned law names another config "
+                                  "file, which a study does not ship to its workers; plan "
+                                  "in the study (command: solve) or give the law itself")
         files, origins = _shipped(config, base_dir)
         cases.append(Case(index, values, spec.command, config, files, origins))
     seen: dict[str, int] = {}

@@ -53,6 +53,8 @@ import numpy as np
 from optsing import (InputError, Mechanism, MjcfDescription, PlanarRigidBody, PlatformReading,
                      PointMass, WorkingMode)
 
+from ._parameters import mjcf_closure, mjcf_document
+
 __all__ = ["FiveBarParameters", "FiveBarModel", "five_bar", "five_bar_mjcf", "point_mass_split",
            "PAPER_PATH"]
 
@@ -278,24 +280,9 @@ def five_bar_mjcf(p: FiveBarParameters = FiveBarParameters()) -> MjcfDescription
     right = link("ED", "q2", (p.a, 0.0), p.L4, p.r4, p.m4, p.I4, inside=link(
         "DC", "elbow_D", (p.L4, 0.0), p.L3, p.r3, p.m3, p.I3,
         site=f'<site name="C_of_DC" pos="{p.L3!r} 0 0"/>'))
-    xml = f"""<mujoco model="five_bar">
-  <compiler angle="radian"/>
-  <option timestep="1e-4" integrator="RK4" gravity="0 {-p.gravity!r} 0">
-    <flag contact="disable"/>
-  </option>
-  <worldbody>
-    {left}
-    {right}
-  </worldbody>
-  <equality>
-    <connect site1="C" site2="C_of_DC" solref="0.0002 1" solimp="0.9999 0.9999 0.001"/>
-  </equality>
-  <actuator>
-    <motor name="q1" joint="q1"/>
-    <motor name="q2" joint="q2"/>
-  </actuator>
-</mujoco>
-"""
+    xml = mjcf_document("five_bar", (0.0, -p.gravity, 0.0), left + right,
+                        mjcf_closure("C", "C_of_DC"),
+                        '<motor name="q1" joint="q1"/><motor name="q2" joint="q2"/>')
     return MjcfDescription(xml, ("q1", "q2"), (PlatformReading("position", "C", 0),
                                                PlatformReading("position", "C", 1)))
 

@@ -28,7 +28,7 @@ import numpy as np
 
 from optsing import Mechanism, MjcfDescription, PlatformReading, RigidBody, WorkingMode
 
-from ._parameters import checked_parameters
+from ._parameters import checked_parameters, mjcf_closure, mjcf_document, mjcf_number
 
 __all__ = ["GoughStewartParameters", "gough_stewart", "gough_stewart_mjcf", "joint_points",
            "plucker_lines"]
@@ -180,9 +180,7 @@ def gough_stewart_mjcf(p: GoughStewartParameters = GoughStewartParameters()) -> 
     """
     a, b = joint_points(p)
 
-    def f(v):
-        return repr(float(v))
-
+    f = mjcf_number
     legs, closures, sites = [], [], []
     for i in range(6):
         legs.append(
@@ -196,30 +194,13 @@ def gough_stewart_mjcf(p: GoughStewartParameters = GoughStewartParameters()) -> 
             f'diaginertia="{f(p.I_rod)} {f(p.I_rod)} {f(_AXIAL_INERTIA)}"/>'
             f'<site name="rod_end{i + 1}"/></body></body>')
         sites.append(f'<site name="b{i + 1}" pos="{f(b[i, 0])} {f(b[i, 1])} {f(b[i, 2])}"/>')
-        closures.append(f'<connect site1="b{i + 1}" site2="rod_end{i + 1}" solref="0.0002 1" '
-                        f'solimp="0.9999 0.9999 0.001"/>')
+        closures.append(mjcf_closure(f"b{i + 1}", f"rod_end{i + 1}"))
     motors = "".join(f'<motor name="q{i + 1}" joint="q{i + 1}"/>' for i in range(6))
-    xml = f"""<mujoco model="gough_stewart">
-  <compiler angle="radian"/>
-  <option timestep="1e-4" integrator="RK4" gravity="0 0 {f(-p.gravity)}">
-    <flag contact="disable"/>
-  </option>
-  <worldbody>
-    <body name="platform">
-      <freejoint name="platform"/>
-      <inertial pos="0 0 0" mass="{f(p.m_platform)}"
-                diaginertia="{f(p.I_platform_xx)} {f(p.I_platform_xx)} {f(p.I_platform_zz)}"/>
-      <site name="P"/>
-      {"".join(sites)}
-    </body>
-    {"".join(legs)}
-  </worldbody>
-  <equality>
-    {"".join(closures)}
-  </equality>
-  <actuator>{motors}</actuator>
-</mujoco>
-"""
+    platform = (f'<body name="platform"><freejoint name="platform"/>'
+                f'<inertial pos="0 0 0" mass="{f(p.m_platform)}" diaginertia="{f(p.I_platform_xx)} '
+                f'{f(p.I_platform_xx)} {f(p.I_platform_zz)}"/><site name="P"/>{"".join(sites)}</body>')
+    xml = mjcf_document("gough_stewart", (0.0, 0.0, -p.gravity), platform + "".join(legs),
+                        "".join(closures), motors)
     return MjcfDescription(xml, tuple(f"q{i + 1}" for i in range(6)), (
         *(PlatformReading("position", "P", k) for k in range(3)),
         *(PlatformReading("rpy", "platform", k) for k in range(3))))

@@ -28,7 +28,7 @@ import numpy as np
 
 from optsing import Mechanism, MjcfDescription, PlanarRigidBody, PlatformReading, WorkingMode
 
-from ._parameters import checked_parameters
+from ._parameters import checked_parameters, mjcf_closure, mjcf_document, mjcf_number
 
 __all__ = ["ThreeRPRParameters", "ThreeRRRParameters", "three_rpr", "three_rrr",
            "three_rrr_mjcf", "base_points", "platform_points", "leg_lines"]
@@ -211,40 +211,22 @@ def three_rrr_mjcf(p: ThreeRRRParameters = ThreeRRRParameters()) -> MjcfDescript
     legs, closures = [], []
     for i, (a, angle) in enumerate(zip(base_points(p.R_b), ANGLES), start=1):
         legs.append(
-            f'<body name="proximal{i}" pos="{float(a[0])!r} {float(a[1])!r} 0">'
+            f'<body name="proximal{i}" pos="{mjcf_number(a[0])} {mjcf_number(a[1])} 0">'
             f'<joint name="q{i}" type="hinge" axis="0 0 1"/>{inertial(p.m_proximal, p.I_proximal, p.l1 / 2)}'
             f'<body name="distal{i}" pos="{p.l1!r} 0 0">'
             f'<joint name="elbow{i}" type="hinge" axis="0 0 1"/>{inertial(p.m_distal, p.I_distal, p.l2 / 2)}'
             f'<site name="B{i}_of_distal" pos="{p.l2!r} 0 0"/></body></body>')
-        closures.append(f'<connect site1="B{i}" site2="B{i}_of_distal" solref="0.0002 1" '
-                        f'solimp="0.9999 0.9999 0.001"/>')
-    joints = "".join(f'<site name="B{i}" pos="{float(p.R_p * np.cos(a))!r} '
-                     f'{float(p.R_p * np.sin(a))!r} 0"/>'
+        closures.append(mjcf_closure(f"B{i}", f"B{i}_of_distal"))
+    joints = "".join(f'<site name="B{i}" pos="{mjcf_number(p.R_p * np.cos(a))} '
+                     f'{mjcf_number(p.R_p * np.sin(a))} 0"/>'
                      for i, a in enumerate(ANGLES, start=1))
-    xml = f"""<mujoco model="three_rrr">
-  <compiler angle="radian"/>
-  <option timestep="1e-4" integrator="RK4" gravity="0 0 0">
-    <flag contact="disable"/>
-  </option>
-  <worldbody>
-    <body name="platform">
-      <joint name="x" type="slide" axis="1 0 0"/>
-      <joint name="y" type="slide" axis="0 1 0"/>
-      <joint name="phi" type="hinge" axis="0 0 1"/>
-      {inertial(p.m_platform, p.I_platform)}
-      <site name="P"/>
-      {joints}
-    </body>
-    {"".join(legs)}
-  </worldbody>
-  <equality>
-    {"".join(closures)}
-  </equality>
-  <actuator>
-    <motor name="q1" joint="q1"/><motor name="q2" joint="q2"/><motor name="q3" joint="q3"/>
-  </actuator>
-</mujoco>
-"""
+    platform = (f'<body name="platform"><joint name="x" type="slide" axis="1 0 0"/>'
+                f'<joint name="y" type="slide" axis="0 1 0"/>'
+                f'<joint name="phi" type="hinge" axis="0 0 1"/>'
+                f'{inertial(p.m_platform, p.I_platform)}<site name="P"/>{joints}</body>')
+    motors = "".join(f'<motor name="q{i}" joint="q{i}"/>' for i in (1, 2, 3))
+    xml = mjcf_document("three_rrr", (0.0, 0.0, 0.0), platform + "".join(legs),
+                        "".join(closures), motors)
     return MjcfDescription(xml, ("q1", "q2", "q3"), (
         PlatformReading("position", "P", 0), PlatformReading("position", "P", 1),
         PlatformReading("angle", "platform", 2)))

@@ -141,7 +141,8 @@ def _reduced(function: ca.Function) -> ca.Function:
 
 
 def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
-             budget: float | None = None, derivatives: bool = True) -> tuple[ca.Function, CompileRecord]:
+             budget: float | None = None, derivatives: bool = True,
+             finite_differences: bool = False) -> tuple[ca.Function, CompileRecord]:
     """``function`` compiled (from the cache when it is there), or interpreted.
 
     Parameters
@@ -156,6 +157,10 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
     derivatives : bool, optional
         Also generate the derivatives an NLP asks for; False for a Function that is only
         evaluated (re-timing coefficients): quicker to build, not differentiable.
+    finite_differences : bool, optional
+        With ``derivatives=False``: the compiled Function answers a derivative by finite
+        differences (for a caller that asks for derivatives but seldom uses them, such as
+        an integrator with functional iteration).
 
     Returns
     -------
@@ -164,6 +169,7 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
     """
     name = function.name()
     folder = cache_folder() / "functions"
+    external = {"enable_fd": True} if finite_differences else {}
     started = time.perf_counter()
     graph = function.serialize()  # once: PAMINSA's node torque takes 44 ms
     limit = BUDGET if budget is None else budget
@@ -173,7 +179,7 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
         library = folder / f"{name}-{key}.so"
         if library.is_file():
             try:
-                return ca.external(name, str(library)), CompileRecord(
+                return ca.external(name, str(library), external), CompileRecord(
                     name, "hit", time.perf_counter() - started, key, flags=" ".join(option))
             except RuntimeError as exc:  # a damaged entry: build it again
                 logger.warning("cache entry %s unusable (%s): compiling again", library, exc)
@@ -213,7 +219,7 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
                                            key, f"compiler failed: {failure}")
         key = _key(graph, used, derivatives)
         os.replace(partial, folder / f"{name}-{key}.so")  # atomic: a concurrent build is whole too
-    return ca.external(name, str(folder / f"{name}-{key}.so")), CompileRecord(
+    return ca.external(name, str(folder / f"{name}-{key}.so"), external), CompileRecord(
         name, "miss", time.perf_counter() - started, key, reason, " ".join(used))
 
 

@@ -36,6 +36,7 @@ from typing import ClassVar
 import casadi as ca
 import numpy as np
 
+from ..compiled import compiled
 from ..mechanism import Mechanism
 from ..trajectory import Trajectory
 from .common import (Controller, Perturbation, SimulationCase, SimulationFailure, SimulationResult,
@@ -51,18 +52,24 @@ class _Plant:
 
     The references ``(τ_ff + noise, q_ref, q̇_ref)`` are piecewise constant over the
     controller periods (CasADi's integrator controls ``u``); the PD law and the
-    saturation act on the plant's state inside the DAE.
+    saturation act on the plant's state inside the DAE. The right-hand side is one SX
+    Function of the state, the controls and the parameters — the gains, the saturation and
+    the plant's inertial parameters θ (so that a plant with other masses is the same
+    Function) — compiled to C and cached when ``compile`` (CVODES spends most of a run in
+    it), interpreted otherwise.
     """
 
     def __init__(self, mechanism: Mechanism, grid: np.ndarray, baumgarte: float, tolerance: float,
-                 method: str = "adams"):
+                 method: str = "adams", compile: bool = True):
         m, n = mechanism.m, mechanism.n
         F = mechanism.functions
-        z, zd = ca.MX.sym("z", m + n), ca.MX.sym("zd", m + n)
+        S = ca.SX
+        z, zd, zdd = S.sym("z", m + n), S.sym("zd", m + n), S.sym("zdd", m + n)
         # Per period: τ_ff + noise, and the reference's q, q̇, q̈ and time at its start.
-        u = ca.MX.sym("u", 4 * n + 1)
-        p = ca.MX.sym("p", 3 * n)  # kp, kd, τ_max
-        t = ca.MX.sym("t")
+        u = S.sym("u", 4 * n + 1)
+        theta = S.sym("theta", len(mechanism.inertial_parameters))
+        p = S.sym("p", 3 * n)  # kp, kd, τ_max
+        t = S.sym("t")
         x, q, xd, qd = z[:m], z[m:], zd[:m], zd[m:]
         kp, kd, limit = p[:n], p[n : 2 * n], p[2 * n :]
         # The reference moves within the period (2nd order from its start), so that the
@@ -72,25 +79,33 @@ class _Plant:
         qd_ref = u[2 * n : 3 * n] + u[3 * n : 4 * n] * elapsed
         tau = u[:n] + kp * (q_ref - q) + kd * (qd_ref - qd)
         tau = ca.fmin(limit, ca.fmax(-limit, tau))
-        M = F.mass_matrix(x, q)
-        h = F.dynamic_bias(x, xd, q, qd)
+        # W = M z̈ + h, linear in z̈ and in θ: M and h from the wrench with θ as an input.
+        W = ca.vertcat(*F.inertial_wrench(x, xd, zdd[:m], q, qd, zdd[m:], theta))
+        M = ca.jacobian(W, zdd)
+        h = ca.substitute(W, zdd, S.zeros(m + n))
         G = F.constraint_jacobian(x, q)
         f = F.closure(x, q)
         c = F.closure_bias(x, xd, q, qd)
         a = b = baumgarte
         # The index-1 system solved for (z̈, λ): a KKT matrix that stays regular on the
         # Type-2 locus (G keeps full rank there).
-        kkt = ca.blockcat([[M, -G.T], [G, ca.MX.zeros(m, m)]])
-        rhs = ca.vertcat(ca.vertcat(ca.MX.zeros(m), tau) - h,
+        kkt = ca.blockcat([[M, -G.T], [G, S.zeros(m, m)]])
+        rhs = ca.vertcat(ca.vertcat(S.zeros(m), tau) - h,
                          -c - 2 * a * ca.mtimes(G, zd) - b**2 * f)
-        zdd = ca.solve(kkt, rhs)[: m + n]
-        ode = {"t": t, "x": ca.vertcat(z, zd), "p": p, "u": u, "ode": ca.vertcat(zd, zdd)}
+        ode = ca.vertcat(zd, ca.solve(kkt, rhs)[: m + n])
+        none = S(0, 1)
+        dae = ca.Function("plant_ode", [t, ca.vertcat(z, zd), none, ca.vertcat(p, theta), u],
+                          [ode, none, none, none], ca.dyn_in(), ca.dyn_out())
+        self.compilation = None
+        if compile:  # an integrator asks for a Jacobian at set-up; Adams never uses it
+            dae, self.compilation = compiled(dae, derivatives=False, finite_differences=True)
         options = {"abstol": tolerance, "reltol": tolerance, "max_num_steps": 200000,
                    "disable_internal_warnings": True}
         if method == "adams":  # cheap restarts at every controller period (module doc)
             options.update(linear_multistep_method="adams", nonlinear_solver_iteration="functional")
-        self.run = ca.integrator("plant", "cvodes", ode, float(grid[0]), list(grid[1:]), options)
+        self.run = ca.integrator("plant", "cvodes", dae, float(grid[0]), list(grid[1:]), options)
         self.torque = ca.Function("applied", [t, ca.vertcat(z, zd), u, p], [tau])
+        self.theta = np.array(list(mechanism.inertial_parameters.values()), dtype=float)
         self.m, self.n = m, n
 
 
@@ -106,6 +121,7 @@ def simulate(
     baumgarte: float = 20.0,
     integrator_tolerance: float = 1e-13,
     start_time: float = 0.0,
+    compile: bool = True,
 ) -> SimulationResult:
     """Simulate a plant following a planned trajectory (or moving freely).
 
@@ -136,6 +152,11 @@ def simulate(
         converged, 0.041 µm at 1e-13 (Adams), 0.23 µm at 1e-12, 2.0 µm at 1e-10.
     start_time : float, optional
         Start from the plan's state at this time (e.g. a passive run already moving).
+    compile : bool, optional
+        Compile the right-hand side to C, cached on disk with the inertial parameters as
+        an input (a plant with other masses hits the cache): 3–7× faster runs; the first
+        compile takes about a second on the 5R, 12 s on PAMINSA. Interpreted if False or
+        with no C compiler.
 
     Returns
     -------
@@ -159,9 +180,9 @@ def simulate(
                 ("bdf", max(100 * integrator_tolerance, 1e-8)),
                 ("bdf", max(1e4 * integrator_tolerance, 1e-6))]
     for method, used_tolerance in attempts:
-        dae = _Plant(plant, t, baumgarte, used_tolerance, method)
+        dae = _Plant(plant, t, baumgarte, used_tolerance, method, compile=compile)
         try:
-            out = dae.run(x0=state, p=parameters, u=controls)
+            out = dae.run(x0=state, p=np.concatenate([parameters, dae.theta]), u=controls)
             break
         except RuntimeError as exc:
             failure = str(exc).splitlines()[-1][:160]
@@ -191,10 +212,13 @@ class DescriptorEngine:
         CVODES's tolerances (see :func:`simulate`).
     baumgarte : float
         Baumgarte's constants, 1/s.
+    compile : bool
+        The right-hand side compiled to C and cached (see :func:`simulate`).
     """
 
     integrator_tolerance: float = 1e-13
     baumgarte: float = 20.0
+    compile: bool = True
     name: ClassVar[str] = "descriptor"
 
     def run(self, case: SimulationCase) -> SimulationResult:
@@ -202,6 +226,6 @@ class DescriptorEngine:
                         perturbation=case.perturbation, passive=case.passive,
                         duration=case.duration, tolerance=case.tolerance,
                         baumgarte=self.baumgarte, integrator_tolerance=self.integrator_tolerance,
-                        start_time=case.start_time)
+                        start_time=case.start_time, compile=self.compile)
 
 

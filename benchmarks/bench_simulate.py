@@ -1,11 +1,11 @@
-"""Forward simulation: CVODES's Adams method (the engine's default) against BDF, and
+"""Forward simulation: the compiled right-hand side against the interpreted one, and
 PAMINSA's counterweight bisection.
 
 Run: ``.venv/bin/python benchmarks/bench_simulate.py [--paminsa] [--bisection]``. For the
 runs of ``configs/five_bar_simulate.yaml`` (and, with ``--paminsa``, of
-``configs/paminsa_simulate.yaml``): the wall time and the largest deviation with BDF at
-1e-10 (the engine before; the baseline, measured in the same run) and with Adams at 1e-13
-(the default now), and their ratio. ``--bisection`` re-runs docs/paminsa.md's bisection of
+``configs/paminsa_simulate.yaml``): the wall time and the largest deviation of each run
+with the right-hand side interpreted (the engine before; the baseline, measured in the
+same run) and compiled (the default now, warm cache), and their ratio. ``--bisection`` re-runs docs/paminsa.md's bisection of
 the m_7 error that joint PD still carries through the crossing within 1 mm (runs from
 t = 1.6 s).
 """
@@ -15,8 +15,6 @@ from __future__ import annotations
 import sys
 import time
 from pathlib import Path
-
-import casadi as ca
 
 from _timing import run_header
 
@@ -34,44 +32,31 @@ def runs_of(config: str):
         yield mechanism, run, plan
 
 
-def with_method(method: str):
-    """CVODES forced to one method (the engine tries Adams first, BDF as its fallback)."""
-    import optsing.simulate.descriptor as engine
-
-    original = ca.integrator
-
-    def integrator(name, plugin, dae, t0, grid, options):
-        if method == "bdf":
-            options = {k: v for k, v in options.items()
-                       if k not in ("linear_multistep_method", "nonlinear_solver_iteration")}
-        return original(name, plugin, dae, t0, grid, options)
-
-    engine.ca.integrator = integrator
-    return original
-
-
 def compare(config: str) -> None:
-    import optsing.simulate.descriptor as engine
+    """Each run interpreted (the baseline: the engine before its right-hand side was
+    compiled) and compiled (warm: the cache filled first, its time printed)."""
+    from optsing.simulate import simulate
 
     print(f"{config}:")
-    print(f"{'run':>36} {'BDF 1e-10':>10} {'Adams 1e-13':>12} {'ratio':>6} "
-          f"{'deviation BDF':>14} {'deviation Adams':>16}")
-    for mechanism, run, plan in runs_of(config):
+    runs = list(runs_of(config))
+    mechanism, run, plan = runs[0]
+    started = time.perf_counter()
+    simulate(mechanism, plan, model=mechanism, duration=0.01)  # fills the cache
+    print(f"  first call (compiles the right-hand side if the cache is cold): "
+          f"{time.perf_counter() - started:.1f} s")
+    print(f"{'run':>36} {'interpreted':>12} {'compiled':>9} {'ratio':>6} "
+          f"{'deviation interp.':>18} {'deviation comp.':>16}")
+    for mechanism, run, plan in runs:
         results = {}
-        for method, tolerance in (("bdf", 1e-10), ("adams", 1e-13)):
-            original = with_method(method)
-            try:
-                started = time.perf_counter()
-                result = engine.simulate(run.plant or mechanism, plan, model=mechanism,
-                                         controller=run.controller, perturbation=run.perturbation,
-                                         passive=run.passive, duration=run.duration,
-                                         start_time=run.start_time,
-                                         integrator_tolerance=tolerance)
-                results[method] = (time.perf_counter() - started, result.max_deviation)
-            finally:
-                engine.ca.integrator = original
-        (t_b, d_b), (t_a, d_a) = results["bdf"], results["adams"]
-        print(f"{run.name:>36} {t_b:9.2f}s {t_a:11.2f}s {t_b / t_a:6.1f} {d_b:14.6e} {d_a:16.6e}")
+        for compile in (False, True):
+            started = time.perf_counter()
+            result = simulate(run.plant or mechanism, plan, model=mechanism,
+                              controller=run.controller, perturbation=run.perturbation,
+                              passive=run.passive, duration=run.duration,
+                              start_time=run.start_time, compile=compile)
+            results[compile] = (time.perf_counter() - started, result.max_deviation)
+        (t_i, d_i), (t_c, d_c) = results[False], results[True]
+        print(f"{run.name:>36} {t_i:11.2f}s {t_c:8.2f}s {t_i / t_c:6.1f} {d_i:18.6e} {d_c:16.6e}")
 
 
 def bisection() -> None:

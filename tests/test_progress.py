@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import re
 
 from support import PAPER_LINE
 from optsing import LinePath, paper_method_law, progress
@@ -60,3 +61,51 @@ def test_the_cli_adds_nothing_to_stderr_off_a_terminal(tmp_path, capsys):
     assert main(["--quiet", "solve", "configs/five_bar_min_time.yaml", "--out", str(tmp_path / "a")]) == 0
     assert main(["solve", "configs/five_bar_min_time.yaml", "--out", str(tmp_path / "b")]) == 0
     assert capsys.readouterr().err == ""
+
+
+def _simulate_with_stderr_on(tmp_path, terminal: bool, *flags: str) -> str:
+    """Run ``optsing simulate`` (one short 5R run) as a process whose stderr is a
+    pseudo-terminal or a pipe; what it wrote there."""
+    import fcntl
+    import os
+    import pty
+    import struct
+    import subprocess
+    import termios
+    import sys
+
+    import yaml
+
+    config = yaml.safe_load(open("configs/five_bar_simulate.yaml"))
+    config.update(animate=False, workspace=None, runs=[{**config["runs"][0], "duration": 0.3}])
+    path = tmp_path / "config.yaml"
+    path.write_text(yaml.safe_dump(config))
+    command = [sys.executable, "-m", "optsing", *flags, "simulate", str(path), "--out",
+               str(tmp_path / f"out{len(list(tmp_path.iterdir()))}")]
+    if not terminal:
+        return subprocess.run(command, capture_output=True, text=True, check=True).stderr
+    leader, follower = pty.openpty()
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))  # a size
+    child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=follower)
+    os.close(follower)
+    written = b""
+    while True:
+        try:
+            chunk = os.read(leader, 4096)
+        except OSError:  # the child closed its end
+            break
+        if not chunk:
+            break
+        written += chunk
+    assert child.wait() == 0
+    os.close(leader)
+    return written.decode(errors="replace")
+
+
+def test_a_progress_line_is_drawn_on_a_terminal_and_nowhere_else(tmp_path):
+    """On a pseudo-terminal the run draws tqdm's bar (``simulating … run``); on a pipe (a
+    CI log) and with --quiet, nothing."""
+    shown = _simulate_with_stderr_on(tmp_path, True)
+    assert re.search(r"simulating:\s+\d+%\|.*\| \d+/1 \[", shown), shown
+    assert _simulate_with_stderr_on(tmp_path, False) == ""
+    assert "simulating" not in _simulate_with_stderr_on(tmp_path, True, "--quiet")

@@ -16,8 +16,11 @@ reported. This index-1 system is solved for ``(z̈, λ)`` at every evaluation (t
 matrix stays regular on the locus) and integrated by CasADi's CVODES, the drive
 references held over each controller period. CVODES restarts at every period (the torque
 jumps there): its Adams method with functional iteration restarts cheaply, 4–10 times
-faster than BDF with Newton's method on the shipped robots (a PAMINSA run of 2.3 s: 11 s
-against about 2 minutes); BDF is the fallback, for a stiff plant.
+faster than BDF with Newton's method on the shipped robots; BDF is the fallback, for a
+stiff plant. Most of a run is then spent evaluating the right-hand side, which is one SX
+Function (the KKT system solved symbolically) with the plant's inertial parameters as an
+input, compiled to C and cached: a PAMINSA run of 2.3 s takes 1.6–2.3 s (12–22 s
+interpreted, about 2 minutes with BDF).
 
 Controllers: the planned torques fed forward, optionally plus joint-space PD, saturated
 at the drives' limits. Perturbations, seeded and reproducible: a plant with other

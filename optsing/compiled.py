@@ -193,7 +193,25 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
                            "interpreted (slower, the same numbers)")
             _TOLD = True
         return function, CompileRecord(name, "interpreted", 0.0, key, "no C compiler")
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        built = _build(function, name, folder, flags, derivatives, limit, graph, started, cc)
+    except OSError as exc:  # a cache folder that cannot be written: run interpreted
+        logger.warning("the cache folder %s cannot be written (%s): %s runs interpreted",
+                       folder, exc.__class__.__name__, name)
+        return function, CompileRecord(name, "interpreted", time.perf_counter() - started, key,
+                                       f"cache not writable: {exc.__class__.__name__}")
+    if isinstance(built, CompileRecord):
+        return function, built
+    key, used, reason = built
+    return ca.external(name, str(folder / f"{name}-{key}.so"), external), CompileRecord(
+        name, "miss", time.perf_counter() - started, key, reason, " ".join(used))
+
+
+def _build(function: ca.Function, name: str, folder: Path, flags: Sequence[str],
+           derivatives: bool, limit: float, graph: str, started: float, cc: str):
+    """Generate and compile ``function`` into ``folder``: ``(key, flags used, reason)``, or
+    the record of a compiler failure (the Function then runs interpreted)."""
     with tempfile.TemporaryDirectory(dir=folder, prefix=f".{name}-") as scratch:
         source = Path(scratch) / f"{name}.c"
         generator = ca.CodeGenerator(str(source.name), {"with_header": False})
@@ -215,12 +233,11 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
             failure = _compile(cc, used, source, partial, None)
         if failure:
             logger.warning("compiling %s failed (%s): it runs interpreted", name, failure)
-            return function, CompileRecord(name, "interpreted", time.perf_counter() - started,
-                                           key, f"compiler failed: {failure}")
+            return CompileRecord(name, "interpreted", time.perf_counter() - started,
+                                 _key(graph, flags, derivatives), f"compiler failed: {failure}")
         key = _key(graph, used, derivatives)
         os.replace(partial, folder / f"{name}-{key}.so")  # atomic: a concurrent build is whole too
-    return ca.external(name, str(folder / f"{name}-{key}.so"), external), CompileRecord(
-        name, "miss", time.perf_counter() - started, key, reason, " ".join(used))
+    return key, used, reason
 
 
 def _compile(cc: str, flags: Sequence[str], source: Path, target: Path,

@@ -157,3 +157,58 @@ def test_retiming_through_compiled_coefficients_is_the_same(empty_cache, five_ba
     again = retime(five_bar_rigid, line, torque_limit=0.3, grid=200, compile=True)
     assert again.duration > fast.duration  # another limit, the same compiled entries
     assert len(list((cache_folder() / "functions").glob("*.so"))) == 2  # coefficients, A(s)
+
+
+def _simulated(robot, plan, compile: bool, **options):
+    from optsing.simulate import simulate
+
+    return simulate(robot, plan, duration=0.4, compile=compile, **options)
+
+
+@pytest.fixture(scope="module")
+def quintic():
+    from optsing import PathTrajectory, PolynomialLaw
+
+    return PathTrajectory(LinePath(*PAPER_LINE),
+                          PolynomialLaw((0, 0, 0, 1.25, -0.9375, 0.1875), 2.0, "quintic"), "quintic")
+
+
+@needs_compiler
+def test_the_simulation_is_the_same_compiled_and_other_masses_hit_the_entry(empty_cache, quintic):
+    """The right-hand side compiled once serves a plant with other masses (its inertial
+    parameters are an input) and gives the interpreted numbers."""
+    from optsing.simulate import Controller
+
+    nominal, heavier = five_bar(), five_bar(m2=2.0, I2=0.015)
+    pd = {"controller": Controller(kp=(50.0, 50.0), kd=(5.0, 5.0), torque_limit=(0.3435, 0.3435))}
+    entries = lambda: sorted((cache_folder() / "functions").glob("plant_ode-*.so"))  # noqa: E731
+    compiled_nominal = _simulated(nominal, quintic, True, **pd)
+    assert len(entries()) == 1
+    compiled_heavier = _simulated(heavier, quintic, True, model=nominal, **pd)
+    assert len(entries()) == 1  # the same entry: no compile for other masses
+    for got, plant in ((compiled_nominal, nominal), (compiled_heavier, heavier)):
+        want = _simulated(plant, quintic, False, model=nominal, **pd)
+        np.testing.assert_allclose(got.x, want.x, rtol=0, atol=1e-12)
+    assert abs(compiled_heavier.max_deviation - compiled_nominal.max_deviation) > 1e-6
+
+
+def test_the_simulation_runs_interpreted_where_nothing_can_be_compiled(tmp_path, monkeypatch,
+                                                                      quintic, caplog):
+    """No compiler, or a cache folder that cannot be written: one warning, the same motion."""
+    import optsing.compiled
+
+    reference = _simulated(five_bar(), quintic, False)
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    for setting in ({"CC": "no-such-compiler", "OPTSING_CACHE_DIR": str(tmp_path / "c")},
+                    {"OPTSING_CACHE_DIR": str(blocker / "cache")}):
+        for name, value in setting.items():
+            monkeypatch.setenv(name, value)
+        monkeypatch.setattr(optsing.compiled, "_TOLD", False)
+        caplog.clear()
+        with caplog.at_level("WARNING", logger="optsing.compiled"):
+            result = _simulated(five_bar(), quintic, True)
+        said = [r.getMessage() for r in caplog.records if r.name == "optsing.compiled"]
+        assert len(said) == 1 and ("no C compiler" in said[0] or "cannot be written" in said[0])
+        np.testing.assert_array_equal(result.x, reference.x)
+        monkeypatch.delenv("CC", raising=False)

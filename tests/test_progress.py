@@ -69,9 +69,11 @@ def _simulate_with_stderr_on(tmp_path, terminal: bool, *flags: str) -> str:
     import fcntl
     import os
     import pty
+    import select
     import struct
     import subprocess
     import termios
+    import time
     import sys
 
     import yaml
@@ -88,8 +90,13 @@ def _simulate_with_stderr_on(tmp_path, terminal: bool, *flags: str) -> str:
     fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))  # a size
     child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=follower)
     os.close(follower)
-    written = b""
-    while True:
+    written, deadline = b"", time.monotonic() + 120
+    while time.monotonic() < deadline:
+        ready, _, _ = select.select([leader], [], [], 1.0)
+        if not ready:
+            if child.poll() is not None:
+                break
+            continue
         try:
             chunk = os.read(leader, 4096)
         except OSError:  # the child closed its end
@@ -97,7 +104,7 @@ def _simulate_with_stderr_on(tmp_path, terminal: bool, *flags: str) -> str:
         if not chunk:
             break
         written += chunk
-    assert child.wait() == 0
+    assert child.wait(timeout=60) == 0
     os.close(leader)
     return written.decode(errors="replace")
 
@@ -107,5 +114,8 @@ def test_a_progress_line_is_drawn_on_a_terminal_and_nowhere_else(tmp_path):
     CI log) and with --quiet, nothing."""
     shown = _simulate_with_stderr_on(tmp_path, True)
     assert re.search(r"simulating:\s+\d+%\|.*\| \d+/1 \[", shown), shown
-    assert _simulate_with_stderr_on(tmp_path, False) == ""
-    assert "simulating" not in _simulate_with_stderr_on(tmp_path, True, "--quiet")
+    # Off a terminal only warnings may appear (e.g. "no C compiler"), never a bar.
+    for quiet in (_simulate_with_stderr_on(tmp_path, False),
+                  _simulate_with_stderr_on(tmp_path, True, "--quiet")):
+        assert "simulating" not in quiet and "\r" not in quiet.replace("\r\n", "\n"), quiet
+        assert all(line.startswith("optsing: ") for line in quiet.splitlines()), quiet

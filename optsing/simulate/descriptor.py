@@ -98,7 +98,7 @@ class _Plant:
         ode = ca.vertcat(zd, ca.solve(kkt, rhs)[: m + n])
         none = S(0, 1)
         dae = ca.Function("plant_ode", [t, ca.vertcat(z, zd), none, ca.vertcat(p, theta), u],
-                          [ode, none, none, none], ca.dyn_in(), ca.dyn_out())
+                          [ode] + [none] * (len(ca.dyn_out()) - 1), ca.dyn_in(), ca.dyn_out())
         self.compilation = None
         if compile:  # an integrator asks for a Jacobian at set-up; Adams never uses it
             dae, self.compilation = compiled(dae, derivatives=False, finite_differences=True)
@@ -152,14 +152,14 @@ def simulate(
     integrator_tolerance : float, optional
         CVODES's absolute and relative tolerances. The feed-forward runs through the locus
         amplify integration error: on the 5R's paper's-method run the deviation is 0.040 µm
-        converged, 0.041 µm at 1e-13 (Adams), 0.23 µm at 1e-12, 2.0 µm at 1e-10.
+        converged, 0.042 µm at 1e-13 (Adams), 0.23 µm at 1e-12, 2.0 µm at 1e-10.
     start_time : float, optional
         Start from the plan's state at this time (e.g. a passive run already moving).
     compile : bool, optional
         Compile the right-hand side to C, cached on disk with the inertial parameters as
-        an input (a plant with other masses hits the cache): 3–7× faster runs; the first
-        compile takes about a second on the 5R, 12 s on PAMINSA. Interpreted if False or
-        with no C compiler.
+        an input (a plant with other masses hits the cache): runs 1.2–1.7× faster on the
+        5R, 8–9× on PAMINSA; the first compile takes 0.2 s on the 5R, about 12 s on
+        PAMINSA. Interpreted if False, with no C compiler or no writable cache folder.
 
     Returns
     -------

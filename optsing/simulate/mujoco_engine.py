@@ -12,6 +12,7 @@ are closed by soft equality constraints: how open they get is reported as the
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
 from typing import ClassVar
@@ -24,6 +25,11 @@ from ..mechanism import Mechanism, MjcfDescription
 from .common import SimulationCase, SimulationFailure, SimulationResult, drive_reference, finish
 
 __all__ = ["MujocoEngine", "MjcfModel"]
+
+logger = logging.getLogger(__name__)
+# MuJoCo's warnings (an unstable step, …) go to the log, not to stdout and MUJOCO_LOG.TXT in
+# the working folder; an unstable run is detected from data.warning and fails in one line.
+mujoco.set_mju_user_warning(lambda message: logger.info("MuJoCo: %s", message.strip()))
 
 #: The start state is solved to this closure and platform residual (m, rad).
 START_TOLERANCE = 1e-11

@@ -307,7 +307,7 @@ def save_animation(mechanism: Mechanism, run: SimulationResult, path: str | Path
     The figure is laid out and its still parts (the locus, the planned path) drawn once;
     each frame restores that background and draws only the moving artists (matplotlib's
     blitting), and Pillow writes the frames. Through ``FuncAnimation`` each frame drew the
-    whole figure three times with its layout: 17 s for the 5R's 60 frames, now 0.8 s.
+    whole figure three times with its layout: 17 s for the 5R's 60 frames, now 0.4 s.
     """
     from PIL import Image
 
@@ -344,10 +344,14 @@ def save_animation(mechanism: Mechanism, run: SimulationResult, path: str | Path
             width, height = canvas.get_width_height()
             frame = Image.frombuffer("RGBA", (width, height), bytes(canvas.buffer_rgba()),
                                      "raw", "RGBA", 0, 1).convert("RGB")
-            # A few flat colours and their antialiasing: the fast octree palette suffices.
-            images.append(frame.quantize(colors=128, method=Image.Quantize.FASTOCTREE))
+            images.append(frame)
             task.update()
-    images[0].save(str(path), save_all=True, append_images=images[1:],
+    # One palette for every frame: the last frame's (it has every colour: the whole trace),
+    # a few flat colours and their antialiasing, by the fast octree; mapping a frame onto a
+    # given palette is 6× cheaper than choosing one per frame, and the colours do not flicker.
+    palette = images[-1].quantize(colors=128, method=Image.Quantize.FASTOCTREE)
+    frames = [image.quantize(palette=palette, dither=Image.Dither.NONE) for image in images]
+    frames[0].save(str(path), save_all=True, append_images=frames[1:],
                    duration=int(round(1000 / fps)), loop=0)
 
 

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import logging
 import time
+import weakref
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -62,8 +63,7 @@ class _Plant:
     it), interpreted otherwise.
     """
 
-    def __init__(self, mechanism: Mechanism, grid: np.ndarray, baumgarte: float, tolerance: float,
-                 method: str = "adams", compile: bool = True):
+    def __init__(self, mechanism: Mechanism, baumgarte: float, compile: bool = True):
         m, n = mechanism.m, mechanism.n
         F = mechanism.functions
         S = ca.SX
@@ -102,14 +102,30 @@ class _Plant:
         self.compilation = None
         if compile:  # an integrator asks for a Jacobian at set-up; Adams never uses it
             dae, self.compilation = compiled(dae, derivatives=False, finite_differences=True)
+        self.dae = dae
+        self.torque = ca.Function("applied", [t, ca.vertcat(z, zd), u, p], [tau])
+        self.theta = np.array(list(mechanism.inertial_parameters.values()), dtype=float)
+
+    @classmethod
+    def of(cls, mechanism: Mechanism, baumgarte: float, compile: bool) -> "_Plant":
+        """The plant of ``mechanism``, built once (its runs differ in grid, tolerance and
+        method, which only the integrator depends on)."""
+        built = _PLANTS.setdefault(mechanism, {})
+        if (baumgarte, compile) not in built:
+            built[baumgarte, compile] = cls(mechanism, baumgarte, compile)
+        return built[baumgarte, compile]
+
+    def integrator(self, grid: np.ndarray, tolerance: float, method: str) -> ca.Function:
+        """CVODES over the controller grid with the given method and tolerance."""
         options = {"abstol": tolerance, "reltol": tolerance, "max_num_steps": 200000,
                    "disable_internal_warnings": True}
         if method == "adams":  # cheap restarts at every controller period (module doc)
             options.update(linear_multistep_method="adams", nonlinear_solver_iteration="functional")
-        self.run = ca.integrator("plant", "cvodes", dae, float(grid[0]), list(grid[1:]), options)
-        self.torque = ca.Function("applied", [t, ca.vertcat(z, zd), u, p], [tau])
-        self.theta = np.array(list(mechanism.inertial_parameters.values()), dtype=float)
-        self.m, self.n = m, n
+        return ca.integrator("plant", "cvodes", self.dae, float(grid[0]), list(grid[1:]), options)
+
+
+#: Each mechanism's plant (a mechanism is immutable: its Functions are fixed at derivation).
+_PLANTS: "weakref.WeakKeyDictionary[Mechanism, dict]" = weakref.WeakKeyDictionary()
 
 
 def simulate(
@@ -182,10 +198,11 @@ def simulate(
     attempts = [("adams", integrator_tolerance), ("bdf", max(integrator_tolerance, 1e-10)),
                 ("bdf", max(100 * integrator_tolerance, 1e-8)),
                 ("bdf", max(1e4 * integrator_tolerance, 1e-6))]
+    dae = _Plant.of(plant, baumgarte, compile)
     for method, used_tolerance in attempts:
-        dae = _Plant(plant, t, baumgarte, used_tolerance, method, compile=compile)
         try:
-            out = dae.run(x0=state, p=np.concatenate([parameters, dae.theta]), u=controls)
+            out = dae.integrator(t, used_tolerance, method)(
+                x0=state, p=np.concatenate([parameters, dae.theta]), u=controls)
             break
         except RuntimeError as exc:
             failure = str(exc).splitlines()[-1][:160]

@@ -158,10 +158,14 @@ class _Table:
         """Collected fields absent from an ok case's result: name → case ids."""
         return table_rows(self.cases, self.records, self.results, self.spec.collect)[2]
 
-    def write(self, force: bool = True) -> tuple[list[str], list[dict], dict[str, int]] | None:
+    def write(self, force: bool = True
+              ) -> tuple[list[str], list[dict], dict[str, int], dict[str, list[str]]] | None:
+        """Write the table (unless one was written less than ``interval`` s ago and not
+        ``force``); its columns, rows, counts per status and :meth:`missing` fields."""
         if not force and time.monotonic() - self.written < self.interval:
             return None
-        columns, rows, _ = table_rows(self.cases, self.records, self.results, self.spec.collect)
+        columns, rows, missing = table_rows(self.cases, self.records, self.results,
+                                            self.spec.collect)
         counts: dict[str, int] = {}
         for row in rows:
             counts[row["status"]] = counts.get(row["status"], 0) + 1
@@ -173,7 +177,7 @@ class _Table:
             "study": self.spec.model_dump(mode="json", exclude_none=True),
         })
         self.written = time.monotonic()
-        return columns, rows, counts
+        return columns, rows, counts, missing
 
 
 def run_study(study: str | os.PathLike | StudySpec, out_dir: str | os.PathLike, *,
@@ -241,8 +245,8 @@ def _run_study(study, out_dir, study_dir, scheduler, workers, retry_failed, dash
             used_workers = len(client.nthreads())
             table.write()
             ran, retried, lost = _run_pending(client, spec, folder, table, pending, used_workers)
-    columns, rows, counts = table.write()
-    for name, ids in table.missing().items():
+    columns, rows, counts, missing = table.write()
+    for name, ids in missing.items():
         log.warning("collect.%s: %d ok case(s) have no field %r in their result (case %s …); "
                     "fix the study and run it again: nothing runs again", name, len(ids),
                     spec.collect[name], ids[0])

@@ -269,12 +269,16 @@ class Case:
         return ", ".join(f"{k} = {v!r}" for k, v in self.values.items())
 
 
+def _base_dir(spec: StudySpec, study_dir: Path) -> Path:
+    """The folder the base config's relative files resolve from."""
+    return study_dir if isinstance(spec.base, dict) else (study_dir / spec.base).parent
+
+
 def _base_config(spec: StudySpec, study_dir: Path) -> tuple[dict, Path]:
     """The base config mapping and the folder its relative files resolve from."""
     if isinstance(spec.base, dict):
         return copy.deepcopy(spec.base), study_dir
-    path = study_dir / spec.base
-    return read_mapping(path, "base config"), path.parent
+    return read_mapping(study_dir / spec.base, "base config"), _base_dir(spec, study_dir)
 
 
 def _shipped(config: dict, base_dir: Path) -> tuple[dict[str, bytes], dict[str, str]]:
@@ -349,7 +353,7 @@ def validate_cases(spec: StudySpec, study_dir: Path, cases: list[Case]) -> int:
         The first case the command would refuse: an unknown mechanism option, a pose out of
         reach, a Type-1 singularity on the path…
     """
-    _, base_dir = _base_config(spec, study_dir)
+    base_dir = _base_dir(spec, study_dir)  # the base itself was read by prepare_cases
     model = COMMAND_CONFIGS[spec.command]
     with mechanism_cache() as built:
         for case in cases:

@@ -106,6 +106,8 @@ class MjcfModel:
                 what = "site" if reading.kind == "position" else "body"
                 raise InputError(f"mjcf.platform.{k}: no {what} {reading.name!r} in the MJCF")
             self.readings.append((reading.kind, index, reading.axis))
+        #: Which platform coordinates are angles (compared and unwrapped modulo 2π).
+        self.angular = np.array([kind != "position" for kind, _, _ in self.readings])
         for body in range(1, model.nbody):  # MuJoCo lumps a massless body with no joint
             if model.body_dofnum[body] and (model.body_mass[body] <= 0
                                             or np.any(model.body_inertia[body] <= 0)):
@@ -157,7 +159,8 @@ class MjcfModel:
 
     # --- the start state -----------------------------------------------------------------
 
-    def _residual(self, data, qpos: np.ndarray, x: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    def _residual(self, data, qpos: np.ndarray, x: np.ndarray) -> np.ndarray:
+        angles = self.angular
         data.qpos[:] = qpos
         mujoco.mj_fwdPosition(self.model, data)
         platform = self.platform(data)
@@ -197,7 +200,6 @@ class MjcfModel:
         """
         m, n = mechanism.m, mechanism.n
         x, q, xd, qd = state[:m], state[m:m + n], state[m + n:2 * m + n], state[2 * m + n:]
-        angles = np.array([kind != "position" for kind, _, _ in self.readings])
         qpos = self.model.qpos0.copy()
         passive = (np.ravel(mechanism.passive_joint_values(x, q))
                    if mechanism.passive_joint_names else ())
@@ -208,7 +210,7 @@ class MjcfModel:
         qpos[self.qpos_of_joints] = q
         free = self.free_dofs
         for _ in range(50):
-            residual = self._residual(data, qpos, x, angles)
+            residual = self._residual(data, qpos, x)
             if np.max(np.abs(residual), initial=0.0) < START_TOLERANCE:
                 break
             J = self._jacobian(data, qpos)
@@ -217,7 +219,7 @@ class MjcfModel:
                 break  # reported below
             step[free] = np.linalg.lstsq(J[:, free], -residual, rcond=None)[0]
             mujoco.mj_integratePos(self.model, qpos, step, 1.0)
-        residual = self._residual(data, qpos, x, angles)
+        residual = self._residual(data, qpos, x)
         gap = float(np.max(np.abs(residual), initial=0.0))
         if not gap <= 1e3 * START_TOLERANCE:  # NaN too
             raise InputError(f"mjcf: the loops do not close at the start pose with the platform "
@@ -274,7 +276,7 @@ class MujocoEngine:
         data.time = float(t[0])
         gap = mjcf.start(data, plant, reference.state)
         m = plant.m
-        angles = np.array([kind != "position" for kind, _, _ in mjcf.readings])
+        angles = mjcf.angular
         states = [reference.state]
         applied = np.zeros((len(t) - 1, plant.n))
         for k in range(len(t) - 1):

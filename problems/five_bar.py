@@ -250,6 +250,7 @@ def five_bar(
         passive_joints=elbow_angles,
         parameters={"model": model.value, **asdict(p)},
         mjcf=five_bar_mjcf(p),
+        platform_frame=lambda x: (x, None),  # the tool point C
     )
 
 

@@ -162,6 +162,7 @@ def gough_stewart(**parameters: float) -> Mechanism:
         skeleton=lambda x, q: [[A[i], B] for i, B in enumerate(platform_joints(x)[0])]
         + [[*platform_joints(x)[0], platform_joints(x)[0][0]]],
         mjcf=gough_stewart_mjcf(p),
+        platform_frame=lambda x: (x[:3], _rotation(x[3:])[0]),
     )
 
 

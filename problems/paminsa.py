@@ -270,4 +270,6 @@ def paminsa(**parameters: float) -> Mechanism:
         inverse_kinematics=inverse_kinematics,
         characteristic_length=p.R_pl, angular_coordinates=["phi"],
         parameters=asdict(p), skeleton=skeleton,
+        platform_frame=lambda x: (x[:3], _link_frame(ca.vertcat(ca.cos(x[3]), ca.sin(x[3]), 0.0),
+                                                     ca.vertcat(-ca.sin(x[3]), ca.cos(x[3]), 0.0))),
     )

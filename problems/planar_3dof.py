@@ -133,6 +133,7 @@ def three_rpr(**parameters: float) -> Mechanism:
         inverse_kinematics=inverse_kinematics,
         characteristic_length=p.R_p, angular_coordinates=["phi"],
         parameters=asdict(p),
+        platform_frame=lambda x: (x[:2], x[2]),
         skeleton=lambda x, q: [[A[i], B] for i, B in enumerate(platform_points(x, p.R_p))]
         + [[*platform_points(x, p.R_p), platform_points(x, p.R_p)[0]]],
     )
@@ -191,6 +192,7 @@ def three_rrr(**parameters: float) -> Mechanism:
         inverse_kinematics=inverse_kinematics,
         characteristic_length=p.R_p, angular_coordinates=["phi"],
         parameters=asdict(p),
+        platform_frame=lambda x: (x[:2], x[2]),
         skeleton=lambda x, q: [[A[i], elbows(q)[i], B] for i, B in enumerate(platform_points(x, p.R_p))]
         + [[*platform_points(x, p.R_p), platform_points(x, p.R_p)[0]]],
         mjcf=three_rrr_mjcf(p),

@@ -45,7 +45,7 @@ import numpy as np
 
 from ..errors import MechanismDeclarationError, UnreachablePoseError
 from ..trajectory import Trajectory
-from .bodies import Body, Expression, PlanarRigidBody, PointMass, RigidBody, WorkingMode
+from .bodies import Body, Expression, Payload, PlanarRigidBody, PointMass, RigidBody, WorkingMode
 from .mjcf import MjcfDescription, PlatformReading
 from .derive import MechanismFunctions, build_newton, derive, evaluate
 from .kinematics import Kinematics
@@ -54,6 +54,7 @@ __all__ = [
     "PointMass",
     "PlanarRigidBody",
     "RigidBody",
+    "Payload",
     "WorkingMode",
     "Mechanism",
     "MechanismFunctions",
@@ -158,6 +159,15 @@ class Mechanism(Kinematics):
         the dynamics. None declared by default.
     mjcf : MjcfDescription, optional
         The mechanism as MJCF, for MuJoCo (``engine: mujoco`` in a simulate config).
+    platform_frame : callable, optional
+        ``platform_frame(x)`` returns ``(position, orientation)`` of the platform's
+        reference frame, expressions of ``x``: ``orientation`` None for a point platform
+        (a 5R's tool point), a scalar angle for a planar one, a 3x3 rotation matrix
+        (platform to base) for a spatial one. Needed to carry a payload.
+    payload : Payload, optional
+        A load on the platform, added to the bodies as ``payload`` (its inertial
+        parameters ``payload.mass`` … then in :attr:`inertial_parameters`); needs
+        ``platform_frame``. :meth:`with_payload` gives the same mechanism with another.
 
     Examples
     --------
@@ -197,7 +207,12 @@ class Mechanism(Kinematics):
         skeleton: Callable[[ca.SX, ca.SX], Sequence[Sequence[Expression]]] | None = None,
         passive_joints: Callable[[ca.SX, ca.SX], Mapping[str, Expression]] | None = None,
         mjcf: MjcfDescription | None = None,
+        platform_frame: Callable[[ca.SX], tuple] | None = None,
+        payload: Payload | None = None,
     ) -> None:
+        #: What this mechanism was declared with (:meth:`with_payload` declares it again).
+        self._declaration = {key: value for key, value in locals().items()
+                             if key not in ("self", "__class__")}
         self.name = str(name)
         #: The mechanism as MJCF, with its mapping (None if not described).
         self.mjcf = mjcf
@@ -244,6 +259,21 @@ class Mechanism(Kinematics):
             )
         #: True when the platform coordinates' rates are the twist (``E = I``).
         self.rates_are_twist = rate_to_twist is None
+        #: The load the platform carries (None: none declared).
+        self.payload = payload
+        self.carries_payloads = platform_frame is not None
+        if payload is not None:
+            if platform_frame is None:
+                raise MechanismDeclarationError(
+                    f"mechanism {self.name!r} declares no platform_frame: it cannot carry a "
+                    "payload")
+            if bodies is None:
+                raise MechanismDeclarationError(
+                    f"mechanism {self.name!r}: a payload needs a mechanism declared by bodies")
+            declared_bodies = bodies
+
+            def bodies(x, q):
+                return [*declared_bodies(x, q), payload.body(*platform_frame(x))]
         derived = derive(
             self.name, self.m, self.n, closure,
             bodies=bodies, lagrangian=lagrangian, gravity=gravity, potential=potential,
@@ -262,6 +292,14 @@ class Mechanism(Kinematics):
         self._newton = None if inverse_kinematics is not None else build_newton(
             self.functions.closure
         )
+
+    def with_payload(self, payload: Payload | None) -> "Mechanism":
+        """The same mechanism carrying ``payload`` instead of its own (None: no payload).
+
+        Declared and derived again (its compiled functions are other cache entries: the
+        payload is another body; other payload masses then share them, being inputs).
+        """
+        return Mechanism(**{**self._declaration, "payload": payload})
 
     def __repr__(self) -> str:
         return (

@@ -17,8 +17,8 @@ import numpy as np
 
 from ..errors import MechanismDeclarationError
 
-__all__ = ["PointMass", "PlanarRigidBody", "RigidBody", "WorkingMode", "Body", "Expression",
-           "as_column"]
+__all__ = ["PointMass", "PlanarRigidBody", "RigidBody", "Payload", "WorkingMode", "Body",
+           "Expression", "as_column"]
 
 Expression = Union[ca.SX, float]
 
@@ -163,6 +163,61 @@ class RigidBody:
 
 
 Body = Union[PointMass, PlanarRigidBody, RigidBody]
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A load carried by the platform, as the body :meth:`body` makes of it.
+
+    Parameters
+    ----------
+    mass : float
+        kg, positive.
+    com : sequence of float, optional
+        Its centre of mass in the platform's frame, m (shape (2,) on a planar platform,
+        (3,) on a spatial one); at the platform's reference point by default. A point
+        platform (one that declares no orientation, e.g. a 5R's tool point) takes none.
+    inertia : float or array_like, optional
+        About its centre of mass: kg·m² normal to the plane on a planar platform, a 3x3
+        tensor in the platform's frame on a spatial one; 0 by default. A point platform
+        takes none.
+    """
+
+    mass: float
+    com: tuple[float, ...] = ()
+    inertia: object = 0.0
+
+    NAME = "payload"
+
+    def body(self, position: ca.SX, orientation: ca.SX | None) -> Body:
+        """The payload on a platform at ``position`` with ``orientation`` (None: a point;
+        a scalar angle: planar; a 3x3 rotation matrix, platform to base: spatial)."""
+        if not (np.isfinite(self.mass) and self.mass > 0):
+            raise MechanismDeclarationError(f"payload: mass must be positive, got {self.mass}")
+        position = as_column(position)
+        com = np.asarray(self.com, dtype=float).ravel()
+        inertia = np.asarray(self.inertia, dtype=float)
+        if orientation is None:
+            if com.size or np.any(inertia != 0):
+                raise MechanismDeclarationError(
+                    "payload: this platform is a point (no orientation): give only a mass")
+            return PointMass(self.mass, position, self.NAME)
+        orientation = ca.SX(orientation)
+        if orientation.shape == (1, 1):
+            if com.size not in (0, 2) or inertia.size != 1:
+                raise MechanismDeclarationError(
+                    "payload: on a planar platform com has 2 entries and inertia is a number")
+            c, s = ca.cos(orientation), ca.sin(orientation)
+            offset = ca.vertcat(c * com[0] - s * com[1], s * com[0] + c * com[1]) if com.size else 0
+            return PlanarRigidBody(self.mass, float(inertia), position + offset, orientation,
+                                   self.NAME)
+        if com.size not in (0, 3) or (inertia.size != 1 and inertia.shape != (3, 3)) or (
+                inertia.size == 1 and float(inertia) != 0):
+            raise MechanismDeclarationError(
+                "payload: on a spatial platform com has 3 entries and inertia is a 3x3 tensor")
+        tensor = np.zeros((3, 3)) if inertia.size == 1 else inertia
+        offset = ca.mtimes(orientation, ca.DM(com)) if com.size else 0
+        return RigidBody(self.mass, tensor, position + offset, orientation, self.NAME)
 
 
 def as_column(expr) -> ca.SX:

@@ -100,6 +100,24 @@ def _listed(values, spec: str = ".4g") -> str:
     return ", ".join(f"{v:{spec}}" for v in values)
 
 
+def _print_robustness(robustness: dict | None, indent: str = "") -> None:
+    """The worst case over the config's box of model errors, in a few lines."""
+    if robustness is None:
+        return
+    box = ", ".join(f"{p['name']} ±{p['half_width']:.3g} {p['unit']}" for p in robustness["parameters"])
+    margin = robustness["margin"]
+    shown = "none depends on the box" if margin is None else f"{margin:.3g}"
+    ratio = robustness["worst_peak_ratio"]
+    peak = "" if ratio is None else f", worst-case peak |tau|/tau_max [{_listed(ratio, '.3f')}]"
+    print(f"{indent}over the box ({box}): margin {shown} at delta = "
+          f"{robustness['controller_period'] * 1e3:g} ms{peak}: "
+          f"{'robust' if robustness['robust'] else 'not robust'}")
+    for c in robustness["crossings"]:
+        sens = ", ".join(f"{name} {value:.3e}" for name, value in c["sensitivity"].items())
+        print(f"{indent}  crossing at t = {c['t']:.4g} s: d residual/d parameter: {sens}; worst "
+              f"residual {c['worst_residual']:.3e}, worst k [{_listed(c['worst_singular_coefficient'], '.3e')}]")
+
+
 def _inverse_dynamics(args: argparse.Namespace) -> int:
     report = _job(args, InverseDynamicsConfig, api.inverse_dynamics)
     for entry in report.summary["trajectories"]:
@@ -132,6 +150,7 @@ def _analyze(args: argparse.Namespace) -> int:
                 print(f"{'':>26}{name} exceeded from t = {lo:.4g} to {hi:.4g} s")
         for note in entry["notes"]:
             print(f"{'':>26}note: {note}")
+        _print_robustness(entry.get("robustness"), " " * 26)
     print(f"wrote {args.out}")
     return EXIT_OK
 
@@ -150,6 +169,7 @@ def _solve(args: argparse.Namespace) -> int:
           f"{summary['objective']:.6g}, peak |tau| [{peaks}], IPOPT {summary['ipopt_status']} in "
           f"{summary['iterations']} iterations, build {summary['build_time']:.3f} s + solve "
           f"{summary['solve_time']:.3f} s")
+    _print_robustness(summary.get("robustness"))
     print(f"wrote {args.out}")
     return EXIT_OK
 

@@ -14,7 +14,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "optsing"
 ORDER = ["errors", "progress", "compiled", "trajectory", "limits", "mechanism", "singularity", "feasibility", "laws",
-         "ocp", "retime", "verify", "simulate", "plots", "output", "api", "config", "study", "cli"]
+         "ocp", "retime", "verify", "robust", "simulate", "plots", "output", "api", "config", "study", "cli"]
 PLANNERS = {"laws", "ocp", "retime"}
 #: Longest module file (STYLE.md: a reader loses the thread past it).
 MAX_LINES = 600

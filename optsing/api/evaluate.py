@@ -14,7 +14,9 @@ from .. import plots
 from ..errors import InputError, Type1SingularityError, UnreachablePoseError
 from ..limits import DriveLimits
 from ..mechanism import Mechanism, MotionSamples
+from ..mechanism.uncertainty import UncertaintySet
 from ..output import motion_table, write_csv, write_files, write_json
+from ..robust import DEFAULT_CONTROLLER_PERIOD, robust_certificate
 from ..singularity import WorkspaceMap
 from ..trajectory import Trajectory
 from ..verify import CertificationSettings, Certificate, Verdict, certify
@@ -168,6 +170,8 @@ def analyze(
     annotations: Mapping[str, Mapping[str, Any]] | None = None,
     out_dir: str | os.PathLike | None = None,
     config: Mapping[str, Any] | None = None,
+    uncertainty: UncertaintySet | None = None,
+    controller_period: float = DEFAULT_CONTROLLER_PERIOD,
     **limit_values: Any,
 ) -> AnalysisReport:
     """Certify each trajectory; map the loci; write the summary, CSVs and plots.
@@ -193,6 +197,12 @@ def analyze(
         ``torques.png`` and, with a workspace, ``workspace.png``.
     config : mapping, optional
         Recorded in ``summary.json``.
+    uncertainty : UncertaintySet, optional
+        A box of model errors about ``mechanism``: each certified trajectory's worst case
+        over it (:func:`optsing.robust.robust_certificate`) in its entry's
+        ``"robustness"``.
+    controller_period : float, optional
+        ``δ`` of the robustness margin, s.
     **limit_values : Any
         The limits by name, instead of ``limits``.
 
@@ -225,6 +235,9 @@ def analyze(
             certificates.append(cert)
             entry = cert.to_dict()
             entry["csv"] = f"{cert.name}.csv"
+            if uncertainty is not None:
+                entry["robustness"] = robust_certificate(mechanism, traj, cert, uncertainty,
+                                                         controller_period).to_dict()
         law = getattr(traj, "law", None)
         if law is not None and hasattr(law, "coefficients"):
             entry["coefficients"] = [list(c) if isinstance(c, tuple) else c

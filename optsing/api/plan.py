@@ -21,8 +21,10 @@ from ..errors import InfeasibleError, InputError
 from ..feasibility import check_rest_ends
 from ..limits import DriveLimits
 from ..mechanism import Mechanism
+from ..mechanism.uncertainty import UncertaintySet
 from ..ocp import FreePathOcp, NodeGrid, OcpResult, PathOcp
 from ..output import motion_table, write_csv, write_files, write_json
+from ..robust import DEFAULT_CONTROLLER_PERIOD, RobustCertificate, robust_certificate
 from ..singularity import WorkspaceMap
 from ..trajectory import BowedPath, GeometricPath, LinePath, PathTrajectory, Trajectory
 from ..verify import CertificationSettings, Certificate, certify
@@ -68,6 +70,7 @@ class PlanReport:
     mechanism: Mechanism = field(repr=False, default=None)
     workspace: WorkspaceMap | None = field(repr=False, default=None)
     extra_paths: tuple = field(repr=False, default=())
+    robustness: RobustCertificate | None = None
 
     @property
     def backoffs(self) -> int:
@@ -110,8 +113,10 @@ def _bounded_spans(result: OcpResult) -> list[tuple[float, float]]:
 
 def plan_report(command: str, mechanism: Mechanism, refinement: Refinement, summary: dict,
                 limits: DriveLimits, planned: DriveLimits | None, workspace: WorkspaceSpec | None,
-                out_dir, config, extra_paths=()) -> PlanReport:
-    """The shared tail of the planning commands: the summary, and the files."""
+                out_dir, config, extra_paths=(), uncertainty: UncertaintySet | None = None,
+                controller_period: float = DEFAULT_CONTROLLER_PERIOD) -> PlanReport:
+    """The shared tail of the planning commands: the summary (with the plan's worst case
+    over ``uncertainty``, if given), and the files."""
     success = refinement.success
     certificate = refinement.certificate if success else None
     summary = {**result_header(command, mechanism, config), "status": refinement.status.value,
@@ -127,9 +132,15 @@ def plan_report(command: str, mechanism: Mechanism, refinement: Refinement, summ
                                  if result.law is None else [list(r) for r in result.law.coefficients])
         entry["csv"] = "trajectory.csv"
         summary["certificate"] = entry
+    robustness = None
+    if success and uncertainty is not None:
+        robustness = robust_certificate(mechanism, refinement.result.trajectory, certificate,
+                                        uncertainty, controller_period)
+        summary["robustness"] = robustness.to_dict()
     report = PlanReport(success, refinement.status, refinement.reason, refinement.result,
                         certificate, refinement, summary, mechanism,
-                        map_workspace(mechanism, workspace) if success else None, tuple(extra_paths))
+                        map_workspace(mechanism, workspace) if success else None, tuple(extra_paths),
+                        robustness)
     if out_dir is not None:
         write_files(out_dir, report.files())
     return report
@@ -281,6 +292,8 @@ def solve(
     refinement: RefinementPolicy | Mapping[str, Any] | None = None,
     out_dir: str | os.PathLike | None = None,
     config: Mapping[str, Any] | None = None,
+    uncertainty: UncertaintySet | None = None,
+    controller_period: float = DEFAULT_CONTROLLER_PERIOD,
     **limit_values: Any,
 ) -> PlanReport:
     """Plan the optimal time law along a path, certify it, refine it, write the results.
@@ -307,6 +320,12 @@ def solve(
         ``result.json`` (status and reason, no trajectory).
     config : mapping, optional
         Recorded in ``result.json``.
+    uncertainty : UncertaintySet, optional
+        A box of model errors about ``mechanism``: the plan's worst case over it
+        (:func:`optsing.robust.robust_certificate`) goes in ``result.json``'s
+        ``"robustness"`` and in ``PlanReport.robustness``.
+    controller_period : float, optional
+        ``δ`` of the robustness margin, s.
     **limit_values : Any
         The limits by name, instead of ``limits``.
 
@@ -325,7 +344,8 @@ def solve(
                          certification_settings(settings), policy, "optimal")
     outcome = certify_and_refine(planner, OcpSettings(None, limits, law), policy.max_rounds)
     return plan_report("solve", mechanism, outcome, _ocp_summary(outcome, first),
-                       limits, outcome.settings.limits, workspace, out_dir, config)
+                       limits, outcome.settings.limits, workspace, out_dir, config,
+                       uncertainty=uncertainty, controller_period=controller_period)
 
 
 def _rest_cause(mechanism, limits, start, goal, start_state=None, end_state=None
@@ -382,6 +402,8 @@ def solve_free_path(
     refinement: RefinementPolicy | Mapping[str, Any] | None = None,
     out_dir: str | os.PathLike | None = None,
     config: Mapping[str, Any] | None = None,
+    uncertainty: UncertaintySet | None = None,
+    controller_period: float = DEFAULT_CONTROLLER_PERIOD,
     **limit_values: Any,
 ) -> PlanReport:
     """The best certified motion between two poses, the path chosen by the optimiser.
@@ -411,6 +433,9 @@ def solve_free_path(
     refinement : RefinementPolicy or mapping, optional
     out_dir : path, optional
     config : mapping, optional
+    uncertainty : UncertaintySet, optional
+        The best motion's worst case over this box, as in :func:`solve`.
+    controller_period : float, optional
     **limit_values : Any
         The limits by name, instead of ``limits``.
 
@@ -453,7 +478,8 @@ def solve_free_path(
     line = np.atleast_2d(LinePath(tuple(start), tuple(goal))(np.linspace(0.0, 1.0, 100)))
     planned = None if best.settings is None else best.settings.limits
     return plan_report("solve", mechanism, best, summary, limits, planned, workspace, out_dir,
-                       config, extra_paths=[("straight line", line)])
+                       config, extra_paths=[("straight line", line)], uncertainty=uncertainty,
+                       controller_period=controller_period)
 
 
 def _from_bow(planner: OcpPlanner, policy: RefinementPolicy, start, goal, law, bow: float,

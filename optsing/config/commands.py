@@ -7,19 +7,20 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 import numpy as np
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, PrivateAttr, field_validator, model_validator
 
 from ..api import PaperMethodRequest, PlanRequest, SimulationRun, solve, solve_free_path
 from ..errors import ConfigError, InputError
 from ..mechanism import Mechanism
-from ..ocp import BoundaryState, ConditionForm, Objective
+from ..ocp import BoundaryState, ConditionForm, Objective, RobustCrossings
 from ..simulate import ENGINES, Perturbation
 from ..trajectory import LinePath, PathTrajectory
 from .load import load_config
 from .specs import (BoundaryStateSpec, CertificationSpec, ControllerSpec, Integer, LawSpec,
                     LinePathSpec, MechanismSpec, Name, Number, ObjectiveSpec, PaperMethodLawSpec,
                     PiecewisePolynomialLawSpec, PolynomialLawSpec, PositiveFloat, QuinticLawSpec,
-                    RefinementSpec, WorkspaceMapSpec, _LimitFields, _Spec)
+                    PayloadSpec, RefinementSpec, UncertaintySpec, WorkspaceMapSpec, _LimitFields,
+                    _Spec, with_payload)
 
 __all__ = [
     "SCHEMA_VERSION", "InverseDynamicsConfig", "AnalyzeConfig", "OcpSpec", "FreePathSpec",
@@ -44,6 +45,9 @@ class _MechanismPathConfig(_Spec):
 
     def _build_mechanism_path(self) -> tuple[Mechanism, LinePath]:
         mechanism = self.mechanism.build(self.base_dir)
+        uncertainty = getattr(self, "uncertainty", None)
+        if uncertainty is not None:  # the planner's model: the box centre
+            mechanism, self._uncertainty = uncertainty.build(mechanism, self.mechanism.payload is not None)
         path = self.path.build()
         if path.dof != mechanism.m:
             raise ConfigError(
@@ -104,9 +108,24 @@ class InverseDynamicsConfig(_PathProblemConfig):
         }
 
 
-class AnalyzeConfig(_PathProblemConfig, _LimitFields):
+class _Robustness(_Spec):
+    """An optional box of model errors the results are checked against."""
+
+    uncertainty: UncertaintySpec | None = None
+    _uncertainty: Any = PrivateAttr(default=None)
+
+    def _robustness(self) -> dict[str, Any]:
+        """The API's ``uncertainty`` and ``controller_period`` (after the mechanism is built)."""
+        if self.uncertainty is None:
+            return {}
+        return {"uncertainty": self._uncertainty,
+                "controller_period": self.uncertainty.controller_period}
+
+
+class AnalyzeConfig(_PathProblemConfig, _LimitFields, _Robustness):
     """Config of ``optsing analyze``: certify time laws on a path; map the loci. The
-    limits (top level) are what the verdicts are judged against."""
+    limits (top level) are what the verdicts are judged against; with ``uncertainty``,
+    each law's worst case over a box of model errors."""
 
     certification: CertificationSpec = Field(default_factory=CertificationSpec)
     workspace: WorkspaceMapSpec | None = None
@@ -122,12 +141,23 @@ class AnalyzeConfig(_PathProblemConfig, _LimitFields):
             "workspace": None if self.workspace is None else self.workspace.build(mechanism),
             "annotations": annotations,
             "config": self.source,
+            **self._robustness(),
         }
+
+
+class RobustSpec(_Spec):
+    """A robust plan over the config's ``uncertainty`` box (see
+    :class:`optsing.ocp.RobustCrossings`): the margin every crossing must keep, and whether
+    the nodes' torques are bounded at the box's vertices too."""
+
+    margin: PositiveFloat = 1.0
+    vertex_torques: bool = True
 
 
 class OcpSpec(_LimitFields):
     """The optimal-control problem along the path (see :class:`optsing.ocp.PathOcp`), its
-    limits (a torque limit is required) and its refinement."""
+    limits (a torque limit is required), its refinement and, with ``robust``, a margin
+    over the config's ``uncertainty``."""
 
     torque_limit: PositiveFloat | list[PositiveFloat]
     objective: ObjectiveSpec = Field(default_factory=lambda: ObjectiveSpec(time=1.0))
@@ -143,6 +173,7 @@ class OcpSpec(_LimitFields):
     compile: bool = False
     refinement: RefinementSpec = Field(default_factory=RefinementSpec)
     ipopt: dict[str, Union[int, float, str]] = Field(default_factory=dict)
+    robust: RobustSpec | None = None
 
     @model_validator(mode="after")
     def _time_weight_if_free(self) -> "OcpSpec":
@@ -174,9 +205,10 @@ class FreePathSpec(_Spec):
     bows: list[Number] = Field(default_factory=lambda: [0.0, 0.25, -0.25], min_length=1)
 
 
-class SolveConfig(_MechanismPathConfig):
+class SolveConfig(_MechanismPathConfig, _Robustness):
     """Config of ``optsing solve``: the optimal time law along a path (or, with
-    ``free_path``, the optimal motion between its ends), certified."""
+    ``free_path``, the optimal motion between its ends), certified; with
+    ``uncertainty``, its worst case over a box of model errors."""
 
     initial_guess: LawSpec
     ocp: OcpSpec
@@ -200,11 +232,19 @@ class SolveConfig(_MechanismPathConfig):
             "workspace": None if self.workspace is None else self.workspace.build(mechanism),
             "refinement": self.ocp.refinement.build(),
             "config": self.source,
+            **self._robustness(),
         }
+        if self.ocp.robust is not None and self.uncertainty is None:
+            raise ConfigError("ocp.robust: needs the box it is robust over (uncertainty)")
         if self.free_path is None:
-            return {**common, "path": path, "ocp_options": self.ocp.options()}
+            options = self.ocp.options()
+            if self.ocp.robust is not None:
+                options["robust"] = RobustCrossings(self._uncertainty, self.ocp.robust.margin,
+                                                    self.uncertainty.controller_period,
+                                                    self.ocp.robust.vertex_torques)
+            return {**common, "path": path, "ocp_options": options}
         unsupported = [k for k in ("torque_rate_limit", "type1_margin", "interior_points",
-                                   "condition_form") if getattr(self.ocp, k) != OcpSpec.model_fields[k].default]
+                                   "condition_form", "robust") if getattr(self.ocp, k) != OcpSpec.model_fields[k].default]
         if unsupported:
             raise ConfigError(f"ocp.{unsupported[0]}: not available in free-path mode")
         if (self.ocp.start.sd, self.ocp.start.sdd, self.ocp.end.sd, self.ocp.end.sdd) != (0, 0, 0, 0):
@@ -292,6 +332,9 @@ class SimulationRunSpec(_Spec):
     controller: ControllerSpec = Field(default_factory=ControllerSpec)
     #: Relative errors of the plant's parameters (e.g. ``{m2: 0.05}``: 5 % heavier).
     parameter_errors: dict[str, Number] = Field(default_factory=dict)
+    #: The payload the plant really carries, kg (0: none), instead of the model's
+    #: (``mechanism.payload``); its centre of mass and inertia are the model's.
+    plant_payload: Number | None = Field(None, ge=0.0)
     torque_noise: Number = Field(0.0, ge=0.0)
     initial_pose_error: list[Number] | None = None
     seed: Integer = 0
@@ -344,6 +387,11 @@ class SimulateConfig(_MechanismPathConfig):
                                           f"parameter of {mechanism.name!r}")
                     values[name] = value * (1.0 + error)
                 plant = self.mechanism.build(self.base_dir, values)
+            if spec.plant_payload is not None:
+                declared = self.mechanism.payload or PayloadSpec(mass=1.0)
+                plant = with_payload(plant or mechanism,
+                                     declared.build(spec.plant_payload) if spec.plant_payload > 0
+                                     else None, f"runs.{k}.plant_payload")
             if spec.initial_pose_error is not None and len(spec.initial_pose_error) != mechanism.m:
                 raise ConfigError(f"runs.{k}.initial_pose_error: needs {mechanism.m} values")
             runs.append(SimulationRun(

@@ -19,7 +19,8 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_valida
 from ..api import PaperMethodRequest, RefinementPolicy, RefineMode, WorkspaceSpec
 from ..errors import ConfigError, InputError
 from ..limits import LIMIT_NAMES, DriveLimits
-from ..mechanism import Mechanism
+from ..mechanism import Mechanism, Payload
+from ..mechanism.uncertainty import UncertaintySet
 from ..simulate import Controller
 from ..trajectory import (GeometricPath, LinePath, PiecewisePolynomialLaw, PolynomialLaw,
                           rest_to_rest_quintic)
@@ -29,7 +30,7 @@ __all__ = [
     "registered_mechanisms", "mechanism_cache", "MechanismSpec", "LinePathSpec", "QuinticLawSpec",
     "PolynomialLawSpec", "PiecewisePolynomialLawSpec", "PaperMethodLawSpec", "LawSpec",
     "CertificationSpec", "WorkspaceMapSpec", "RefinementSpec", "BoundaryStateSpec",
-    "ObjectiveSpec", "ControllerSpec",
+    "ObjectiveSpec", "ControllerSpec", "PayloadSpec", "UncertaintySpec", "with_payload",
 ]
 
 #: Entry-point group under which packages register mechanism factories.
@@ -77,8 +78,23 @@ def mechanism_cache() -> Iterator[dict]:
         _BUILT.reset(token)
 
 
+class PayloadSpec(_Spec):
+    """A load on the platform (see :class:`optsing.Payload`): mass, kg; centre of mass in
+    the platform's frame, m; inertia about it, kg·m² (a number on a planar platform, a 3x3
+    tensor on a spatial one). A point platform takes a mass only."""
+
+    mass: PositiveFloat
+    com: list[Number] = Field(default_factory=list)
+    inertia: Number | list[list[Number]] = 0.0
+
+    def build(self, mass: float | None = None) -> Payload:
+        return Payload(self.mass if mass is None else mass, tuple(self.com),
+                       np.asarray(self.inertia, dtype=float))
+
+
 class MechanismSpec(_Spec):
-    """Which mechanism, and the keyword arguments of its factory.
+    """Which mechanism, and the keyword arguments of its factory; optionally the payload
+    its platform carries.
 
     Give ``name`` (a registered mechanism) or ``file`` and ``factory`` (a function in
     a Python file of yours, resolved relative to the config file).
@@ -88,6 +104,7 @@ class MechanismSpec(_Spec):
     file: str | None = None
     factory: str | None = None
     options: dict[str, Any] = Field(default_factory=dict)
+    payload: PayloadSpec | None = None
 
     @model_validator(mode="after")
     def _one_source(self) -> "MechanismSpec":
@@ -135,7 +152,78 @@ class MechanismSpec(_Spec):
             raise ConfigError(f"mechanism.options: {exc}") from None
         if not isinstance(mechanism, Mechanism):
             raise ConfigError(f"mechanism: the factory returned {type(mechanism).__name__}, not a Mechanism")
+        if self.payload is not None:
+            mechanism = with_payload(mechanism, self.payload.build(), "mechanism.payload")
         return mechanism
+
+
+def with_payload(mechanism: Mechanism, payload: Payload, field: str) -> Mechanism:
+    """The mechanism carrying ``payload``; errors name ``field``."""
+    try:
+        return mechanism.with_payload(payload)
+    except InputError as exc:
+        raise ConfigError(f"{field}: {exc}") from None
+
+
+class UncertainPayloadSpec(_Spec):
+    """An unknown payload: its mass range, kg (the planner's model carries the centre),
+    and the rest of it as in :class:`PayloadSpec`."""
+
+    mass: tuple[Number, Number]
+    com: list[Number] = Field(default_factory=list)
+    inertia: Number | list[list[Number]] = 0.0
+
+    @model_validator(mode="after")
+    def _range(self) -> "UncertainPayloadSpec":
+        lo, hi = self.mass
+        if not (0.0 <= lo < hi and np.isfinite(hi)):
+            raise ValueError(f"mass: a range [low, high] with 0 <= low < high, got [{lo:g}, {hi:g}]")
+        return self
+
+
+class UncertainParameterSpec(_Spec):
+    """One uncertain inertial parameter (see :class:`optsing.UncertaintySet`): a name,
+    which of the mechanism's inertial parameters it moves (``select``: patterns such as
+    ``"m7_*.mass"``; the name by default), and ``relative`` (±fraction) or
+    ``half_width`` (±kg or kg·m²)."""
+
+    name: str = Field(min_length=1)
+    select: str | list[str] | None = None
+    relative: PositiveFloat | None = None
+    half_width: PositiveFloat | None = None
+
+
+class UncertaintySpec(_Spec):
+    """Model errors the plan is checked against: an unknown payload and uncertain
+    inertial parameters, and the controller period of the robustness margin, s."""
+
+    payload: UncertainPayloadSpec | None = None
+    parameters: list[UncertainParameterSpec] = Field(default_factory=list)
+    controller_period: PositiveFloat = 1e-3
+
+    @model_validator(mode="after")
+    def _something(self) -> "UncertaintySpec":
+        if self.payload is None and not self.parameters:
+            raise ValueError("give a payload or at least one parameter")
+        return self
+
+    def build(self, mechanism: Mechanism, declared_payload: bool) -> tuple[Mechanism, UncertaintySet]:
+        """The planner's mechanism (carrying the payload's centre) and the box about it."""
+        parameters = [p.model_dump(exclude_none=True) for p in self.parameters]
+        if self.payload is not None:
+            if declared_payload:
+                raise ConfigError("uncertainty.payload: the mechanism already declares a payload "
+                                  "(mechanism.payload); the planner's model carries the range's "
+                                  "centre: give one of them")
+            lo, hi = self.payload.mass
+            payload = PayloadSpec(mass=0.5 * (lo + hi), com=self.payload.com,
+                                  inertia=self.payload.inertia).build()
+            mechanism = with_payload(mechanism, payload, "uncertainty.payload")
+            parameters.insert(0, {"name": "payload.mass", "half_width": 0.5 * (hi - lo)})
+        try:
+            return mechanism, UncertaintySet.of(mechanism, parameters)
+        except InputError as exc:
+            raise ConfigError(f"uncertainty: {exc}") from None
 
 
 def _load_factory(path: Path, name: str):

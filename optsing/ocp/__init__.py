@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from .free_path import FreePathOcp
 from .path import ConditionForm, PathOcp, check_path_ranges, solve_path_ocp
+from .robustness import RobustCrossings
 from .result import REST, BoundaryState, OcpFailure, OcpNodes, OcpResult, OcpStatus
 from .terms import EffortTerm, JerkTerm, Objective, PhaseValues, RangeBound, RateBound, TimeTerm
 from .transcription import NodeGrid
@@ -19,5 +20,5 @@ from .transcription import NodeGrid
 __all__ = [
     "ConditionForm", "Objective", "BoundaryState", "REST", "OcpStatus", "OcpResult", "OcpNodes",
     "OcpFailure", "PathOcp", "FreePathOcp", "solve_path_ocp", "check_path_ranges", "NodeGrid",
-    "PhaseValues", "TimeTerm", "EffortTerm", "JerkTerm", "RateBound", "RangeBound",
+    "PhaseValues", "TimeTerm", "EffortTerm", "JerkTerm", "RateBound", "RangeBound", "RobustCrossings",
 ]

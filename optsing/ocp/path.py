@@ -53,6 +53,7 @@ from ..limits import DriveLimits
 from ..mechanism import Mechanism
 from ..singularity import CrossingKind, PathModel, find_crossings
 from ..trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw, Trajectory
+from .robustness import RobustCrossings, crossing_sensitivity_data
 from .guess import multipliers_at, phase_samples
 from .result import REST, BoundaryState, OcpResult
 from .terms import Objective, bounds_for, objective_and_time
@@ -106,6 +107,11 @@ class PathOcp:
         Compile the node torque (and its derivatives) to C, kept in the disk cache of
         :mod:`optsing.compiled` (what was done: :attr:`compilation`). The first compile
         of a model takes seconds (a large robot's, minutes); later runs load it.
+    robust : RobustCrossings, optional
+        Plan for a box of model errors (:mod:`optsing.ocp.robustness`): every crossing
+        keeps the asked margin over it, and the nodes' torques stay within the limits at
+        the box's vertices. Needs a torque limit; the guess and the certificate are the
+        planner's model's (the box centre).
     **limit_values : Any
         The limits by name, instead of ``limits``.
 
@@ -140,6 +146,7 @@ class PathOcp:
         jerk_regularization: float = 1e-7,
         ipopt_options: dict[str, Any] | None = None,
         compile: bool = False,
+        robust: RobustCrossings | None = None,
         **limit_values: Any,
     ) -> None:
         if mechanism.functions.closed_form_ik is None:
@@ -162,6 +169,9 @@ class PathOcp:
         self.jerk_regularization = float(jerk_regularization)
         self.ipopt_options = dict(ipopt_options or {})
         self.compile = bool(compile)
+        self.robust = robust
+        if robust is not None and self.limits.torque_limit is None:
+            raise InputError("a robust plan needs a torque limit (its margin is measured against it)")
         #: What :mod:`optsing.compiled` did with the node functions (empty if not asked).
         self.compilation: list[CompileRecord] = []
 
@@ -187,6 +197,8 @@ class PathOcp:
         self.phases = len(self.crossings) + 1
         if self.nodes < 4 * self.phases:
             raise InputError(f"nodes must be at least {4 * self.phases} for {self.phases} phase(s)")
+        #: θ at the box's vertices, for robust torque headroom (none unless robust).
+        self._vertex_thetas: list[ca.DM] = []
         self._model = self._symbolic_model()
         self._built: dict[NodeGrid, Transcription] = {}
 
@@ -232,6 +244,15 @@ class PathOcp:
             self.compilation.append(record)
         #: Per crossing, the crossing Function's data (see :func:`_crossing_function`).
         self._crossing_data = _crossing_data(path_model, self.crossings)
+        if self.robust is not None:
+            box = self.robust.uncertainty
+            at = {name: k for k, name in enumerate(CROSSING_DATA)}
+            self._robust_data = crossing_sensitivity_data(
+                mech, path_model, box, self.crossings,
+                [np.asarray(d[at["t_s"]], float).ravel() for d in self._crossing_data],
+                [np.asarray(d[at["u"]], float).ravel() for d in self._crossing_data])
+            self._vertex_thetas = [ca.DM(v) for v in box.theta(box.vertices())] if (
+                self.robust.vertex_torques) else []
         return model
 
     def _lambda_nodes(self) -> ca.Function:
@@ -255,6 +276,9 @@ class PathOcp:
         extra = [(f"lam{p}", m, N + 1) for p, N in enumerate(grid.split)] if lam_form else []
         extra += [(f"lam_inside{p}", m, sum(points for _, points in marked))
                   for p, marked in enumerate(grid.interior) if marked]
+        if self.robust is not None:  # σ_j ≥ |s_j| at each crossing
+            extra += [(f"robust{p}", len(self.robust.uncertainty.parameters), 1)
+                      for p in range(P - 1)]
         nlp = Transcription("path_ocp", 1, grid, extra)
         edges = [0.0, *self.crossings, 1.0]
         terms = self.objective.terms(self.jerk_regularization)
@@ -274,10 +298,17 @@ class PathOcp:
                 tau = model["point_nodes"].map(idx.stop - idx.start)(
                     S[:, idx], Sd[:, idx], Sdd[:, idx], theta)
             values: dict[str, list[Any]] = {"torque_limit": [tau]}
+            if self.robust is not None and self._vertex_thetas:
+                # Not beside a crossing node: there τ grows like k/|t − t_c| (the margin's).
+                near = slice(idx.start + (p > 0), idx.stop - (p < P - 1))
+                count = near.stop - near.start
+                values["torque_limit"] += [model["point_nodes"].map(count)(
+                    S[:, near], Sd[:, near], Sdd[:, near], vertex) for vertex in self._vertex_thetas]
             if self.interior_points:
                 inside = interior_states(*starts, self.interior_points)
-                values["torque_limit"].append(
-                    model["point_nodes"].map(N * self.interior_points)(*inside, theta))
+                for vertex in [theta, *self._vertex_thetas]:  # (no vertices unless robust)
+                    values["torque_limit"].append(
+                        model["point_nodes"].map(N * self.interior_points)(*inside, vertex))
             column = 0
             for points, marked in grid.marked(p):
                 K = points * len(marked)
@@ -309,6 +340,8 @@ class PathOcp:
                 # The phase ends on the locus: an equality (IPOPT relaxes bounds slightly).
                 nlp.constrain(S[:, N], self.crossings[p], self.crossings[p], f"on_locus{p}")
                 nlp.constrain(residual, 0, 0, f"condition{p}")
+                if self.robust is not None:
+                    self._robust_rows(nlp, p, Sd[:, N], Sdd[:, N], tau_crossing)
                 values["torque_limit"].append(tau_crossing)
                 tau_nodes.append(tau_crossing)
                 nlp.stitch(p)
@@ -321,6 +354,21 @@ class PathOcp:
         nlp.close(self.final_time, self.ipopt_options)
         self._built[grid] = nlp
         return nlp
+
+    def _robust_rows(self, nlp: Transcription, p: int, sd, sdd, tau_crossing) -> None:
+        """The margin ρ* at crossing ``p`` (module :mod:`optsing.ocp.robustness`)."""
+        C, G = self._robust_data[p]
+        robust = self.robust
+        sensitivity = ca.DM(C[:, 0]) * sdd + ca.DM(C[:, 1]) * sd ** 2 + ca.DM(C[:, 2])
+        sigma = nlp.get(f"robust{p}")
+        nlp.bound(f"robust{p}", 0.0, np.inf)
+        nlp.constrain(ca.vertcat(sensitivity - sigma, -sensitivity - sigma), -np.inf, 0.0,
+                      f"robust_abs{p}")
+        spread = robust.margin * ca.dot(ca.DM(robust.uncertainty.half_widths), sigma)
+        limit = ca.DM(self.limits.torque_limit)
+        for sign in (1.0, -1.0):
+            nlp.constrain(ca.DM(G) * spread - sd * (limit - sign * tau_crossing)
+                          * robust.controller_period, -np.inf, 0.0, f"robust_margin{p}")
 
     # ------------------------------------------------------------------ solve
 

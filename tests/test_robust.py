@@ -1,0 +1,195 @@
+"""Model error: payloads, uncertainty boxes, the robust certificate and robust plans.
+
+Every number is checked against a second computation: payload torques against the point
+mass's own dynamics, sensitivities (CasADi's derivative in the symbolic θ) against
+finite differences of mechanisms declared again with other masses, the linear worst case
+against the box's vertices, the predicted singular coefficient against the certificate's
+fit on a mechanism that really has the other payload.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from optsing import InputError, Payload
+from optsing.api import solve
+from optsing.cli import main
+from optsing.config import SolveConfig, load_config
+from optsing.mechanism.uncertainty import UncertaintySet
+from optsing.ocp import RobustCrossings
+from optsing.robust import robust_certificate
+from optsing.singularity import condition_residual
+from optsing.verify import certify
+from optsing_problems.five_bar import five_bar
+from optsing_problems.planar_3dof import three_rrr
+
+from test_cli import ROOT
+
+ROBUST_CONFIG = ROOT / "configs" / "five_bar_robust.yaml"
+
+
+def test_a_payload_at_c_adds_its_own_dynamics(five_bar_rigid):
+    """A point mass m at C (no gravity) adds W_p = m ẍ: τ grows by Bᵀ A⁻ᵀ m ẍ."""
+    carried = five_bar_rigid.with_payload(Payload(0.3))
+    x, xd, xdd = np.array([0.02, 0.3]), np.array([0.1, -0.2]), np.array([0.4, 0.7])
+    q = five_bar_rigid.inverse_kinematics(x)
+    A, B = five_bar_rigid.A(x, q), five_bar_rigid.B(x, q)
+    expected = five_bar_rigid.torque(x, xd, xdd, q) + B.T @ np.linalg.solve(A.T, 0.3 * xdd)
+    np.testing.assert_allclose(carried.torque(x, xd, xdd, q), expected, rtol=1e-12, atol=1e-14)
+    assert carried.inertial_parameters["payload.mass"] == 0.3
+    assert "payload.mass" not in five_bar_rigid.inertial_parameters
+
+
+def test_payload_errors_name_the_cause(five_bar_rigid):
+    with pytest.raises(InputError, match="a point .* only a mass"):
+        five_bar_rigid.with_payload(Payload(0.3, com=(0.01, 0.0)))
+    with pytest.raises(InputError, match="mass must be positive"):
+        five_bar_rigid.with_payload(Payload(0.0))
+    with pytest.raises(InputError, match="selects none"):
+        UncertaintySet.of(five_bar_rigid, [{"name": "m7", "select": "m7_*.mass", "relative": 0.03}])
+    with pytest.raises(InputError, match=r"in \(0, 1\)"):
+        UncertaintySet.of(five_bar_rigid, [{"name": "BC.mass", "relative": 1.5}])
+    with pytest.raises(InputError, match="below zero"):
+        UncertaintySet.of(five_bar_rigid, [{"name": "BC.I", "half_width": 0.5}])
+
+
+@pytest.fixture(scope="module")
+def centre_plan():
+    """The 5R's minimum-time plan for a payload at C of 0.25 kg (the centre of 0–0.5 kg),
+    N = 40."""
+    built = load_config(ROBUST_CONFIG, SolveConfig).build()
+    built.pop("workspace")
+    options = {k: v for k, v in built["ocp_options"].items() if k != "robust"}
+    report = solve(**{**built, "ocp_options": {**options, "nodes": 40}})
+    assert report.success, report.reason
+    return built["mechanism"], built["uncertainty"], report
+
+
+def _rebuilt_residual(mechanism, crossing, trajectory):
+    return condition_residual(mechanism, crossing.x, trajectory(crossing.t, 1),
+                              trajectory(crossing.t, 2), crossing.q, crossing.t_s)
+
+
+def test_sensitivities_agree_with_mechanisms_declared_again(centre_plan):
+    mechanism, _, report = centre_plan
+    trajectory, crossing = report.result.trajectory, report.certificate.crossings[0]
+    box = UncertaintySet.of(mechanism, [{"name": "payload.mass", "half_width": 0.25},
+                                        {"name": "m2", "select": "BC.mass", "relative": 0.05},
+                                        {"name": "I3", "select": "DC.I", "half_width": 0.002}])
+    robust = robust_certificate(mechanism, trajectory, report.certificate, box)
+    sensitivity = robust.crossings[0].sensitivity
+    eps = 1e-3
+    rebuilt = {  # the factory's own parameters, another declaration each
+        "payload.mass": [mechanism.with_payload(Payload(0.25 + e)) for e in (eps, -eps)],
+        "m2": [five_bar(m2=1.41 * (1 + e)).with_payload(Payload(0.25)) for e in (eps, -eps)],
+        "I3": [five_bar(I3=0.01 + e).with_payload(Payload(0.25)) for e in (eps, -eps)],
+    }
+    for name, (plus, minus) in rebuilt.items():
+        difference = (_rebuilt_residual(plus, crossing, trajectory)
+                      - _rebuilt_residual(minus, crossing, trajectory)) / (2 * eps)
+        assert sensitivity[name] == pytest.approx(difference, rel=1e-8), name
+    # Linear in θ: the worst case over the box is reached at a vertex, and equals the bound.
+    c = robust.crossings[0]
+    assert c.vertex_residual == pytest.approx(c.worst_residual, rel=1e-10)
+    assert c.worst_residual == pytest.approx(
+        abs(c.residual) + sum(abs(sensitivity[p.name]) * p.half_width for p in box.parameters),
+        rel=1e-14)
+
+
+def test_planar_payload_inertia_sensitivity_agrees_with_rebuilt_mechanism():
+    """On the 3-RRR the payload is a planar body (offset centre of mass, inertia)."""
+    robot = three_rrr()
+    x = np.array([0.01, 0.02, 0.1])
+    xd, xdd = np.array([0.2, -0.1, 0.5]), np.array([-0.3, 0.4, 1.0])
+    q = robot.inverse_kinematics(x)
+    t_s = np.array([0.3, -0.5, 0.8])
+    base = robot.with_payload(Payload(0.2, com=(0.01, -0.02), inertia=1e-3))
+    box = UncertaintySet.of(base, [{"name": "payload.I", "half_width": 5e-4}])
+    from optsing.robust import _Derivatives, _wrench_sensitivities
+
+    dW = _wrench_sensitivities(base, _Derivatives.of(base), box, x, xd, xdd, q,
+                               base.joint_velocity(x, xd, q),
+                               base.joint_acceleration(x, xd, xdd, q))[0, 0]
+    eps = 1e-4
+    residuals = [condition_residual(robot.with_payload(Payload(0.2, (0.01, -0.02), 1e-3 + e)),
+                                    x, xd, xdd, q, t_s) for e in (eps, -eps)]
+    assert dW[:3] @ t_s == pytest.approx((residuals[0] - residuals[1]) / (2 * eps), rel=1e-8)
+
+
+def test_predicted_singular_coefficient_is_the_certificates_on_the_heavier_robot(centre_plan):
+    """The plan for 0.25 kg run on a robot carrying 0.5 kg: the certificate fits k from
+    torques near the crossing; the robust certificate predicts it from A, Ȧ and s_j."""
+    mechanism, box, report = centre_plan
+    robust = robust_certificate(mechanism, report.result.trajectory, report.certificate, box)
+    heavier = certify(mechanism.with_payload(Payload(0.5)), report.result.trajectory,
+                      report.certificate.limits, report.certificate.settings)
+    assert heavier.verdict.value == "not_passable"
+    np.testing.assert_allclose(robust.crossings[0].worst_singular_coefficient,
+                               heavier.crossings[0].singular_coefficient, rtol=1e-4)
+    assert 0 < robust.margin < 0.1  # a minimum-time plan at its limits: little headroom
+
+
+def test_robust_plan_reaches_its_margin_and_costs_time(centre_plan):
+    mechanism, box, nominal = centre_plan
+    built = load_config(ROBUST_CONFIG, SolveConfig).build()
+    built.pop("workspace")
+    options = {**built["ocp_options"], "nodes": 40,
+               "robust": RobustCrossings(built["uncertainty"], margin=0.5)}
+    report = solve(**{**built, "ocp_options": options})
+    assert report.success, report.reason
+    assert report.robustness.margin == pytest.approx(0.5, rel=2e-3)
+    assert np.all(report.robustness.worst_peak_ratio <= 1.0 + 2e-3)
+    assert report.summary["duration"] > 1.2 * nominal.summary["duration"]
+
+
+def test_solve_cli_reports_the_robust_certificate(tmp_path, capsys):
+    data = yaml.safe_load(ROBUST_CONFIG.read_text())  # N = 100: at N = 40 the worst case
+    data.pop("workspace", None)                        # between nodes is 0.2 % over
+    config = tmp_path / "robust.yaml"
+    config.write_text(yaml.safe_dump(data))
+    assert main(["solve", str(config), "--out", str(tmp_path / "out")]) == 0
+    printed = capsys.readouterr().out
+    assert "over the box (payload.mass ±0.25 kg): margin" in printed and ": robust" in printed
+    summary = json.loads((tmp_path / "out" / "result.json").read_text())
+    assert summary["robustness"]["robust"] is True
+    assert summary["robustness"]["margin"] >= 1 - 1e-3
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"uncertainty": {"parameters": [{"name": "m7", "select": "m7_*.mass", "relative": 0.03}]}},
+     "uncertainty: parameter 'm7': 'm7_\\*.mass' selects none"),
+    ({"mechanism": {"name": "five_bar", "payload": {"mass": 0.2}}},
+     "uncertainty.payload: the mechanism already declares a payload"),
+    ({"uncertainty": {"payload": {"mass": [0.5, 0.1]}}}, "mass: a range"),
+    ({"uncertainty": None}, "ocp.robust: needs the box"),
+])
+def test_bad_uncertainty_gets_one_line(tmp_path, capsys, change, message):
+    data = yaml.safe_load(ROBUST_CONFIG.read_text())
+    for key, value in change.items():
+        if value is None:
+            del data[key]
+        else:
+            data[key] = value
+    config = tmp_path / "bad.yaml"
+    config.write_text(yaml.safe_dump(data))
+    assert main(["solve", str(config), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and __import__("re").search(message, err), err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_simulated_plant_carries_its_own_payload():
+    from optsing.config import SimulateConfig
+
+    data = yaml.safe_load((ROOT / "configs" / "five_bar_robust_simulate.yaml").read_text())
+    data["runs"][1]["plant_payload"] = 0.0
+    config = SimulateConfig.model_validate({**data, "base_dir": ROOT / "configs"})
+    built = config.build()
+    assert built["mechanism"].inertial_parameters["payload.mass"] == 0.25  # the model's
+    heavy, empty = (run.plant for run in built["runs"])
+    assert heavy.inertial_parameters["payload.mass"] == 0.5
+    assert "payload.mass" not in empty.inertial_parameters

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
@@ -14,7 +15,9 @@ from ..errors import ConfigError, InputError
 from ..mechanism import Mechanism
 from ..ocp import BoundaryState, ConditionForm, Objective, RobustCrossings
 from ..simulate import ENGINES, Perturbation
-from ..trajectory import LinePath, PathTrajectory
+from ..api.common import result_header
+from ..trajectory import (LinePath, PathTrajectory, PiecewisePolynomialLaw,
+                          PiecewisePolynomialTrajectory)
 from .load import load_config
 from .specs import (BoundaryStateSpec, CertificationSpec, ControllerSpec, Integer, LawSpec,
                     LinePathSpec, MechanismSpec, Name, Number, ObjectiveSpec, PaperMethodLawSpec,
@@ -147,11 +150,17 @@ class AnalyzeConfig(_PathProblemConfig, _LimitFields, _Robustness):
 
 class RobustSpec(_Spec):
     """A robust plan over the config's ``uncertainty`` box (see
-    :class:`optsing.ocp.RobustCrossings`): the margin every crossing must keep, and whether
-    the nodes' torques are bounded at the box's vertices too."""
+    :class:`optsing.ocp.RobustCrossings`): the margin every crossing must keep (along a
+    path) or sensitivities that vanish (``insensitive``, the free path), and whether the
+    nodes' torques are bounded at the box's vertices too."""
 
     margin: PositiveFloat = 1.0
     vertex_torques: bool = True
+    insensitive: bool = False
+
+    def build(self, uncertainty, controller_period: float) -> RobustCrossings:
+        return RobustCrossings(uncertainty, self.margin, controller_period, self.vertex_torques,
+                               self.insensitive)
 
 
 class OcpSpec(_LimitFields):
@@ -239,12 +248,14 @@ class SolveConfig(_MechanismPathConfig, _Robustness):
         if self.free_path is None:
             options = self.ocp.options()
             if self.ocp.robust is not None:
-                options["robust"] = RobustCrossings(self._uncertainty, self.ocp.robust.margin,
-                                                    self.uncertainty.controller_period,
-                                                    self.ocp.robust.vertex_torques)
+                if self.ocp.robust.insensitive:
+                    raise ConfigError("ocp.robust.insensitive: only in free-path mode (along a "
+                                      "path the crossing rate is the one free number: ask a margin)")
+                options["robust"] = self.ocp.robust.build(self._uncertainty,
+                                                          self.uncertainty.controller_period)
             return {**common, "path": path, "ocp_options": options}
         unsupported = [k for k in ("torque_rate_limit", "type1_margin", "interior_points",
-                                   "condition_form", "robust") if getattr(self.ocp, k) != OcpSpec.model_fields[k].default]
+                                   "condition_form") if getattr(self.ocp, k) != OcpSpec.model_fields[k].default]
         if unsupported:
             raise ConfigError(f"ocp.{unsupported[0]}: not available in free-path mode")
         if (self.ocp.start.sd, self.ocp.start.sdd, self.ocp.end.sd, self.ocp.end.sdd) != (0, 0, 0, 0):
@@ -253,6 +264,11 @@ class SolveConfig(_MechanismPathConfig, _Robustness):
         free = {k: options[k] for k in ("objective", "final_time", "nodes", "jerk_regularization",
                                         "ipopt_options", "compile")}
         free["crossings"] = self.free_path.crossings
+        if self.ocp.robust is not None:
+            if not self.ocp.robust.insensitive:
+                raise ConfigError("ocp.robust: in free-path mode the crossings' sensitivities "
+                                  "vanish (insensitive: true); a margin is the path mode's")
+            free["robust"] = self.ocp.robust.build(self._uncertainty, self.uncertainty.controller_period)
         return {**common, "start": list(path.start), "goal": list(path.goal),
                 "ocp_options": free, "bows": list(self.free_path.bows)}
 
@@ -323,12 +339,61 @@ class PlannedLawSpec(_Spec):
         return PlanRequest(arguments, self.name, free_path=solve_config.free_path is not None)
 
 
+class ResultLawSpec(_Spec):
+    """The certified plan that ``optsing solve`` wrote to a ``result.json`` (a file,
+    relative to this config): ``{kind: result, name: robust, file: robust/result.json}``.
+    Its mechanism (with its payload) and path must be this config's. Nothing is planned
+    again: a study ships the file to its workers."""
+
+    kind: Literal["result"]
+    name: Name
+    file: str
+    source: str | None = None
+
+    def trajectory(self, field: str, base_dir: Path, mechanism: Mechanism, path: LinePath):
+        """The plan as a trajectory: a time law on ``path``, or a free path's motion."""
+        where = f"{field}.file"
+        try:
+            result = json.loads((base_dir / self.file).read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise ConfigError(f"{where}: no such file {str(base_dir / self.file)!r} (write it "
+                              "with optsing solve ... --out)") from None
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise ConfigError(f"{where}: {self.file} is not a readable result.json: "
+                              f"{exc.__class__.__name__}") from None
+        if not isinstance(result, dict):
+            raise ConfigError(f"{where}: {self.file} is not a result.json")
+        certificate = result.get("certificate")
+        if result.get("command") != "solve" or not isinstance(certificate, dict):
+            raise ConfigError(f"{where}: {self.file} holds no certified plan of optsing solve "
+                              f"(status {result.get('status')!r})")
+        header = result_header("solve", mechanism, {})["mechanism"]
+        recorded = result.get("mechanism", {})
+        if json.loads(json.dumps(header, default=repr)) != recorded:
+            raise ConfigError(f"{where}: {self.file} was planned for another model "
+                              f"({recorded.get('name')!r} with its parameters and payload) "
+                              "than this config's mechanism")
+        planned_path = result.get("config", {}).get("path", {})
+        if [planned_path.get("start"), planned_path.get("goal")] != [list(path.start), list(path.goal)]:
+            raise ConfigError(f"{where}: {self.file} joins other poses than this config's path")
+        try:
+            if result.get("mode") == "free_path":
+                return PiecewisePolynomialTrajectory(certificate["breaks"],
+                                                     np.asarray(certificate["coefficients"], float),
+                                                     self.name)
+            law = PiecewisePolynomialLaw(certificate["breaks"], certificate["coefficients"], self.name)
+        except (InputError, KeyError, TypeError, ValueError) as exc:
+            raise ConfigError(f"{where}: {self.file}: not a plan ({exc})") from None
+        return PathTrajectory(path, law, self.name)
+
+
 class SimulationRunSpec(_Spec):
     """One simulated scenario: a plan, a controller, perturbations."""
 
     name: Name
     plan: Annotated[Union[QuinticLawSpec, PolynomialLawSpec, PiecewisePolynomialLawSpec,
-                          PaperMethodLawSpec, PlannedLawSpec], Field(discriminator="kind")]
+                          PaperMethodLawSpec, PlannedLawSpec, ResultLawSpec],
+                    Field(discriminator="kind")]
     controller: ControllerSpec = Field(default_factory=ControllerSpec)
     #: Relative errors of the plant's parameters (e.g. ``{m2: 0.05}``: 5 % heavier).
     parameter_errors: dict[str, Number] = Field(default_factory=dict)
@@ -373,9 +438,12 @@ class SimulateConfig(_MechanismPathConfig):
         for k, spec in enumerate(self.runs):
             if isinstance(spec.plan, PlannedLawSpec):
                 plan = spec.plan.request(f"runs.{k}.plan", self.base_dir, self.mechanism, self.path)
+            elif isinstance(spec.plan, ResultLawSpec):
+                plan = spec.plan.trajectory(f"runs.{k}.plan", self.base_dir, mechanism, path)
             else:
                 plan, _ = self._build_law(f"runs.{k}.plan", spec.plan, mechanism, path)
-            if not isinstance(plan, (PaperMethodRequest, PlanRequest)):
+            if not isinstance(plan, (PaperMethodRequest, PlanRequest, PathTrajectory,
+                                     PiecewisePolynomialTrajectory)):
                 plan = PathTrajectory(path, plan, spec.plan.name)
             plant = None
             if spec.parameter_errors:

@@ -29,6 +29,7 @@ from ..singularity import CrossingKind, find_crossings
 from ..trajectory import PiecewisePolynomialTrajectory, Trajectory
 from .guess import multipliers
 from .result import OcpResult
+from .robustness import RobustCrossings
 from .terms import Objective, bounds_for, objective_and_time
 from .transcription import NodeGrid, Transcription, inside_interval, node_function
 
@@ -68,6 +69,11 @@ class FreePathOcp:
     compile : bool, optional
         Compile the node function (efforts, signs, joint values) to C, kept in the disk
         cache of :mod:`optsing.compiled` (what was done: :attr:`compilation`).
+    robust : RobustCrossings, optional
+        With ``insensitive=True``: at each crossing the condition's sensitivities to the
+        box's parameters vanish (it holds for every model of the box), and with
+        ``vertex_torques`` every node's torques stay within the limits at the box's
+        vertices (:mod:`optsing.ocp.robustness`).
     **limit_values : Any
         The limits by name, instead of ``limits``.
     """
@@ -82,7 +88,7 @@ class FreePathOcp:
                  final_time: float | None = None, nodes: int = 100,
                  start_state=None, end_state=None, fixed_line: bool = False,
                  jerk_regularization: float = 1e-7, ipopt_options: dict | None = None,
-                 compile: bool = False,
+                 compile: bool = False, robust: RobustCrossings | None = None,
                  **limit_values: Any) -> None:
         if mechanism.functions.closed_form_ik is None:
             raise InputError(f"free-path optimal control needs a closed-form inverse kinematics; "
@@ -118,6 +124,15 @@ class FreePathOcp:
         self.jerk_regularization = float(jerk_regularization)
         self.ipopt_options = dict(ipopt_options or {})
         self.compile = bool(compile)
+        if robust is not None and not robust.insensitive:
+            raise InputError("a robust free path makes the crossings' sensitivities vanish "
+                             "(insensitive); a margin is the path OCP's")
+        if robust is not None and robust.uncertainty.names != tuple(mechanism.inertial_parameters):
+            raise InputError("the uncertainty set is not the planner's model's")
+        self.robust = robust
+        #: θ at the box's vertices, whose torques are bounded at every node (robust only).
+        self._vertex_thetas = ([ca.DM(v) for v in robust.uncertainty.theta(robust.uncertainty.vertices())]
+                               if robust is not None and robust.vertex_torques else [])
         #: What :mod:`optsing.compiled` did with the node function (empty if not asked).
         self.compilation: list[CompileRecord] = []
         self.det_B_scale = abs(float(mechanism.det_B(self.start, q0)))
@@ -151,8 +166,13 @@ class FreePathOcp:
         common = ca.vertcat(ca.det(B), qd, qdd, q, passive)
         node = node_function("free_node", [x, xd, xdd, theta],
                              [ca.cse(ca.vertcat(tau, ca.det(A), common))], 1)
+        directions = ca.SX.sym("directions", theta.numel(),
+                               0 if self.robust is None else len(self.robust.uncertainty.parameters))
         return {
             "node": node,
+            # t_sᵀ ∂W_p/∂θ · d_j at a crossing, one forward derivative per direction.
+            "sensitivity": node_function("free_sensitivity", [x, xd, xdd, ts, theta, directions], [
+                ca.mtimes(ca.jtimes(W_p, theta, directions).T, ts)], 2),
             # Inside a marked interval the same rows, with τ in the λ-form (Aᵀλ = W_p,
             # τ = W_b + Bᵀλ): a marked interval may touch the locus, where A⁻ᵀ blows up.
             "lambda": node_function("free_lambda", [x, xd, xdd, lam, theta], [
@@ -219,6 +239,11 @@ class FreePathOcp:
             # marked intervals' interior points, the crossing node ending the phase.
             blocks = [(model["node_compiled"].map(idx.stop - idx.start)(
                 X[:, idx], Xd[:, idx], Xdd[:, idx], self._theta), True)]
+            for vertex in self._vertex_thetas:  # bounded: the crossings are insensitive
+                at_vertex = model["node_compiled"].map(idx.stop - idx.start)(
+                    X[:, idx], Xd[:, idx], Xdd[:, idx], vertex)
+                nlp.constrain(*self.bounds["torque_limit"].rows(
+                    self._rows(at_vertex)["torque_limit"], self.limits), f"vertex_torque{p}")
             column = 0
             for points, marked in grid.marked(p):
                 lam = nlp.get(f"lam_inside{p}")[:, column:column + points * len(marked)]
@@ -235,6 +260,10 @@ class FreePathOcp:
                 ts, lam = nlp.get(f"ts{p}"), nlp.get(f"lam{p}")
                 c = model["crossing"](X[:, N], Xd[:, N], Xdd[:, N], J[:, N - 1], ts, lam, self._theta)
                 nlp.constrain(c[: 2 * m + 2], 0, 0, f"crossing{p}")  # A t_s, ‖t_s‖, Aᵀλ − W_p, d/dt
+                if self.robust is not None:
+                    nlp.constrain(model["sensitivity"](
+                        X[:, N], Xd[:, N], Xdd[:, N], ts, self._theta,
+                        ca.DM(self.robust.uncertainty.directions.T)), 0, 0, f"insensitive{p}")
                 blocks.append((c[2 * m + 2:], False))
                 tau_crossing = self._rows(blocks[-1][0])["torque_limit"]
                 tau_nodes.append(tau_crossing)

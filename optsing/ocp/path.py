@@ -172,6 +172,9 @@ class PathOcp:
         self.robust = robust
         if robust is not None and self.limits.torque_limit is None:
             raise InputError("a robust plan needs a torque limit (its margin is measured against it)")
+        if robust is not None and robust.insensitive:
+            raise InputError("on a fixed path the crossing rate is the one free number: the "
+                             "sensitivities vanish only in the free-path OCP (ask a margin here)")
         #: What :mod:`optsing.compiled` did with the node functions (empty if not asked).
         self.compilation: list[CompileRecord] = []
 

@@ -1,6 +1,8 @@
 """Robust crossings in the path OCP: a margin over a box of model errors at each crossing,
 and torque headroom at the box's vertices (the robust certificate's terms, as
-constraints; :mod:`optsing.robust` for the math).
+constraints; :mod:`optsing.robust` for the math). The free-path OCP can do more: make
+each crossing's sensitivities vanish (``s_j = t_sᵀ ∂W_p/∂θ d_j = 0``, with the crossing
+pose, velocity and acceleration free).
 
 On a path, at a crossing node, the condition's residual for the error ``e`` is
 ``r(e) = r_c + Σ_j s_j e_j`` with ``s_j = α_j s̈ + β_j ṡ² + γ_j``, where ``α_j, β_j,
@@ -42,14 +44,19 @@ class RobustCrossings:
     controller_period : float
         ``δ``, s.
     vertex_torques : bool
-        Also bound the torque at the nodes for every vertex of the box (not at the two
-        nodes beside a crossing, where it grows like ``k/|t − t_c|``).
+        Also bound the torque at the nodes for every vertex of the box (on a path not at
+        the two nodes beside a crossing, where it grows like ``k/|t − t_c|``).
+    insensitive : bool
+        Make every sensitivity vanish at each crossing, ``s_j = 0``, instead of keeping a
+        margin: the condition then holds for every model of the box. Only the free-path
+        OCP can (on a path the crossing rate is the one free number).
     """
 
     uncertainty: UncertaintySet
     margin: float = 1.0
     controller_period: float = 1e-3
     vertex_torques: bool = True
+    insensitive: bool = False
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.margin) and self.margin > 0):

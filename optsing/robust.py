@@ -40,8 +40,8 @@ from .mechanism.uncertainty import MAX_VERTICES, UncertaintySet
 from .trajectory import Trajectory
 from .verify import CertificationSettings, Certificate
 
-__all__ = ["CrossingRobustness", "RobustCertificate", "robust_certificate",
-           "DEFAULT_CONTROLLER_PERIOD"]
+__all__ = ["CrossingRobustness", "RobustCertificate", "robust_certificate", "worst_case_torques",
+           "torque_overshoots_over_box", "DEFAULT_CONTROLLER_PERIOD"]
 
 #: The controller period ``δ`` of the margin when none is given, s.
 DEFAULT_CONTROLLER_PERIOD = 1e-3
@@ -226,32 +226,61 @@ def robust_certificate(
     if not (np.isfinite(controller_period) and controller_period > 0):
         raise ValueError(f"controller_period must be positive, got {controller_period}")
     derivatives = _Derivatives.of(mechanism)
-    h = uncertainty.half_widths
     limit = certificate.torque_limit
     crossings = [_crossing(mechanism, derivatives, trajectory, report, uncertainty, limit,
                            controller_period) for report in certificate.crossings]
     margins = [c.margin for c in crossings if c.margin is not None]
     margin = min(margins) if margins else None
 
-    # Away from the crossings: τ = W_b + Bᵀ A⁻ᵀ W_p is linear in e too.
+    _, worst = worst_case_torques(mechanism, certificate, uncertainty)
+    worst_peak = np.nanmax(worst, axis=0) if worst.size else np.zeros(mechanism.n)
+    window = certificate.settings.window * certificate.duration
+    return RobustCertificate(uncertainty, float(controller_period), crossings, margin,
+                             worst_peak, None if limit is None else worst_peak / limit, window)
+
+
+def worst_case_torques(mechanism: Mechanism, certificate: Certificate,
+                       uncertainty: UncertaintySet) -> tuple[np.ndarray, np.ndarray]:
+    """``|τ_i| + Σ_j |∂τ_i/∂e_j| h_j`` on the certificate's grid, outside the crossings'
+    windows (there ``τ`` grows like ``k/|t − t_c|``: the margin's business).
+
+    ``τ = W_b + Bᵀ A⁻ᵀ W_p`` is linear in the errors ``e`` like the wrenches.
+
+    Returns
+    -------
+    t : ndarray
+        The grid times kept, s. Shape (K,).
+    worst : ndarray
+        Shape (K, n).
+    """
     motion = certificate.motion
     window = certificate.settings.window * certificate.duration
     keep = np.ones(motion.t.size, dtype=bool)
     for report in certificate.crossings:
         keep &= np.abs(motion.t - report.t) >= window
     x, xd, xdd, q, qd, qdd = (getattr(motion, k)[keep] for k in ("x", "xd", "xdd", "q", "qd", "qdd"))
-    tau = motion.tau[keep]
     m = mechanism.m
-    dW = _wrench_sensitivities(mechanism, derivatives, uncertainty, x, xd, xdd, q, qd, qdd)
+    dW = _wrench_sensitivities(mechanism, _Derivatives.of(mechanism), uncertainty,
+                               x, xd, xdd, q, qd, qdd)
     A = np.asarray(mechanism.A(x, q)).reshape(-1, m, m)
     B = np.asarray(mechanism.B(x, q)).reshape(-1, m, mechanism.n)
     with np.errstate(all="ignore"):
         lam = np.linalg.solve(np.transpose(A, (0, 2, 1)), np.transpose(dW[:, :, :m], (1, 2, 0)))
         dtau = dW[:, :, m:] + np.transpose(np.einsum("nji,njk->nik", B, lam), (2, 0, 1))
-        worst = np.abs(tau) + np.einsum("knj,k->nj", np.abs(dtau), h)
-    worst_peak = np.nanmax(worst, axis=0) if worst.size else np.zeros(mechanism.n)
-    return RobustCertificate(uncertainty, float(controller_period), crossings, margin,
-                             worst_peak, None if limit is None else worst_peak / limit, window)
+        worst = np.abs(motion.tau[keep]) + np.einsum("knj,k->nj", np.abs(dtau),
+                                                     uncertainty.half_widths)
+    return motion.t[keep], worst
+
+
+def torque_overshoots_over_box(mechanism: Mechanism, certificate: Certificate,
+                               uncertainty: UncertaintySet) -> np.ndarray:
+    """Grid times where a worst-case torque over the box exceeds its limit by more than
+    the tolerance (empty without a torque limit). What a robust plan refines."""
+    if certificate.torque_limit is None:
+        return np.zeros(0)
+    t, worst = worst_case_torques(mechanism, certificate, uncertainty)
+    over = np.any(worst > certificate.torque_limit * (1.0 + LIMIT_TOLERANCE), axis=1)
+    return t[over]
 
 
 def _crossing(mechanism, derivatives, trajectory, report, uncertainty, limit, period

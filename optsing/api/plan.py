@@ -24,7 +24,8 @@ from ..mechanism import Mechanism
 from ..mechanism.uncertainty import UncertaintySet
 from ..ocp import FreePathOcp, NodeGrid, OcpResult, PathOcp
 from ..output import motion_table, write_csv, write_files, write_json
-from ..robust import DEFAULT_CONTROLLER_PERIOD, RobustCertificate, robust_certificate
+from ..robust import (DEFAULT_CONTROLLER_PERIOD, RobustCertificate, robust_certificate,
+                      torque_overshoots_over_box)
 from ..singularity import WorkspaceMap
 from ..trajectory import BowedPath, GeometricPath, LinePath, PathTrajectory, Trajectory
 from ..verify import CertificationSettings, Certificate, certify
@@ -192,6 +193,18 @@ class OcpPlanner:
     def certify(self, result: OcpResult) -> Certificate:
         return certify(self.mechanism, result.trajectory, self.limits, self.settings, name=self.name)
 
+    def _over_box(self, problem, certificate: Certificate) -> np.ndarray:
+        """Where a robust problem's worst-case torques over its box exceed the limits
+        (empty for another problem, or one that does not bound the vertices)."""
+        robust = getattr(problem, "robust", None)
+        if robust is None or not robust.vertex_torques:
+            return np.zeros(0)
+        return torque_overshoots_over_box(self.mechanism, certificate, robust.uncertainty)
+
+    def accepts(self, result: OcpResult, certificate: Certificate) -> bool:
+        """A certified plan of a robust problem counts only within the limits over its box."""
+        return not self._over_box(result.problem, certificate).size
+
     def refine(self, settings: OcpSettings, result: OcpResult, certificate: Certificate,
                last: bool = False) -> Change | None:
         grid, durations = result.grid, result.phase_durations
@@ -220,6 +233,15 @@ class OcpPlanner:
                         + ", ".join(part for part in (
                             f"bounded inside {len(to_bound)}" if to_bound else "",
                             f"halved {len(to_split)}" if to_split else "") if part))
+        over_box = self._over_box(problem, certificate)
+        if over_box.size and not last:  # the vertices are bounded at nodes: add nodes there
+            cells = sorted(set(grid.locate(over_box, durations)))
+            fresh = set(cells) - split
+            if added + len(fresh) <= budget:
+                split.update(fresh)
+                added += len(fresh)
+                done.append(f"a worst-case torque over the box exceeded in {len(cells)} "
+                            f"interval(s) (t = {over_box.min():.4g}…{over_box.max():.4g} s): halved")
         switched = settings.switched_from
         if not certificate.exceeded and self.policy.mode is RefineMode.NODES and not last:
             switches = set(self._switches(problem, result, certificate, settings))

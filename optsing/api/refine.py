@@ -215,7 +215,11 @@ class Planner(Protocol[Settings]):
                last: bool = False) -> Change | None:
         """Settings that fix the certificate's overshoots (or, for a certified plan, that
         improve it where the certificate shows it pays), or None to stop. With ``last``,
-        no round follows the change's: back the exceeded limits off rather than refine."""
+        no round follows the change's: back the exceeded limits off rather than refine.
+
+        A planner may also define ``accepts(result, certificate) -> bool``: whether a
+        certified plan meets what else it was asked (a robust plan's limits over its box);
+        a plan it does not accept never replaces one it does."""
 
 
 def certify_and_refine(planner: Planner[Settings], settings: Settings,
@@ -263,6 +267,8 @@ def _rounds(planner, settings, max_rounds: int, task: progress.Task) -> Refineme
             return _ended(best, rounds) or Refinement(result, None, settings, rounds, status,
                                                       result.message)
         certificate = planner.certify(result)
+        accepted = certificate.passable and getattr(planner, "accepts", lambda *_: True)(
+            result, certificate)
         overshoots = {name: {"peak": check.peak.tolist(), "limit": check.limit.tolist(),
                              "where": [float(check.overshoot_times.min()),
                                        float(check.overshoot_times.max())]
@@ -281,10 +287,10 @@ def _rounds(planner, settings, max_rounds: int, task: progress.Task) -> Refineme
             rounds.append(this)
             status, reason = _judge(certificate, rounds)
             outcome = Refinement(result, certificate, settings, rounds, status, reason)
-            if outcome.success and (best is None or not _better(best[1].result, result)):
+            if outcome.success and (best is None or (accepted and not _better(best[1].result, result))):
                 return outcome
             return _ended(best, rounds) or outcome
-        if certificate.passable and (best is None or not _better(best[1].result, result)):
+        if accepted and (best is None or not _better(best[1].result, result)):
             best = (this.index, Refinement(result, certificate, settings, [],
                                            *_judge(certificate, rounds + [this])))
         logger.info("round %d: %s", this.index, change.description)

@@ -182,12 +182,79 @@ def test_bad_uncertainty_gets_one_line(tmp_path, capsys, change, message):
     assert not (tmp_path / "out").exists()
 
 
-def test_a_simulated_plant_carries_its_own_payload():
+@pytest.fixture(scope="module")
+def free_path_plans(tmp_path_factory):
+    """The robust and the nominal free-path plans of the shipped Monte Carlo, solved as its
+    base config says, with N = 40 and one initial path: a folder laid out like the repo's
+    (``configs/`` beside ``results/``)."""
+    root = tmp_path_factory.mktemp("robust_chain")
+    (root / "configs").mkdir()
+    for name in ("five_bar_robust_free_path", "five_bar_robust_free_path_nominal"):
+        data = yaml.safe_load((ROOT / "configs" / f"{name}.yaml").read_text())
+        data["ocp"]["nodes"] = 40
+        data["free_path"]["bows"] = [0.25]
+        config = root / "configs" / f"{name}.yaml"
+        config.write_text(yaml.safe_dump(data))
+        assert main(["solve", str(config), "--out", str(root / "results" / name)]) == 0
+    for name in ("five_bar_robust_monte_carlo", "study_five_bar_robust_monte_carlo"):
+        (root / "configs" / f"{name}.yaml").write_text((ROOT / "configs" / f"{name}.yaml").read_text())
+    return root
+
+
+def test_the_robust_free_path_is_insensitive_and_survives_the_box(free_path_plans, capsys):
+    robust = json.loads((free_path_plans / "results" / "five_bar_robust_free_path"
+                         / "result.json").read_text())["robustness"]
+    nominal = json.loads((free_path_plans / "results" / "five_bar_robust_free_path_nominal"
+                          / "result.json").read_text())["robustness"]
+    crossing, other = robust["crossings"][0], nominal["crossings"][0]
+    # The payload's sensitivity vanishes where the optimiser crosses; the nominal's does not.
+    assert abs(crossing["sensitivity"]["payload.mass"]) < 1e-9 * abs(other["sensitivity"]["payload.mass"])
+    assert robust["margin"] > 1e6 and nominal["margin"] < 0.1
+    # Both run on plants carrying the box's ends, feed-forward on the centre plus PD.
+    for payload in (0.0, 0.5):
+        data = yaml.safe_load((free_path_plans / "configs" / "five_bar_robust_monte_carlo.yaml").read_text())
+        for run in data["runs"]:
+            run["plant_payload"] = payload
+        simulate = free_path_plans / "configs" / f"simulate_{payload}.yaml"
+        simulate.write_text(yaml.safe_dump(data))
+        out = free_path_plans / f"simulated_{payload}"
+        assert main(["simulate", str(simulate), "--out", str(out)]) == 0
+        runs = {r["name"]: r for r in json.loads((out / "result.json").read_text())["runs"]}
+        assert runs["robust"]["success"], (payload, runs["robust"]["max_deviation"])
+        assert runs["robust"]["max_deviation"] < runs["nominal"]["max_deviation"]
+
+
+def test_the_monte_carlo_study_ships_the_plans(free_path_plans, capsys):
+    """The shipped Monte Carlo with 4 seeded payloads: each case gets both result files."""
+    study = free_path_plans / "configs" / "study_five_bar_robust_monte_carlo.yaml"
+    data = yaml.safe_load(study.read_text())
+    for axis in data["axes"]:
+        axis["samples"]["count"] = 4
+    study.write_text(yaml.safe_dump(data))
+    out = free_path_plans / "study"
+    assert main(["study", str(study), "--out", str(out), "--workers", "2"]) == 0
+    summary = json.loads((out / "study.json").read_text())
+    assert summary["statistics"]["robust_success"]["true_fraction"] == 1.0
+    rows = (out / "study.csv").read_text().splitlines()
+    assert len(rows) == 5
+
+
+def test_a_plan_from_another_model_is_refused(free_path_plans, capsys):
+    data = yaml.safe_load((free_path_plans / "configs" / "five_bar_robust_monte_carlo.yaml").read_text())
+    data["mechanism"]["payload"] = {"mass": 0.3}  # not the plans' 0.25 kg
+    config = free_path_plans / "configs" / "other_model.yaml"
+    config.write_text(yaml.safe_dump(data))
+    assert main(["simulate", str(config), "--out", str(free_path_plans / "refused")]) == 2
+    assert "was planned for another model" in capsys.readouterr().err
+    assert not (free_path_plans / "refused").exists()
+
+
+def test_a_simulated_plant_carries_its_own_payload(free_path_plans):
     from optsing.config import SimulateConfig
 
-    data = yaml.safe_load((ROOT / "configs" / "five_bar_robust_simulate.yaml").read_text())
+    data = yaml.safe_load((free_path_plans / "configs" / "five_bar_robust_monte_carlo.yaml").read_text())
     data["runs"][1]["plant_payload"] = 0.0
-    config = SimulateConfig.model_validate({**data, "base_dir": ROOT / "configs"})
+    config = SimulateConfig.model_validate({**data, "base_dir": free_path_plans / "configs"})
     built = config.build()
     assert built["mechanism"].inertial_parameters["payload.mass"] == 0.25  # the model's
     heavy, empty = (run.plant for run in built["runs"])

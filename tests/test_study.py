@@ -156,7 +156,10 @@ def test_a_case_id_is_its_config_and_shipped_files(tmp_path):
     assert Case(0, {}, "analyze", config).id != Case(0, {}, "inverse-dynamics", config).id
 
 
-STUDIES = sorted((Path(__file__).resolve().parents[1] / "configs").glob("study_*.yaml"))
+#: The shipped studies; the Monte Carlos of robust plans read two plans solved first (their
+#: base configs say which): tests/test_robust.py solves the 5R's (N = 40) and runs its study.
+STUDIES = sorted(p for p in (Path(__file__).resolve().parents[1] / "configs").glob("study_*.yaml")
+                 if p.stem not in ("study_five_bar_robust_monte_carlo", "study_paminsa_robust_monte_carlo"))
 
 
 @pytest.mark.parametrize("path", STUDIES, ids=lambda p: p.stem)

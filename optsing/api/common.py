@@ -154,6 +154,10 @@ def map_workspace(mechanism: Mechanism, workspace: WorkspaceSpec | None) -> Work
 def result_header(command: str, mechanism: Mechanism, config: Mapping[str, Any] | None
                   ) -> dict[str, Any]:
     """The entries every result file starts with: command, mechanism, versions, config."""
+    payload = mechanism.payload
     return {"command": command,
-            "mechanism": {"name": mechanism.name, "parameters": mechanism.parameters},
+            "mechanism": {"name": mechanism.name, "parameters": mechanism.parameters,
+                          "payload": None if payload is None else {
+                              "mass": payload.mass, "com": list(payload.com),
+                              "inertia": np.asarray(payload.inertia, float).tolist()}},
             "versions": versions(), "config": dict(config or {})}

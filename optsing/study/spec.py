@@ -281,21 +281,37 @@ def _base_config(spec: StudySpec, study_dir: Path) -> tuple[dict, Path]:
     return read_mapping(study_dir / spec.base, "base config"), _base_dir(spec, study_dir)
 
 
+def _file_fields(config: dict) -> list[tuple[str, dict]]:
+    """The config's fields that name a file a case needs: ``(where, the mapping whose
+    "file" it is)`` — a ``mechanism.file``, a simulate run's ``plan`` of kind ``result``."""
+    fields = []
+    mechanism = config.get("mechanism")
+    if isinstance(mechanism, dict) and isinstance(mechanism.get("file"), str):
+        fields.append(("mechanism.file", mechanism))
+    for k, run in enumerate(config.get("runs") or []):
+        plan = run.get("plan") if isinstance(run, dict) else None
+        if isinstance(plan, dict) and plan.get("kind") == "result" and isinstance(plan.get("file"), str):
+            fields.append((f"runs.{k}.plan.file", plan))
+    return fields
+
+
 def _shipped(config: dict, base_dir: Path) -> tuple[dict[str, bytes], dict[str, str]]:
-    """A ``mechanism.file`` is read here and shipped: the config then names it bare.
+    """The files a case needs are read here and shipped: the config then names each by a
+    name of its own (``<k>_<file name>``).
 
     Returns the files (name → bytes) and where each is on the client.
     """
-    mechanism = config.get("mechanism")
-    if not isinstance(mechanism, dict) or not isinstance(mechanism.get("file"), str):
-        return {}, {}
-    path = (base_dir / mechanism["file"]).resolve()
-    try:
-        content = path.read_bytes()
-    except OSError:
-        raise ConfigError(f"mechanism.file: no such file {str(path)!r}") from None
-    mechanism["file"] = path.name
-    return {path.name: content}, {path.name: str(path)}
+    files, origins = {}, {}
+    for k, (where, holder) in enumerate(_file_fields(config)):
+        path = (base_dir / holder["file"]).resolve()
+        try:
+            content = path.read_bytes()
+        except OSError:
+            raise ConfigError(f"{where}: no such file {str(path)!r}") from None
+        name = path.name if where == "mechanism.file" else f"{k}_{path.name}"
+        holder["file"] = name
+        files[name], origins[name] = content, str(path)
+    return files, origins
 
 
 def prepare_cases(spec: StudySpec, study_dir: Path) -> list[Case]:
@@ -367,9 +383,10 @@ def validate_cases(spec: StudySpec, study_dir: Path, cases: list[Case]) -> int:
 
 
 def _unshipped(case: Case) -> dict:
-    """The case's config with its shipped file named as on the client."""
+    """The case's config with its shipped files named as on the client."""
     if not case.origins:
         return case.config
     config = copy.deepcopy(case.config)
-    config["mechanism"]["file"] = case.origins[config["mechanism"]["file"]]
+    for _, holder in _file_fields(config):
+        holder["file"] = case.origins[holder["file"]]
     return config

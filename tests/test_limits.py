@@ -363,3 +363,44 @@ def test_a_later_certified_but_worse_plan_does_not_replace_a_better_one():
     stub = Slower([(True, Verdict.PASSABLE), (True, Verdict.PASSABLE)])
     outcome = api.certify_and_refine(stub, 0, max_rounds=3)
     assert outcome.success and outcome.result.duration == 2.0 and "round 0" in outcome.reason
+
+
+class _Choosy(_StubPlanner):
+    """Accepts only the rounds it names (as a robust planner accepts only plans within the
+    limits over its box); each round's plan lasts ``durations[round]``."""
+
+    refusal = "over its box"
+
+    def __init__(self, script, durations, accepted):
+        super().__init__(script)
+        self.durations, self.accepted = durations, set(accepted)
+
+    def plan(self, settings):
+        result = super().plan(settings)
+        result.duration, result.round = self.durations[settings], settings
+        return result
+
+    def accepts(self, result, certificate):
+        return result.round in self.accepted
+
+
+def test_an_accepted_plan_replaces_a_shorter_one_not_accepted():
+    stub = _Choosy([(True, Verdict.PASSABLE)] * 2, durations=[2.0, 2.5], accepted={1})
+    outcome = api.certify_and_refine(stub, 0, max_rounds=3)
+    assert outcome.success and outcome.accepted and outcome.result.round == 1
+
+
+def test_a_plan_not_accepted_is_kept_when_no_round_makes_one():
+    """Round 0 is certified but over its box; round 1 fails: round 0 comes back, saying so."""
+    stub = _Choosy([(True, Verdict.PASSABLE), (False, None)], durations=[2.0, 2.0], accepted=())
+    outcome = api.certify_and_refine(stub, 0, max_rounds=3)
+    assert outcome.success and not outcome.accepted and outcome.result.round == 0
+    assert "not accepted: over its box" in outcome.reason and len(outcome.rounds) == 2
+    # Of two plans not accepted, the better one.
+    stub = _Choosy([(True, Verdict.PASSABLE)] * 2, durations=[2.0, 2.5], accepted=())
+    outcome = api.certify_and_refine(stub, 0, max_rounds=3)
+    assert outcome.result.round == 0 and not outcome.accepted
+    # An accepted plan is never replaced by a better one not accepted.
+    stub = _Choosy([(True, Verdict.PASSABLE)] * 2, durations=[2.5, 2.0], accepted={0})
+    outcome = api.certify_and_refine(stub, 0, max_rounds=3)
+    assert outcome.result.round == 0 and outcome.accepted

@@ -14,8 +14,9 @@ optimality everywhere for an overshoot at one torque switch.
 
 from __future__ import annotations
 
+
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from typing import Any, Generic, Protocol, TypeVar
 
@@ -167,6 +168,10 @@ class Refinement(Generic[Settings]):
     status : PlanStatus
     reason : str
         One line.
+    accepted : bool
+        Whether the planner accepts the plan (``Planner.accepts``: a robust plan within
+        the limits over its box); a certified plan it does not accept is returned only
+        when no round made one it does.
     """
 
     result: Any
@@ -175,6 +180,7 @@ class Refinement(Generic[Settings]):
     rounds: list[Round] = field(default_factory=list)
     status: PlanStatus = PlanStatus.FAILED
     reason: str = ""
+    accepted: bool = True
 
     @property
     def success(self) -> bool:
@@ -252,6 +258,8 @@ def certify_and_refine(planner: Planner[Settings], settings: Settings,
 def _rounds(planner, settings, max_rounds: int, task: progress.Task) -> Refinement:
     rounds: list[Round] = []
     best: tuple[int, Refinement] | None = None  # the latest certified plan and its round
+    fallback: tuple[int, Refinement] | None = None  # the same, of the plans not accepted
+    accepts = getattr(planner, "accepts", lambda *_: True)
     while True:
         task.update()
         try:
@@ -264,11 +272,11 @@ def _rounds(planner, settings, max_rounds: int, task: progress.Task) -> Refineme
         stats = {key: getattr(result, key, 0) for key in ("iterations", "build_time", "solve_time")}
         if not result.success:
             rounds.append(Round(len(rounds), status.value, None, None, {}, **stats))
-            return _ended(best, rounds) or Refinement(result, None, settings, rounds, status,
-                                                      result.message)
+            return _ended(best, rounds) or _ended(fallback, rounds) or Refinement(
+                result, None, settings, rounds, status, result.message)
         certificate = planner.certify(result)
-        accepted = certificate.passable and getattr(planner, "accepts", lambda *_: True)(
-            result, certificate)
+        passable = certificate.passable
+        accepted = passable and accepts(result, certificate)
         overshoots = {name: {"peak": check.peak.tolist(), "limit": check.limit.tolist(),
                              "where": [float(check.overshoot_times.min()),
                                        float(check.overshoot_times.max())]
@@ -286,13 +294,23 @@ def _rounds(planner, settings, max_rounds: int, task: progress.Task) -> Refineme
         if change is None:
             rounds.append(this)
             status, reason = _judge(certificate, rounds)
-            outcome = Refinement(result, certificate, settings, rounds, status, reason)
-            if outcome.success and (best is None or (accepted and not _better(best[1].result, result))):
+            if passable and not accepted:
+                reason += f"; not accepted: {getattr(planner, 'refusal', 'the planner refuses it')}"
+            outcome = Refinement(result, certificate, settings, rounds, status, reason, accepted)
+            kept = best if accepted else fallback
+            if outcome.success and (accepted or best is None) and (
+                    kept is None or not _better(kept[1].result, result)):
                 return outcome
-            return _ended(best, rounds) or outcome
-        if accepted and (best is None or not _better(best[1].result, result)):
-            best = (this.index, Refinement(result, certificate, settings, [],
-                                           *_judge(certificate, rounds + [this])))
+            return _ended(best, rounds) or _ended(fallback, rounds) or outcome
+        if passable:
+            kept = best if accepted else fallback
+            if kept is None or not _better(kept[1].result, result):
+                status, reason = _judge(certificate, rounds + [this])
+                if not accepted:
+                    reason += f"; not accepted: {getattr(planner, 'refusal', 'the planner refuses it')}"
+                entry = (this.index, Refinement(result, certificate, settings, [], status, reason,
+                                                accepted))
+                best, fallback = (entry, fallback) if accepted else (best, entry)
         logger.info("round %d: %s", this.index, change.description)
         rounds.append(Round(**{**this.__dict__, "change": change.description,
                                "nodes_added": change.nodes_added}))
@@ -310,8 +328,8 @@ def _ended(best: tuple[int, Refinement] | None, rounds: list[Round]) -> Refineme
     if best is None:
         return None
     index, kept = best
-    return Refinement(kept.result, kept.certificate, kept.settings, rounds, kept.status,
-                      f"{kept.reason} (round {index}; the rounds after it did not improve it)")
+    return replace(kept, rounds=rounds, reason=f"{kept.reason} (round {index}; the "
+                                                           "rounds after it did not improve it)")
 
 
 def _judge(certificate: Certificate, rounds: list[Round]) -> tuple[PlanStatus, str]:

@@ -9,6 +9,7 @@ report type with its ``summary`` (what the result file holds) and its ``files()`
 - :mod:`~optsing.api.retiming` — ``retime``;
 - :mod:`~optsing.api.simulation` — ``simulate``;
 - :mod:`~optsing.api.refine` — the one certify-and-refine loop every plan goes through;
+- :mod:`~optsing.api.ocp_planner` — the optimal-control problems as a planner of that loop;
 - :mod:`~optsing.api.common` — what they share.
 """
 

@@ -22,16 +22,16 @@ from ..feasibility import check_rest_ends
 from ..limits import DriveLimits
 from ..mechanism import Mechanism
 from ..mechanism.uncertainty import UncertaintySet
-from ..ocp import FreePathOcp, NodeGrid, OcpResult, PathOcp
+from ..ocp import FreePathOcp, OcpResult, PathOcp
 from ..output import motion_table, write_csv, write_files, write_json
-from ..robust import (DEFAULT_CONTROLLER_PERIOD, RobustCertificate, robust_certificate,
-                      torque_overshoots_over_box)
+from ..robust import DEFAULT_CONTROLLER_PERIOD, RobustCertificate, robust_certificate
 from ..singularity import WorkspaceMap
 from ..trajectory import BowedPath, GeometricPath, LinePath, PathTrajectory, Trajectory
-from ..verify import CertificationSettings, Certificate, certify
+from ..verify import CertificationSettings, Certificate
 from .common import (PaperMethodRequest, WorkspaceSpec, certification_settings, key_poses,
                      map_workspace, result_header, sampled_paths)
-from .refine import Change, PlanStatus, RefinementPolicy, Refinement, RefineMode, backed_off, certify_and_refine
+from .ocp_planner import OcpPlanner, OcpSettings
+from .refine import PlanStatus, RefinementPolicy, Refinement, certify_and_refine
 
 __all__ = ["PlanReport", "PlanRequest", "solve", "solve_free_path"]
 
@@ -80,8 +80,8 @@ class PlanReport:
 
     def files(self) -> dict[str, Callable[[Path], None]]:
         """On success ``trajectory.csv``, ``torques.png``, ``profiles.png`` (on a path),
-        ``nodes.png`` (an optimal-control plan: its nodes and refinement), ``workspace.png``
-        (with a workspace) and ``result.json``; on failure only ``result.json`` (status and
+        ``nodes.png`` (an optimal-control plan: its nodes and refinement), ``robustness.png``
+        (with an uncertainty box), ``workspace.png`` (with a workspace) and ``result.json``; on failure only ``result.json`` (status and
         reason, no trajectory)."""
         files: dict[str, Callable[[Path], None]] = {}
         mech, cert = self.mechanism, self.certificate
@@ -96,6 +96,9 @@ class PlanReport:
                 files["nodes.png"] = lambda path: plots.save(plots.nodes_figure(
                     cert, self.result.nodes.t, _bounded_spans(self.result),
                     self.summary["refinement"]), path)
+            if self.robustness is not None:
+                files["robustness.png"] = lambda path: plots.save(plots.robustness_figure(
+                    mech, cert, self.robustness), path)
             if self.workspace is not None:
                 files["workspace.png"] = lambda path: plots.save(plots.workspace_figure(
                     mech, self.workspace, [*self.extra_paths, *sampled_paths([trajectory])],
@@ -145,147 +148,6 @@ def plan_report(command: str, mechanism: Mechanism, refinement: Refinement, summ
     if out_dir is not None:
         write_files(out_dir, report.files())
     return report
-
-
-#: An interval whose torques stay this far (relative) below every limit is a switch.
-SWITCH_SLACK = 5e-3
-#: Switches are refined while a round shortens the plan by more than this (relative).
-SWITCH_GAIN = 1e-4
-
-
-@dataclass(frozen=True)
-class OcpSettings:
-    """One round of an optimal-control plan: the node grid, the planned limits, the guess,
-    and the duration (s) of the plan whose switches were refined for this round, if any."""
-
-    grid: NodeGrid | None
-    limits: DriveLimits
-    guess: Trajectory
-    switched_from: float | None = None
-
-
-class OcpPlanner:
-    """An optimal-control problem in the certify-and-refine loop.
-
-    Local refinement on the intervals (of the plan's node grid) where the certificate
-    found a limit exceeded: interior bounds there (for the limits the problem bounds
-    inside marked intervals), or the intervals halved (``RefineMode.NODES``, and for
-    the other limits) while the node budget lasts; past it the limit alone is backed off.
-    ``first`` is the problem with the user's limits (built before, so that its input
-    errors come first); ``build`` makes one for backed-off limits, once per set of them.
-    """
-
-    def __init__(self, mechanism: Mechanism, first: Any, build: Callable[[DriveLimits], Any],
-                 settings: CertificationSettings, policy: RefinementPolicy, name: str) -> None:
-        self.mechanism, self.build, self.limits = mechanism, build, first.limits
-        self.settings, self.policy, self.name = settings, policy, name
-        self._problems: dict[str, Any] = {repr(first.limits.to_dict()): first}
-
-    def problem(self, planned: DriveLimits):
-        key = repr(planned.to_dict())
-        if key not in self._problems:  # a new problem only when a limit is backed off
-            self._problems[key] = self.build(planned)
-        return self._problems[key]
-
-    def plan(self, settings: OcpSettings) -> OcpResult:
-        return self.problem(settings.limits).solve(settings.guess, grid=settings.grid)
-
-    def certify(self, result: OcpResult) -> Certificate:
-        return certify(self.mechanism, result.trajectory, self.limits, self.settings, name=self.name)
-
-    def _over_box(self, problem, certificate: Certificate) -> np.ndarray:
-        """Where a robust problem's worst-case torques over its box exceed the limits
-        (empty for another problem, or one that does not bound the vertices)."""
-        robust = getattr(problem, "robust", None)
-        if robust is None or not robust.vertex_torques:
-            return np.zeros(0)
-        return torque_overshoots_over_box(self.mechanism, certificate, robust.uncertainty)
-
-    def accepts(self, result: OcpResult, certificate: Certificate) -> bool:
-        """A certified plan of a robust problem counts only within the limits over its box."""
-        return not self._over_box(result.problem, certificate).size
-
-    def refine(self, settings: OcpSettings, result: OcpResult, certificate: Certificate,
-               last: bool = False) -> Change | None:
-        grid, durations = result.grid, result.phase_durations
-        problem = self.problem(settings.limits)
-        budget = problem.nodes if self.policy.max_added_nodes is None else self.policy.max_added_nodes
-        added = grid.intervals - problem.nodes
-        split: set[tuple[int, int]] = set()
-        bound: set[tuple[int, int]] = set()
-        done, stuck = [], []
-        for name, check in certificate.exceeded.items():
-            cells = sorted(set(grid.locate(check.overshoot_times, durations)))
-            inside = name in problem.interior_limits and self.policy.mode is RefineMode.INTERIOR
-            # Intervals bounded inside already are bounded more densely (interior mode),
-            # the others halved.
-            to_bound = [c for c in cells if inside]
-            to_split = [c for c in cells if c not in to_bound]
-            fresh = set(to_split) - split
-            span = f"t = {check.overshoot_times.min():.4g}…{check.overshoot_times.max():.4g} s"
-            if last or not cells or added + len(fresh) > budget:
-                stuck.append(name)
-                continue
-            bound.update(to_bound)
-            split.update(fresh)
-            added += len(fresh)
-            done.append(f"{name} exceeded in {len(cells)} interval(s) ({span}): "
-                        + ", ".join(part for part in (
-                            f"bounded inside {len(to_bound)}" if to_bound else "",
-                            f"halved {len(to_split)}" if to_split else "") if part))
-        over_box = self._over_box(problem, certificate)
-        if over_box.size and not last:  # the vertices are bounded at nodes: add nodes there
-            cells = sorted(set(grid.locate(over_box, durations)))
-            fresh = set(cells) - split
-            if added + len(fresh) <= budget:
-                split.update(fresh)
-                added += len(fresh)
-                done.append(f"a worst-case torque over the box exceeded in {len(cells)} "
-                            f"interval(s) (t = {over_box.min():.4g}…{over_box.max():.4g} s): halved")
-        switched = settings.switched_from
-        if not certificate.exceeded and self.policy.mode is RefineMode.NODES and not last:
-            switches = set(self._switches(problem, result, certificate, settings))
-            if switches and added + len(switches) <= budget:
-                split.update(switches)
-                switched = result.duration
-                done.append(f"no drive at its limit in {len(switches)} interval(s) (the "
-                            "switches): halved")
-        planned, tightened = backed_off(settings.limits, certificate, stuck)
-        if not done and not tightened:
-            return None
-
-        def by_phase(cells):
-            out: dict[int, set[int]] = {}
-            for p, j in cells:
-                out.setdefault(p, set()).add(j)
-            return out
-
-        new_grid = grid.refined(by_phase(split), by_phase(bound))
-        guess = result.law if result.law is not None else result.trajectory
-        return Change(OcpSettings(new_grid, planned, guess, switched),
-                      "; ".join(done + list(tightened.values())),
-                      new_grid.intervals - grid.intervals, tuple(tightened))
-
-    @staticmethod
-    def _switches(problem, result: OcpResult, certificate: Certificate, settings: OcpSettings
-                  ) -> list[tuple[int, int]]:
-        """In a time-optimal plan, the intervals where the certificate's torques leave every
-        drive below its limit somewhere: where a bang-bang plan switches (and ramps up or
-        down at rest ends), and where nodes pay. None once a round gains less than
-        :data:`SWITCH_GAIN` of the duration."""
-        objective = problem.objective
-        if not (objective.time > 0 and objective.effort == 0 and certificate.torque_limit is not None):
-            return []
-        if settings.switched_from is not None and (
-                settings.switched_from - result.duration < SWITCH_GAIN * result.duration):
-            return []
-        motion = certificate.motion
-        use = np.max(np.abs(motion.tau) / certificate.torque_limit, axis=1)
-        grid, durations = result.grid, result.phase_durations
-        cells: dict[tuple[int, int], float] = {}
-        for cell, value in zip(grid.locate(motion.t, durations), np.nan_to_num(use, nan=1.0)):
-            cells[cell] = min(cells.get(cell, np.inf), value)
-        return sorted(c for c, peak in cells.items() if peak < 1.0 - SWITCH_SLACK)
 
 
 def _inputs(mechanism, limits, limit_values, ocp_options, refinement, initial_guess):
@@ -480,8 +342,9 @@ def solve_free_path(
         for bow in bows:
             paths.update()
             outcome = _from_bow(planner, policy, start, goal, law, bow, optima)
-            if outcome is not None and (best is None or outcome.result.objective < best.result.objective):
-                best = outcome
+            if outcome is not None and (best is None or (not outcome.accepted, outcome.result.objective)
+                                        < (not best.accepted, best.result.objective)):
+                best = outcome  # a plan the planner accepts first, then the lowest objective
     if best is None:
         failed = [o for o in optima if o["status"] != "skipped"]
         status, reason = PlanStatus.FAILED, "no initial path led to a certified motion"

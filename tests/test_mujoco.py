@@ -210,6 +210,16 @@ def test_a_mechanism_without_mjcf_is_refused_by_the_mujoco_engine():
     assert DescriptorEngine().run(SimulationCase(QUINTIC, robot, duration=0.01)).engine == "descriptor"
 
 
+def test_a_plant_with_a_payload_is_refused_by_the_mujoco_engine():
+    """Its MJCF is the declared robot's: simulating it would silently drop the payload."""
+    from optsing import Payload
+    from optsing.errors import InputError
+
+    robot = five_bar().with_payload(Payload(0.2))
+    with pytest.raises(InputError, match="carries a payload its MJCF does not describe"):
+        ENGINES["mujoco"]().run(SimulationCase(QUINTIC, robot, duration=0.01))
+
+
 def test_mujocos_rates_are_the_plans():
     """The recorded ẋ (MuJoCo's site velocity) follows the plan's as closely as x does."""
     robot = five_bar()

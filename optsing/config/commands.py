@@ -225,6 +225,21 @@ class SolveConfig(_MechanismPathConfig, _Robustness):
     certification: CertificationSpec = Field(default_factory=CertificationSpec)
     workspace: WorkspaceMapSpec | None = None
 
+    @model_validator(mode="after")
+    def _robust_needs_its_box(self) -> "SolveConfig":
+        robust = self.ocp.robust
+        if robust is None:
+            return self
+        if self.uncertainty is None:
+            raise ValueError("ocp.robust: needs the box it is robust over (uncertainty)")
+        if robust.insensitive and self.free_path is None:
+            raise ValueError("ocp.robust.insensitive: only in free-path mode (along a path the "
+                             "crossing rate is the one free number: ask a margin)")
+        if not robust.insensitive and self.free_path is not None:
+            raise ValueError("ocp.robust: in free-path mode the crossings' sensitivities vanish "
+                             "(insensitive: true); a margin is the path mode's")
+        return self
+
     def job(self):
         """The API call this config asks for: solve along the path, or the free path."""
         return solve if self.free_path is None else solve_free_path
@@ -243,14 +258,9 @@ class SolveConfig(_MechanismPathConfig, _Robustness):
             "config": self.source,
             **self._robustness(),
         }
-        if self.ocp.robust is not None and self.uncertainty is None:
-            raise ConfigError("ocp.robust: needs the box it is robust over (uncertainty)")
         if self.free_path is None:
             options = self.ocp.options()
             if self.ocp.robust is not None:
-                if self.ocp.robust.insensitive:
-                    raise ConfigError("ocp.robust.insensitive: only in free-path mode (along a "
-                                      "path the crossing rate is the one free number: ask a margin)")
                 options["robust"] = self.ocp.robust.build(self._uncertainty,
                                                           self.uncertainty.controller_period)
             return {**common, "path": path, "ocp_options": options}
@@ -265,9 +275,6 @@ class SolveConfig(_MechanismPathConfig, _Robustness):
                                         "ipopt_options", "compile")}
         free["crossings"] = self.free_path.crossings
         if self.ocp.robust is not None:
-            if not self.ocp.robust.insensitive:
-                raise ConfigError("ocp.robust: in free-path mode the crossings' sensitivities "
-                                  "vanish (insensitive: true); a margin is the path mode's")
             free["robust"] = self.ocp.robust.build(self._uncertainty, self.uncertainty.controller_period)
         return {**common, "start": list(path.start), "goal": list(path.goal),
                 "ocp_options": free, "bows": list(self.free_path.bows)}
@@ -321,8 +328,8 @@ class PlannedLawSpec(_Spec):
     config: str
     source: str | None = None
 
-    def request(self, field: str, base_dir: Path, mechanism: MechanismSpec, path: LinePathSpec
-                ) -> PlanRequest:
+    def request(self, field: str, base_dir: Path, mechanism: MechanismSpec, path: LinePathSpec,
+                built: Mechanism) -> PlanRequest:
         try:
             solve_config = load_config(base_dir / self.config, SolveConfig)
         except ConfigError as exc:
@@ -336,7 +343,28 @@ class PlannedLawSpec(_Spec):
             raise ConfigError(f"{field}.config: {self.config} plans for another mechanism or "
                               "path than this config's")
         arguments = {**solve_config.build(), "workspace": None}
+        if not same_model(model_record(arguments["mechanism"]), model_record(built)):
+            raise ConfigError(f"{field}.config: {self.config} plans for another model (its "
+                              "parameters or payload) than this config's mechanism")
         return PlanRequest(arguments, self.name, free_path=solve_config.free_path is not None)
+
+
+def model_record(mechanism: Mechanism) -> dict:
+    """A mechanism's model as ``result.json`` records it (name, parameters, payload)."""
+    return json.loads(json.dumps(result_header("solve", mechanism, {})["mechanism"], default=repr))
+
+
+def same_model(one: Any, other: Any, rtol: float = 1e-9) -> bool:
+    """Whether two model records agree: the same names, numbers equal to ``rtol``."""
+    if isinstance(one, dict) and isinstance(other, dict):
+        return one.keys() == other.keys() and all(same_model(one[k], other[k], rtol) for k in one)
+    if isinstance(one, list) and isinstance(other, list):
+        return len(one) == len(other) and all(same_model(a, b, rtol) for a, b in zip(one, other))
+    numbers = (int, float)
+    if isinstance(one, numbers) and isinstance(other, numbers) and not isinstance(one, bool) \
+            and not isinstance(other, bool):
+        return abs(one - other) <= rtol * max(abs(one), abs(other))
+    return one == other
 
 
 class ResultLawSpec(_Spec):
@@ -361,18 +389,19 @@ class ResultLawSpec(_Spec):
         except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise ConfigError(f"{where}: {self.file} is not a readable result.json: "
                               f"{exc.__class__.__name__}") from None
-        if not isinstance(result, dict):
-            raise ConfigError(f"{where}: {self.file} is not a result.json")
+        if not isinstance(result, dict) or not isinstance(result.get("config", {}), dict) \
+                or not isinstance(result.get("config", {}).get("path", {}), dict):
+            raise ConfigError(f"{where}: {self.file} is not a result.json of optsing")
         certificate = result.get("certificate")
         if result.get("command") != "solve" or not isinstance(certificate, dict):
             raise ConfigError(f"{where}: {self.file} holds no certified plan of optsing solve "
                               f"(status {result.get('status')!r})")
-        header = result_header("solve", mechanism, {})["mechanism"]
-        recorded = result.get("mechanism", {})
-        if json.loads(json.dumps(header, default=repr)) != recorded:
+        recorded = result.get("mechanism")
+        if not same_model(recorded, model_record(mechanism)):
+            name = recorded.get("name") if isinstance(recorded, dict) else None
             raise ConfigError(f"{where}: {self.file} was planned for another model "
-                              f"({recorded.get('name')!r} with its parameters and payload) "
-                              "than this config's mechanism")
+                              f"({name!r} with its parameters and payload) than this config's "
+                              "mechanism")
         planned_path = result.get("config", {}).get("path", {})
         if [planned_path.get("start"), planned_path.get("goal")] != [list(path.start), list(path.goal)]:
             raise ConfigError(f"{where}: {self.file} joins other poses than this config's path")
@@ -437,7 +466,8 @@ class SimulateConfig(_MechanismPathConfig):
         runs = []
         for k, spec in enumerate(self.runs):
             if isinstance(spec.plan, PlannedLawSpec):
-                plan = spec.plan.request(f"runs.{k}.plan", self.base_dir, self.mechanism, self.path)
+                plan = spec.plan.request(f"runs.{k}.plan", self.base_dir, self.mechanism, self.path,
+                                         mechanism)
             elif isinstance(spec.plan, ResultLawSpec):
                 plan = spec.plan.trajectory(f"runs.{k}.plan", self.base_dir, mechanism, path)
             else:
@@ -458,7 +488,8 @@ class SimulateConfig(_MechanismPathConfig):
             if spec.plant_payload is not None:
                 declared = self.mechanism.payload or PayloadSpec(mass=1.0)
                 plant = with_payload(plant or mechanism,
-                                     declared.build(spec.plant_payload) if spec.plant_payload > 0
+                                     declared.build(spec.plant_payload, f"runs.{k}.plant_payload")
+                                     if spec.plant_payload > 0
                                      else None, f"runs.{k}.plant_payload")
             if spec.initial_pose_error is not None and len(spec.initial_pose_error) != mechanism.m:
                 raise ConfigError(f"runs.{k}.initial_pose_error: needs {mechanism.m} values")

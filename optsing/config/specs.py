@@ -87,9 +87,13 @@ class PayloadSpec(_Spec):
     com: list[Number] = Field(default_factory=list)
     inertia: Number | list[list[Number]] = 0.0
 
-    def build(self, mass: float | None = None) -> Payload:
-        return Payload(self.mass if mass is None else mass, tuple(self.com),
-                       np.asarray(self.inertia, dtype=float))
+    def build(self, mass: float | None = None, field: str = "payload") -> Payload:
+        """The payload (another ``mass`` if given); a bad inertia is one line naming ``field``."""
+        try:
+            inertia = np.asarray(self.inertia, dtype=float)
+        except ValueError:
+            raise ConfigError(f"{field}.inertia: a number, or a 3x3 tensor of numbers") from None
+        return Payload(self.mass if mass is None else mass, tuple(self.com), inertia)
 
 
 class MechanismSpec(_Spec):
@@ -122,7 +126,8 @@ class MechanismSpec(_Spec):
         if cache is None:
             return self._build(base_dir, overrides)
         source = self.name if self.file is None else str((base_dir / self.file).resolve())
-        key = json.dumps([source, self.factory, {**self.options, **(overrides or {})}],
+        key = json.dumps([source, self.factory, {**self.options, **(overrides or {})},
+                          None if self.payload is None else self.payload.model_dump()],
                          sort_keys=True, default=repr)
         if key not in cache:
             cache[key] = self._build(base_dir, overrides)
@@ -153,7 +158,8 @@ class MechanismSpec(_Spec):
         if not isinstance(mechanism, Mechanism):
             raise ConfigError(f"mechanism: the factory returned {type(mechanism).__name__}, not a Mechanism")
         if self.payload is not None:
-            mechanism = with_payload(mechanism, self.payload.build(), "mechanism.payload")
+            mechanism = with_payload(mechanism, self.payload.build(field="mechanism.payload"),
+                                     "mechanism.payload")
         return mechanism
 
 
@@ -217,7 +223,7 @@ class UncertaintySpec(_Spec):
                                   "centre: give one of them")
             lo, hi = self.payload.mass
             payload = PayloadSpec(mass=0.5 * (lo + hi), com=self.payload.com,
-                                  inertia=self.payload.inertia).build()
+                                  inertia=self.payload.inertia).build(field="uncertainty.payload")
             mechanism = with_payload(mechanism, payload, "uncertainty.payload")
             parameters.insert(0, {"name": "payload.mass", "half_width": 0.5 * (hi - lo)})
         try:

@@ -261,7 +261,8 @@ class Mechanism(Kinematics):
         self.rates_are_twist = rate_to_twist is None
         #: The load the platform carries (None: none declared).
         self.payload = payload
-        self.carries_payloads = platform_frame is not None
+        #: ``x -> (position, orientation)`` of the platform's frame (None: not declared).
+        self.platform_frame = platform_frame
         if payload is not None:
             if platform_frame is None:
                 raise MechanismDeclarationError(

@@ -165,7 +165,7 @@ class RigidBody:
 Body = Union[PointMass, PlanarRigidBody, RigidBody]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Payload:
     """A load carried by the platform, as the body :meth:`body` makes of it.
 
@@ -195,8 +195,11 @@ class Payload:
         if not (np.isfinite(self.mass) and self.mass > 0):
             raise MechanismDeclarationError(f"payload: mass must be positive, got {self.mass}")
         position = as_column(position)
-        com = np.asarray(self.com, dtype=float).ravel()
-        inertia = np.asarray(self.inertia, dtype=float)
+        try:
+            com = np.asarray(self.com, dtype=float).ravel()
+            inertia = np.asarray(self.inertia, dtype=float)
+        except (TypeError, ValueError):
+            raise MechanismDeclarationError("payload: com and inertia must be numbers") from None
         if orientation is None:
             if com.size or np.any(inertia != 0):
                 raise MechanismDeclarationError(
@@ -209,10 +212,10 @@ class Payload:
                     "payload: on a planar platform com has 2 entries and inertia is a number")
             c, s = ca.cos(orientation), ca.sin(orientation)
             offset = ca.vertcat(c * com[0] - s * com[1], s * com[0] + c * com[1]) if com.size else 0
-            return PlanarRigidBody(self.mass, float(inertia), position + offset, orientation,
-                                   self.NAME)
+            return PlanarRigidBody(self.mass, float(inertia.reshape(-1)[0]), position + offset,
+                                   orientation, self.NAME)
         if com.size not in (0, 3) or (inertia.size != 1 and inertia.shape != (3, 3)) or (
-                inertia.size == 1 and float(inertia) != 0):
+                inertia.size == 1 and float(inertia.reshape(-1)[0]) != 0):
             raise MechanismDeclarationError(
                 "payload: on a spatial platform com has 3 entries and inertia is a 3x3 tensor")
         tensor = np.zeros((3, 3)) if inertia.size == 1 else inertia

@@ -32,7 +32,7 @@ __all__ = ["UncertainParameter", "UncertaintySet", "MAX_VERTICES"]
 MAX_VERTICES = 2 ** 12
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class UncertainParameter:
     """One uncertain parameter: a direction in ``θ`` and a half-width.
 
@@ -62,7 +62,7 @@ class UncertainParameter:
                 "unit": self.unit}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class UncertaintySet:
     """A box of inertial errors about the planner's model (see the module).
 
@@ -101,7 +101,10 @@ class UncertaintySet:
                              "Lagrangian): nothing can be uncertain")
         built, seen = [], set()
         for k, spec in enumerate(parameters):
-            where = f"parameter {spec.get('name', k)!r}"
+            if not isinstance(spec, dict) or not spec.get("name"):
+                raise InputError(f"parameter {k}: a mapping with a 'name' (and 'select', "
+                                 "'relative' or 'half_width')")
+            where = f"parameter {spec['name']!r}"
             name = str(spec["name"])
             if name in seen:
                 raise InputError(f"{where}: named twice")
@@ -119,25 +122,34 @@ class UncertaintySet:
             relative, half_width = spec.get("relative"), spec.get("half_width")
             if (relative is None) == (half_width is None):
                 raise InputError(f"{where}: give one of 'relative' and 'half_width'")
+            try:
+                h = float(relative if relative is not None else half_width)
+            except (TypeError, ValueError):
+                raise InputError(f"{where}: relative or half_width must be a number") from None
             if relative is not None:
-                h, unit, direction = float(relative), "1", np.where(mask, centre, 0.0)
+                unit, direction = "1", np.where(mask, centre, 0.0)
                 if not 0.0 < h < 1.0:
                     raise InputError(f"{where}: relative must lie in (0, 1), got {h:g}")
             else:
-                h, direction = float(half_width), mask.astype(float)
+                direction = mask.astype(float)
                 masses = [e.endswith(".mass") for e in entries]
                 unit = "kg" if all(masses) else "kg·m²" if not any(masses) else "kg or kg·m²"
                 if not (np.isfinite(h) and h > 0.0):
                     raise InputError(f"{where}: half_width must be positive, got {h:g}")
-                low = centre[mask] - h
-                if np.any(low < -1e-12 * np.maximum(1.0, centre[mask])):
-                    worst = entries[int(np.argmin(low))]
-                    raise InputError(f"{where}: the box takes {worst} below zero "
-                                     f"({centre[names.index(worst)]:g} − {h:g})")
             built.append(UncertainParameter(name, entries, direction, h, unit))
         if not built:
             raise InputError("an uncertainty set needs at least one parameter")
-        return cls(names, centre, tuple(built))
+        box = cls(names, centre, tuple(built))
+        # Masses and principal inertias stay ≥ 0 over the whole box (products of inertia
+        # may be negative); groups may overlap, so it is the sum over parameters.
+        low = centre - np.abs(box.directions).T @ box.half_widths
+        positive = np.array([n.endswith((".mass", ".I", ".I_xx", ".I_yy", ".I_zz")) for n in names])
+        below = positive & (low < -1e-12 * np.maximum(1.0, np.abs(centre)))
+        if below.any():
+            k = int(np.argmax(below))
+            raise InputError(f"the box takes {names[k]} below zero ({centre[k]:g} at the model, "
+                             f"{low[k]:g} at its lowest)")
+        return box
 
     @property
     def directions(self) -> np.ndarray:
@@ -148,6 +160,19 @@ class UncertaintySet:
     def half_widths(self) -> np.ndarray:
         """``h``. Shape (k,)."""
         return np.array([p.half_width for p in self.parameters])
+
+    def check_centred(self, mechanism) -> None:
+        """Raise unless ``mechanism``'s inertial parameters are this box's centre.
+
+        Raises
+        ------
+        InputError
+        """
+        theta = np.array(list(mechanism.inertial_parameters.values()), dtype=float)
+        if tuple(mechanism.inertial_parameters) != self.names or not np.allclose(
+                theta, self.centre, rtol=1e-12, atol=0.0):
+            raise InputError(f"the uncertainty set is not centred on {mechanism.name!r}'s model "
+                             "(build it on the planner's mechanism)")
 
     def theta(self, errors) -> np.ndarray:
         """``θ_c + Σ e_j d_j`` for errors ``e`` (shape (k,), or (V, k) for several)."""

@@ -2,8 +2,8 @@
 # unknown payload of 0 to 0.5 kg at the tool point C, robust over the whole box. The plan is
 # made for the box centre (0.25 kg). ocp.robust asks that at the crossing the worst case over
 # margin x box of the singular coefficient k (|tau| ~ k/|t - t_c| once the condition fails)
-# stays within the torque limit at a 1 ms controller's nearest sample, and bounds the nodes'
-# torques at the box's vertices. result.json's "robustness" certifies it: the residual's
+# leaves the torque over its limit only within one 1 ms controller period of the crossing,
+# and bounds the nodes' torques at the box's vertices. result.json's "robustness" certifies it: the residual's
 # sensitivity to the payload, the worst-case k, the margin reached, the worst-case torques.
 # Without ocp.robust the same plan has margin 0.016 (docs/robustness.md).
 schema_version: 1

@@ -106,7 +106,8 @@ def _print_robustness(robustness: dict | None, indent: str = "") -> None:
         return
     box = ", ".join(f"{p['name']} ±{p['half_width']:.3g} {p['unit']}" for p in robustness["parameters"])
     margin = robustness["margin"]
-    shown = "none depends on the box" if margin is None else f"{margin:.3g}"
+    shown = ("none (no torque limit, or no crossing depends on the box)" if margin is None
+             else f"{margin:.3g} (insensitive)" if margin > 1e6 else f"{margin:.3g}")
     ratio = robustness["worst_peak_ratio"]
     peak = "" if ratio is None else f", worst-case peak |tau|/tau_max [{_listed(ratio, '.3f')}]"
     print(f"{indent}over the box ({box}): margin {shown} at delta = "

@@ -19,9 +19,10 @@ from . import progress
 from .mechanism import Mechanism
 from .simulate import SimulationResult
 from .singularity import WorkspaceMap
+from .robust import RobustCertificate
 from .verify import Certificate, Verdict
 
-__all__ = ["torque_figure", "nodes_figure", "workspace_figure", "profile_figure",
+__all__ = ["torque_figure", "nodes_figure", "workspace_figure", "profile_figure", "robustness_figure",
            "simulation_figure", "study_figure", "save_animation", "save"]
 
 #: Line style of a certified trajectory, by verdict.
@@ -132,6 +133,55 @@ def torque_figure(mechanism: Mechanism, certificates: Sequence[Certificate]) -> 
     axes[-1].set_xlabel("t (s)")
     axes[0].legend(loc="upper left", fontsize=8)
     fig.suptitle(f"{mechanism.name}: input efforts (vertical lines: Type-2 crossings)")
+    return fig
+
+
+def robustness_figure(mechanism: Mechanism, certificate: Certificate,
+                      robustness: RobustCertificate) -> Figure:
+    """The plan's efforts on the planner's model and their worst case over the box of model
+    errors, one panel per drive, against the limits; at each crossing its margin.
+
+    The band between ``|τ_i|`` and the worst case ``|τ_i| + Σ_j |∂τ_i/∂e_j| h_j`` is what the
+    box can add. The windows around the crossings (where an error makes ``τ`` grow like
+    ``k/|t − t_c|``) are left out; there the crossing's margin ρ says how much of the box
+    the controller period absorbs.
+    """
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    n = mechanism.n
+    fig = _figure(figsize=(9, 2.4 * n + 0.8), layout="constrained")
+    axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
+    t, nominal, worst = robustness.times, robustness.torques, robustness.worst_torques
+    # One band per stretch between the crossings' windows.
+    step = np.median(np.diff(t)) if t.size > 2 else np.inf
+    pieces = np.split(np.arange(t.size), np.flatnonzero(np.diff(t) > 2 * step) + 1)
+    for i, ax in enumerate(axes):
+        for piece in pieces:
+            ax.fill_between(t[piece], nominal[piece, i], worst[piece, i], color="tab:red",
+                            alpha=0.25, lw=0)
+            ax.plot(t[piece], nominal[piece, i], color="tab:blue", lw=1.2)
+        if certificate.torque_limit is not None:
+            ax.axhline(certificate.torque_limit[i], color="0.3", lw=0.8, ls="-.")
+        for c in robustness.crossings:
+            ax.axvline(c.t, color="tab:red", lw=0.8)
+            if i == 0:
+                shown = ("no margin (no limit, or insensitive)" if c.margin is None else "insensitive (margin ≫ 1)"
+                         if c.margin > 1e6 else f"margin {c.margin:.3g}")
+                ax.annotate(shown, (c.t, 1.0), xycoords=("data", "axes fraction"),
+                            xytext=(3, -12), textcoords="offset points", fontsize=8,
+                            color="tab:red")
+        ax.set_ylabel(f"|τ {mechanism.joint_coordinates[i]}|")
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("t (s)")
+    handles = [Patch(color="tab:red", alpha=0.25, label="worst case over the box"),
+               Line2D([], [], color="tab:blue", label="planner's model"),
+               Line2D([], [], color="0.3", ls="-.", label="limit")]
+    axes[0].legend(handles=handles, loc="upper right", fontsize=8)
+    box = ", ".join(f"{p.name} ±{p.half_width:.3g} {p.unit}" for p in robustness.uncertainty.parameters)
+    verdict = "robust" if robustness.robust else "not robust"
+    fig.suptitle(f"{mechanism.name}: efforts over the box ({box}): {verdict}", fontsize=10)
     return fig
 
 

@@ -17,9 +17,9 @@ value ``σ``, left and right singular vectors ``u``, ``v``)
 
 .. math::  k_i = \\frac{|(B^T u)_i|}{|u^T \\dot A v|}\\,|v^T W_p| ,
 
-and a controller of period ``δ`` stays within ``τ_max,i`` at its sample nearest the
-crossing while ``k_i ≤ (τ_max,i − |τ_c,i|)\\,δ``, ``τ_c`` the plan's torque at the
-crossing. The plan's *margin* is the largest ``ρ`` for which the worst case over
+and the demanded ``|τ_i| ≤ |τ_c,i| + k_i/|t − t_c|`` (``τ_c`` the plan's torque at the
+crossing) exceeds ``τ_max,i`` only within ``±δ`` of the crossing — at most one controller
+period ``δ`` on each side — while ``k_i ≤ (τ_max,i − |τ_c,i|)\\,δ``. The plan's *margin* is the largest ``ρ`` for which the worst case over
 ``ρ``·box satisfies that on every drive: ``ρ ≥ 1`` survives the whole box. Away from
 the crossings the torque is linear in ``e`` too: its worst case ``|τ_i| + Σ_j |∂τ_i/∂e_j|
 h_j`` on the certificate's grid is checked against the limits.
@@ -27,13 +27,14 @@ h_j`` on the certificate's grid is checked against the limits.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 from weakref import WeakKeyDictionary
 
 import casadi as ca
 import numpy as np
 
+from .errors import InputError
 from .mechanism import Mechanism
 from .mechanism.derive import evaluate
 from .mechanism.uncertainty import MAX_VERTICES, UncertaintySet
@@ -45,8 +46,6 @@ __all__ = ["CrossingRobustness", "RobustCertificate", "robust_certificate", "wor
 
 #: The controller period ``δ`` of the margin when none is given, s.
 DEFAULT_CONTROLLER_PERIOD = 1e-3
-#: Relative tolerance of :attr:`RobustCertificate.robust` (the certificate's on limits).
-LIMIT_TOLERANCE = CertificationSettings.limit_tolerance
 
 
 @dataclass(frozen=True)
@@ -120,6 +119,11 @@ class RobustCertificate:
         ``worst_peak_torque / τ_max`` (None without a torque limit). Shape (n,).
     window : float
         Half-width of the windows around the crossings left out of the peak, s.
+    limit_tolerance : float
+        The certificate's relative tolerance on limits, which :attr:`robust` uses too.
+    times, torques, worst_torques : ndarray
+        The grid outside the windows, s (shape (K,)), and ``|τ_i|`` on the planner's model
+        and its worst case there (shape (K, n)): what the figure draws.
     """
 
     uncertainty: UncertaintySet
@@ -129,16 +133,20 @@ class RobustCertificate:
     worst_peak_torque: np.ndarray
     worst_peak_ratio: np.ndarray | None
     window: float
+    limit_tolerance: float = CertificationSettings.limit_tolerance
+    times: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+    torques: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 0)))
+    worst_torques: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 0)))
 
     @property
     def robust(self) -> bool:
         """Whether the whole box passes: margin ≥ 1 and the worst-case torques within the
-        limits, both to the certificate's limit tolerance (``1e-3``: the margin is
-        proportional to the torque headroom at the crossing)."""
-        margin_ok = self.margin is None or self.margin >= 1.0 - LIMIT_TOLERANCE
-        peak_ok = self.worst_peak_ratio is None or bool(
-            np.all(self.worst_peak_ratio <= 1.0 + LIMIT_TOLERANCE))
-        return margin_ok and peak_ok
+        limits, both to the certificate's limit tolerance (the margin is proportional to the
+        torque headroom at the crossing). False without a torque limit: nothing to judge by."""
+        if self.worst_peak_ratio is None:
+            return False
+        margin_ok = self.margin is None or self.margin >= 1.0 - self.limit_tolerance
+        return margin_ok and bool(np.all(self.worst_peak_ratio <= 1.0 + self.limit_tolerance))
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -219,12 +227,9 @@ def robust_certificate(
     -------
     RobustCertificate
     """
-    theta = np.array(list(mechanism.inertial_parameters.values()), dtype=float)
-    if (tuple(mechanism.inertial_parameters) != uncertainty.names
-            or not np.allclose(theta, uncertainty.centre, rtol=1e-12, atol=0.0)):
-        raise ValueError("the uncertainty set is not centred on this mechanism's model")
+    uncertainty.check_centred(mechanism)
     if not (np.isfinite(controller_period) and controller_period > 0):
-        raise ValueError(f"controller_period must be positive, got {controller_period}")
+        raise InputError(f"controller_period must be positive, got {controller_period}")
     derivatives = _Derivatives.of(mechanism)
     limit = certificate.torque_limit
     crossings = [_crossing(mechanism, derivatives, trajectory, report, uncertainty, limit,
@@ -232,15 +237,21 @@ def robust_certificate(
     margins = [c.margin for c in crossings if c.margin is not None]
     margin = min(margins) if margins else None
 
-    _, worst = worst_case_torques(mechanism, certificate, uncertainty)
+    times, torques, worst = worst_case_torques(mechanism, certificate, uncertainty)
     worst_peak = np.nanmax(worst, axis=0) if worst.size else np.zeros(mechanism.n)
-    window = certificate.settings.window * certificate.duration
+    window = _window(certificate)
     return RobustCertificate(uncertainty, float(controller_period), crossings, margin,
-                             worst_peak, None if limit is None else worst_peak / limit, window)
+                             worst_peak, None if limit is None else worst_peak / limit, window,
+                             certificate.settings.limit_tolerance, times, torques, worst)
+
+
+def _window(certificate: Certificate) -> float:
+    """Half-width of the windows around the crossings left out of the torques, s."""
+    return certificate.settings.window * certificate.duration
 
 
 def worst_case_torques(mechanism: Mechanism, certificate: Certificate,
-                       uncertainty: UncertaintySet) -> tuple[np.ndarray, np.ndarray]:
+                       uncertainty: UncertaintySet) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``|τ_i| + Σ_j |∂τ_i/∂e_j| h_j`` on the certificate's grid, outside the crossings'
     windows (there ``τ`` grows like ``k/|t − t_c|``: the margin's business).
 
@@ -250,11 +261,11 @@ def worst_case_torques(mechanism: Mechanism, certificate: Certificate,
     -------
     t : ndarray
         The grid times kept, s. Shape (K,).
-    worst : ndarray
-        Shape (K, n).
+    torques, worst : ndarray
+        ``|τ_i|`` on the planner's model, and its worst case. Shape (K, n).
     """
     motion = certificate.motion
-    window = certificate.settings.window * certificate.duration
+    window = _window(certificate)
     keep = np.ones(motion.t.size, dtype=bool)
     for report in certificate.crossings:
         keep &= np.abs(motion.t - report.t) >= window
@@ -267,9 +278,9 @@ def worst_case_torques(mechanism: Mechanism, certificate: Certificate,
     with np.errstate(all="ignore"):
         lam = np.linalg.solve(np.transpose(A, (0, 2, 1)), np.transpose(dW[:, :, :m], (1, 2, 0)))
         dtau = dW[:, :, m:] + np.transpose(np.einsum("nji,njk->nik", B, lam), (2, 0, 1))
-        worst = np.abs(motion.tau[keep]) + np.einsum("knj,k->nj", np.abs(dtau),
-                                                     uncertainty.half_widths)
-    return motion.t[keep], worst
+        torques = np.abs(motion.tau[keep])
+        worst = torques + np.einsum("knj,k->nj", np.abs(dtau), uncertainty.half_widths)
+    return motion.t[keep], torques, worst
 
 
 def torque_overshoots_over_box(mechanism: Mechanism, certificate: Certificate,
@@ -278,8 +289,9 @@ def torque_overshoots_over_box(mechanism: Mechanism, certificate: Certificate,
     the tolerance (empty without a torque limit). What a robust plan refines."""
     if certificate.torque_limit is None:
         return np.zeros(0)
-    t, worst = worst_case_torques(mechanism, certificate, uncertainty)
-    over = np.any(worst > certificate.torque_limit * (1.0 + LIMIT_TOLERANCE), axis=1)
+    t, _, worst = worst_case_torques(mechanism, certificate, uncertainty)
+    over = np.any(worst > certificate.torque_limit * (1.0 + certificate.settings.limit_tolerance),
+                  axis=1)
     return t[over]
 
 

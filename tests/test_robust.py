@@ -44,6 +44,29 @@ def test_a_payload_at_c_adds_its_own_dynamics(five_bar_rigid):
     assert "payload.mass" not in five_bar_rigid.inertial_parameters
 
 
+def test_a_payload_sits_in_the_platforms_frame():
+    """Its centre of mass is p + R c with the platform's own rotation: planar (3-RRR, R(φ))
+    and spatial (Gough–Stewart, roll-pitch-yaw), against numpy's rotations."""
+    import casadi as ca
+    from optsing_problems.gough_stewart import _numeric_rotation, gough_stewart
+
+    for robot, x, com in ((three_rrr(), np.array([0.01, 0.02, 0.7]), (0.03, -0.02)),
+                          (gough_stewart(), np.array([0.01, -0.02, 0.5, 0.1, -0.2, 0.3]),
+                           (0.02, 0.01, -0.05))):
+        carried = robot.with_payload(Payload(0.4, com=com, inertia=1e-3 if len(com) == 2
+                                             else np.diag([1e-3, 2e-3, 3e-3])))
+        X = ca.SX.sym("x", robot.m)
+        body = carried.payload.body(*carried.platform_frame(X))
+        where = np.asarray(ca.Function("com", [X], [ca.vertcat(body.com)])(x), float).ravel()
+        if len(com) == 2:
+            phi = x[2]
+            R = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
+            expected = x[:2] + R @ np.array(com)
+        else:
+            expected = x[:3] + _numeric_rotation(x[3:]) @ np.array(com)
+        np.testing.assert_allclose(where, expected, rtol=0, atol=1e-14)
+
+
 def test_payload_errors_name_the_cause(five_bar_rigid):
     with pytest.raises(InputError, match="a point .* only a mass"):
         five_bar_rigid.with_payload(Payload(0.3, com=(0.01, 0.0)))
@@ -55,6 +78,12 @@ def test_payload_errors_name_the_cause(five_bar_rigid):
         UncertaintySet.of(five_bar_rigid, [{"name": "BC.mass", "relative": 1.5}])
     with pytest.raises(InputError, match="below zero"):
         UncertaintySet.of(five_bar_rigid, [{"name": "BC.I", "half_width": 0.5}])
+    # Two groups on one mass: each alone stays positive, together they do not.
+    with pytest.raises(InputError, match=r"BC.mass below zero \(1.41 at the model, -0.09"):
+        UncertaintySet.of(five_bar_rigid, [{"name": "a", "select": "BC.mass", "half_width": 0.1},
+                                           {"name": "b", "select": "BC.mass", "half_width": 1.4}])
+    with pytest.raises(InputError, match="parameter 0: a mapping with a 'name'"):
+        UncertaintySet.of(five_bar_rigid, [{"select": "BC.mass", "relative": 0.1}])
 
 
 @pytest.fixture(scope="module")
@@ -92,12 +121,10 @@ def test_sensitivities_agree_with_mechanisms_declared_again(centre_plan):
         difference = (_rebuilt_residual(plus, crossing, trajectory)
                       - _rebuilt_residual(minus, crossing, trajectory)) / (2 * eps)
         assert sensitivity[name] == pytest.approx(difference, rel=1e-8), name
-    # Linear in θ: the worst case over the box is reached at a vertex, and equals the bound.
+    # Linear in θ: the worst case over the box, from the sensitivities, is the largest
+    # residual of the box's 8 vertices, each evaluated with its own θ.
     c = robust.crossings[0]
     assert c.vertex_residual == pytest.approx(c.worst_residual, rel=1e-10)
-    assert c.worst_residual == pytest.approx(
-        abs(c.residual) + sum(abs(sensitivity[p.name]) * p.half_width for p in box.parameters),
-        rel=1e-14)
 
 
 def test_planar_payload_inertia_sensitivity_agrees_with_rebuilt_mechanism():
@@ -156,6 +183,7 @@ def test_solve_cli_reports_the_robust_certificate(tmp_path, capsys):
     assert "over the box (payload.mass ±0.25 kg): margin" in printed and ": robust" in printed
     summary = json.loads((tmp_path / "out" / "result.json").read_text())
     assert summary["robustness"]["robust"] is True
+    assert (tmp_path / "out" / "robustness.png").stat().st_size > 10_000
     assert summary["robustness"]["margin"] >= 1 - 1e-3
 
 
@@ -260,3 +288,31 @@ def test_a_simulated_plant_carries_its_own_payload(free_path_plans):
     heavy, empty = (run.plant for run in built["runs"])
     assert heavy.inertial_parameters["payload.mass"] == 0.5
     assert "payload.mass" not in empty.inertial_parameters
+
+
+def test_a_config_mechanism_is_built_once_per_payload():
+    from optsing.config import mechanism_cache
+    from optsing.config.specs import MechanismSpec
+
+    with mechanism_cache():
+        built = [MechanismSpec(name="five_bar", payload=payload).build(ROOT)
+                 for payload in ({"mass": 0.2}, {"mass": 0.4}, None, {"mass": 0.2})]
+    assert [m.inertial_parameters.get("payload.mass") for m in built] == [0.2, 0.4, None, 0.2]
+    assert built[0] is built[3]
+
+
+@pytest.mark.parametrize("content, message", [
+    ("{not json", "is not a readable result.json"),
+    ('{"command": "solve", "config": []}', "is not a result.json of optsing"),
+    ('{"command": "solve", "status": "infeasible"}', "holds no certified plan"),
+])
+def test_a_bad_result_file_gets_one_line(free_path_plans, capsys, content, message):
+    (free_path_plans / "bad.json").write_text(content)
+    data = yaml.safe_load((free_path_plans / "configs" / "five_bar_robust_monte_carlo.yaml").read_text())
+    data["runs"][0]["plan"]["file"] = "../bad.json"
+    config = free_path_plans / "configs" / "bad_result.yaml"
+    config.write_text(yaml.safe_dump(data))
+    assert main(["simulate", str(config), "--out", str(free_path_plans / "never")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "runs.0.plan.file" in err and message in err, err
+    assert not (free_path_plans / "never").exists()

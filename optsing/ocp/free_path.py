@@ -127,8 +127,11 @@ class FreePathOcp:
         if robust is not None and not robust.insensitive:
             raise InputError("a robust free path makes the crossings' sensitivities vanish "
                              "(insensitive); a margin is the path OCP's")
-        if robust is not None and robust.uncertainty.names != tuple(mechanism.inertial_parameters):
-            raise InputError("the uncertainty set is not the planner's model's")
+        if robust is not None:
+            robust.uncertainty.check_centred(mechanism)
+            if self.limits.torque_limit is None:
+                raise InputError("a robust plan needs a torque limit (its vertices' torques are "
+                                 "bounded by it)")
         self.robust = robust
         #: θ at the box's vertices, whose torques are bounded at every node (robust only).
         self._vertex_thetas = ([ca.DM(v) for v in robust.uncertainty.theta(robust.uncertainty.vertices())]

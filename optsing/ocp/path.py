@@ -249,11 +249,10 @@ class PathOcp:
         self._crossing_data = _crossing_data(path_model, self.crossings)
         if self.robust is not None:
             box = self.robust.uncertainty
-            at = {name: k for k, name in enumerate(CROSSING_DATA)}
-            self._robust_data = crossing_sensitivity_data(
-                mech, path_model, box, self.crossings,
-                [np.asarray(d[at["t_s"]], float).ravel() for d in self._crossing_data],
-                [np.asarray(d[at["u"]], float).ravel() for d in self._crossing_data])
+            named = [{name: np.asarray(value, float).squeeze(axis=1) if name in ("t_s", "u")
+                      else np.asarray(value, float) for name, value in zip(CROSSING_DATA, d)}
+                     for d in self._crossing_data]
+            self._robust_data = crossing_sensitivity_data(mech, path_model, box, self.crossings, named)
             self._vertex_thetas = [ca.DM(v) for v in box.theta(box.vertices())] if (
                 self.robust.vertex_torques) else []
         return model

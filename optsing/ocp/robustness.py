@@ -27,10 +27,13 @@ from ..errors import InputError
 from ..mechanism.uncertainty import UncertaintySet
 from ..singularity import PathModel
 
-__all__ = ["RobustCrossings", "crossing_sensitivity_data"]
+__all__ = ["RobustCrossings", "crossing_sensitivity_data", "MAX_PLAN_VERTICES"]
+
+#: Most vertices whose torques a plan bounds at its nodes (each is a copy of the torque rows).
+MAX_PLAN_VERTICES = 16
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class RobustCrossings:
     """What a robust path plan asks over a box of model errors.
 
@@ -39,8 +42,8 @@ class RobustCrossings:
     uncertainty : UncertaintySet
         The box, about the planner's model.
     margin : float
-        ``ρ*``: every crossing's worst case over ``ρ*``·box stays within the torque
-        limits at the controller's sample nearest the crossing (1: the whole box).
+        ``ρ*``: over ``ρ*``·box, the torque every crossing demands exceeds the limits
+        only within one controller period of it (1: the whole box).
     controller_period : float
         ``δ``, s.
     vertex_torques : bool
@@ -63,36 +66,38 @@ class RobustCrossings:
             raise InputError(f"robust margin must be positive, got {self.margin}")
         if not (np.isfinite(self.controller_period) and self.controller_period > 0):
             raise InputError(f"controller_period must be positive, got {self.controller_period}")
+        k = len(self.uncertainty.parameters)
+        if self.vertex_torques and 2 ** k > MAX_PLAN_VERTICES:
+            raise InputError(f"vertex_torques: {k} uncertain parameters have {2 ** k} vertices, a "
+                             f"plan bounds the torques of at most {MAX_PLAN_VERTICES} (group the "
+                             "parameters, or vertex_torques: false)")
 
 
 def crossing_sensitivity_data(mechanism, model: PathModel, uncertainty: UncertaintySet,
-                              crossings: Sequence[float], t_s: Sequence[np.ndarray],
-                              u: Sequence[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray]]:
+                              crossings: Sequence[float], data: Sequence[dict[str, np.ndarray]]
+                              ) -> list[tuple[np.ndarray, np.ndarray]]:
     """Per crossing: ``(C, G)``, ``C`` of shape (k, 3) the rows ``(α_j, β_j, γ_j)`` and ``G``
-    (shape (n,)) the growth per unit residual times ``ṡ`` (module doc)."""
+    (shape (n,)) the growth per unit residual times ``ṡ`` (module doc).
+
+    ``data`` holds, per crossing, the path's ``t_s`` (right null vector), ``u`` (left),
+    ``dA`` (``A'(s*)``) and ``B`` at ``s*``: the crossing data the OCP already has.
+    """
     if not crossings:
         return []
-    names = tuple(mechanism.inertial_parameters)
-    if names != uncertainty.names or not np.allclose(model.theta_values, uncertainty.centre,
-                                                     rtol=1e-12, atol=0.0):
-        raise InputError("the uncertainty set is not centred on the planner's model")
+    uncertainty.check_centred(mechanism)
     s, theta = model.s, model.theta
-    a_p, b_p, c_p, _, _, _, A_vec, B_vec = model.coefficients(s, theta)[:8]
-    m, n = a_p.numel(), B_vec.numel() // a_p.numel()
+    a_p, b_p, c_p = model.coefficients(s, theta)[:3]
     dtheta = ca.SX.sym("dtheta", theta.numel())
-    rates = ca.Function("coefficients_along_theta", [s, theta, dtheta],
-                        [ca.horzcat(*(ca.jtimes(c, theta, dtheta) for c in (a_p, b_p, c_p))),
-                         ca.reshape(ca.jacobian(A_vec, s), m, m), ca.reshape(B_vec, m, n)])
-    data = []
-    for s_star, v, left in zip(crossings, t_s, u):
-        C = []
-        for direction in uncertainty.directions:
-            abc, dA, B = (np.asarray(x, dtype=float) for x in rates(s_star, model.theta_values,
-                                                                    direction))
-            C.append(v @ abc)
-        rate = abs(float(left @ dA @ v))
+    rates = ca.Function("coefficients_along_theta", [s, theta, dtheta], [
+        ca.horzcat(*(ca.jtimes(c, theta, dtheta) for c in (a_p, b_p, c_p)))])
+    out = []
+    for s_star, at in zip(crossings, data):
+        v, left = at["t_s"], at["u"]
+        C = np.array([v @ np.asarray(rates(s_star, model.theta_values, direction), dtype=float)
+                      for direction in uncertainty.directions])
+        rate = abs(float(left @ at["dA"] @ v))
         if rate == 0.0:
             raise InputError(f"the path touches the locus at s = {s_star:.6g} without crossing "
                              "it (uᵀA'v = 0): no robust margin there")
-        data.append((np.array(C), np.abs(B.T @ left) / rate))
-    return data
+        out.append((C, np.abs(at["B"].T @ left) / rate))
+    return out

@@ -104,7 +104,7 @@ def _print_robustness(robustness: dict | None, indent: str = "") -> None:
     """The worst case over the config's box of model errors, in a few lines."""
     if robustness is None:
         return
-    box = ", ".join(f"{p['name']} ±{p['half_width']:.3g} {p['unit']}" for p in robustness["parameters"])
+    box = ", ".join(p["label"] for p in robustness["parameters"])
     margin = robustness["margin"]
     shown = ("none (no torque limit, or no crossing depends on the box)" if margin is None
              else f"{margin:.3g} (insensitive)" if margin > 1e6 else f"{margin:.3g}")

@@ -179,7 +179,7 @@ def robustness_figure(mechanism: Mechanism, certificate: Certificate,
                Line2D([], [], color="tab:blue", label="planner's model"),
                Line2D([], [], color="0.3", ls="-.", label="limit")]
     axes[0].legend(handles=handles, loc="upper right", fontsize=8)
-    box = ", ".join(f"{p.name} ±{p.half_width:.3g} {p.unit}" for p in robustness.uncertainty.parameters)
+    box = ", ".join(p.label() for p in robustness.uncertainty.parameters)
     verdict = "robust" if robustness.robust else "not robust"
     fig.suptitle(f"{mechanism.name}: efforts over the box ({box}): {verdict}", fontsize=10)
     return fig

@@ -5,13 +5,15 @@ other masses. Over an :class:`~optsing.mechanism.uncertainty.UncertaintySet`, wi
 motion fixed, the wrenches are linear in the errors ``e`` and so, at each crossing, is
 the condition's residual (DESIGN.md §2):
 
-.. math::  r(e) = t_s^T W_p(\\theta_c + \\textstyle\\sum_j e_j d_j)
+.. math::  r(e) = t_s^T W_p(\\theta_p + \\textstyle\\sum_j e_j d_j)
            = r_c + \\sum_j s_j e_j, \\qquad
            s_j = t_s^T \\frac{\\partial W_p}{\\partial \\theta} d_j ,
 
 ``s_j`` from CasADi's forward derivative of the wrench in the symbolic ``θ``. Its worst
-case over the box is ``|r_c| + Σ_j |s_j| h_j`` (a linear function's, reached at a
-vertex; the vertices are evaluated too, as a check). Where ``r ≠ 0`` the torque grows
+case over the box ``e_j ∈ [l_j, u_j]`` is ``|r_c + Σ_j s_j m_j| + Σ_j |s_j| h_j`` (a
+linear function's, reached at a vertex; the vertices are evaluated too, as a check; ``m``
+and ``h`` the box's centre and half-widths, ``m = 0`` when the planner's model is its
+centre). Where ``r ≠ 0`` the torque grows
 like ``k_i/|t − t_c|`` with (first-order perturbation of ``A``'s smallest singular
 value ``σ``, left and right singular vectors ``u``, ``v``)
 
@@ -19,10 +21,11 @@ value ``σ``, left and right singular vectors ``u``, ``v``)
 
 and the demanded ``|τ_i| ≤ |τ_c,i| + k_i/|t − t_c|`` (``τ_c`` the plan's torque at the
 crossing) exceeds ``τ_max,i`` only within ``±δ`` of the crossing — at most one controller
-period ``δ`` on each side — while ``k_i ≤ (τ_max,i − |τ_c,i|)\\,δ``. The plan's *margin* is the largest ``ρ`` for which the worst case over
-``ρ``·box satisfies that on every drive: ``ρ ≥ 1`` survives the whole box. Away from
-the crossings the torque is linear in ``e`` too: its worst case ``|τ_i| + Σ_j |∂τ_i/∂e_j|
-h_j`` on the certificate's grid is checked against the limits.
+period ``δ`` on each side — while ``k_i ≤ (τ_max,i − |τ_c,i|)\\,δ``. The plan's *margin*
+is the largest ``ρ`` for which the worst case over ``ρ``·box (the box scaled about the
+planner's model) satisfies that on every drive: ``ρ ≥ 1`` survives the whole box. Away
+from the crossings the torque is linear in ``e`` too: its worst case on the certificate's
+grid is checked against the limits.
 """
 
 from __future__ import annotations
@@ -61,7 +64,8 @@ class CrossingRobustness:
     sensitivity : dict of str to float
         ``s_j = ∂r/∂e_j`` per parameter (the residual's unit per the parameter's unit).
     worst_residual : float
-        ``|r_c| + Σ_j |s_j| h_j``.
+        ``|r_c + Σ_j s_j m_j| + Σ_j |s_j| h_j`` (``m`` the box centre's offset from the
+        planner's model, ``h`` the half-widths).
     vertex_residual : float or None
         ``max |r|`` over the box's vertices, evaluated (None past
         :data:`~optsing.mechanism.uncertainty.MAX_VERTICES`).
@@ -113,8 +117,8 @@ class RobustCertificate:
         The smallest crossing margin (None: no crossing depends on the box, or no
         torque limit).
     worst_peak_torque : ndarray
-        ``max_t |τ_i| + Σ_j |∂τ_i/∂e_j| h_j`` on the certificate's grid, outside the
-        crossings' windows. Shape (n,).
+        ``max_t |τ_i + Σ_j ∂τ_i/∂e_j m_j| + Σ_j |∂τ_i/∂e_j| h_j`` on the certificate's
+        grid, outside the crossings' windows. Shape (n,).
     worst_peak_ratio : ndarray or None
         ``worst_peak_torque / τ_max`` (None without a torque limit). Shape (n,).
     window : float
@@ -197,7 +201,7 @@ def _wrench_sensitivities(mechanism: Mechanism, derivatives: _Derivatives,
     rows = []
     for direction in uncertainty.directions:
         rows.append(np.atleast_2d(evaluate(derivatives.wrench_rate, x, xd, xdd, q, qd, qdd,
-                                           uncertainty.centre, direction)))
+                                           uncertainty.model, direction)))
     return np.array(rows)
 
 
@@ -213,8 +217,8 @@ def robust_certificate(
     Parameters
     ----------
     mechanism : Mechanism
-        The planner's model (the box centre): its inertial parameters must be
-        ``uncertainty.centre``.
+        The planner's model: its inertial parameters must be
+        ``uncertainty.model``.
     trajectory : Trajectory
         The certified motion.
     certificate : Certificate
@@ -227,7 +231,7 @@ def robust_certificate(
     -------
     RobustCertificate
     """
-    uncertainty.check_centred(mechanism)
+    uncertainty.check_model(mechanism)
     if not (np.isfinite(controller_period) and controller_period > 0):
         raise InputError(f"controller_period must be positive, got {controller_period}")
     derivatives = _Derivatives.of(mechanism)
@@ -252,7 +256,7 @@ def _window(certificate: Certificate) -> float:
 
 def worst_case_torques(mechanism: Mechanism, certificate: Certificate,
                        uncertainty: UncertaintySet) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``|τ_i| + Σ_j |∂τ_i/∂e_j| h_j`` on the certificate's grid, outside the crossings'
+    """``|τ_i + Σ_j ∂τ_i/∂e_j m_j| + Σ_j |∂τ_i/∂e_j| h_j`` on the grid, outside the crossings'
     windows (there ``τ`` grows like ``k/|t − t_c|``: the margin's business).
 
     ``τ = W_b + Bᵀ A⁻ᵀ W_p`` is linear in the errors ``e`` like the wrenches.
@@ -279,7 +283,7 @@ def worst_case_torques(mechanism: Mechanism, certificate: Certificate,
         lam = np.linalg.solve(np.transpose(A, (0, 2, 1)), np.transpose(dW[:, :, :m], (1, 2, 0)))
         dtau = dW[:, :, m:] + np.transpose(np.einsum("nji,njk->nik", B, lam), (2, 0, 1))
         torques = np.abs(motion.tau[keep])
-        worst = torques + np.einsum("knj,k->nj", np.abs(dtau), uncertainty.half_widths)
+        worst = uncertainty.worst(motion.tau[keep], dtau)
     return motion.t[keep], torques, worst
 
 
@@ -301,15 +305,15 @@ def _crossing(mechanism, derivatives, trajectory, report, uncertainty, limit, pe
     xd, xdd = (np.asarray(trajectory(report.t, k), dtype=float).ravel() for k in (1, 2))
     qd = mechanism.joint_velocity(x, xd, q)
     qdd = mechanism.joint_acceleration(x, xd, xdd, q)
-    m, h = mechanism.m, uncertainty.half_widths
+    m = mechanism.m
     W = np.concatenate([np.asarray(w, dtype=float).ravel() for w in
-                        mechanism.functions.inertial_wrench(x, xd, xdd, q, qd, qdd, uncertainty.centre)])
+                        mechanism.functions.inertial_wrench(x, xd, xdd, q, qd, qdd, uncertainty.model)])
     residual = float(t_s @ W[:m])
     dW = _wrench_sensitivities(mechanism, derivatives, uncertainty, x, xd, xdd, q, qd, qdd)[:, 0]
     sensitivity = dW[:, :m] @ t_s
-    worst_residual = abs(residual) + float(np.abs(sensitivity) @ h)
+    worst_residual = float(uncertainty.worst(residual, sensitivity))
     vertex_residual = None
-    if 2 ** len(h) <= MAX_VERTICES:  # evaluated: W_p at each corner's θ, no derivative
+    if 2 ** len(uncertainty.parameters) <= MAX_VERTICES:  # evaluated: W_p at each corner's θ, no derivative
         thetas = uncertainty.theta(uncertainty.vertices())
         W_p = np.atleast_2d(evaluate(mechanism.functions.inertial_wrench, x, xd, xdd, q, qd,
                                      qdd, thetas))
@@ -331,12 +335,17 @@ def _crossing(mechanism, derivatives, trajectory, report, uncertainty, limit, pe
         else:
             at_crossing = np.maximum(np.abs(report.torque_before), np.abs(report.torque_after))
         allowance = (limit - at_crossing) * period
-        spread = float(np.abs(sensitivity) @ h)
-        if spread > 0:
+        # Over ρ·box the worst residual is max(r_c + ρ(a + b), −r_c + ρ(b − a)), a = Σ s_j m_j,
+        # b = Σ |s_j| h_j: the largest ρ keeps both pieces within c_i = allowance_i·|v·t_s|/G_i.
+        a = float(sensitivity @ uncertainty.offsets)
+        b = float(np.abs(sensitivity) @ uncertainty.half_widths)
+        if a + b > 0 or b - a > 0:
             with np.errstate(divide="ignore", invalid="ignore"):
-                rho = (allowance * scale / growth - abs(residual)) / spread
-            rho = np.where(growth > 0, rho, np.inf)
-            margin = max(0.0, float(np.min(rho))) if np.all(np.isfinite(allowance)) else 0.0
+                c = np.where(growth > 0, allowance * scale / growth, np.inf)
+                rho = np.minimum(np.where(a + b > 0, (c - residual) / (a + b), np.inf),
+                                 np.where(b - a > 0, (c + residual) / (b - a), np.inf))
+            finite = np.all(np.isfinite(allowance)) and np.all(abs(residual) <= c)
+            margin = max(0.0, float(np.min(rho))) if finite else 0.0
     names = [p.name for p in uncertainty.parameters]
     return CrossingRobustness(float(report.t), residual, dict(zip(names, map(float, sensitivity))),
                               worst_residual, vertex_residual, growth, worst_k, allowance, margin)

@@ -70,8 +70,8 @@ def test_a_payload_sits_in_the_platforms_frame():
 def test_payload_errors_name_the_cause(five_bar_rigid):
     with pytest.raises(InputError, match="a point .* only a mass"):
         five_bar_rigid.with_payload(Payload(0.3, com=(0.01, 0.0)))
-    with pytest.raises(InputError, match="mass must be positive"):
-        five_bar_rigid.with_payload(Payload(0.0))
+    with pytest.raises(InputError, match="mass must be at least 0"):
+        five_bar_rigid.with_payload(Payload(-0.1))
     with pytest.raises(InputError, match="selects none"):
         UncertaintySet.of(five_bar_rigid, [{"name": "m7", "select": "m7_*.mass", "relative": 0.03}])
     with pytest.raises(InputError, match=r"in \(0, 1\)"):
@@ -316,3 +316,66 @@ def test_a_bad_result_file_gets_one_line(free_path_plans, capsys, content, messa
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "runs.0.plan.file" in err and message in err, err
     assert not (free_path_plans / "never").exists()
+
+
+def test_a_box_beside_the_planners_model(centre_plan):
+    """The planner assumes no payload; the robot carries 0 to 0.5 kg. The margin's closed
+    form (two linear pieces of the worst residual in ρ) against a bisection on ρ whose worst
+    case is evaluated at the scaled box's vertices, W_p at each one's θ."""
+    built = load_config(ROBUST_CONFIG, SolveConfig).build()
+    data = yaml.safe_load(ROBUST_CONFIG.read_text())
+    data["uncertainty"]["payload"]["planned"] = 0.0
+    data["ocp"].pop("robust")
+    data["ocp"]["nodes"] = 40
+    config = SolveConfig.model_validate({**data, "base_dir": ROOT / "configs"})
+    built = config.build()
+    mechanism, box = built["mechanism"], built["uncertainty"]
+    assert mechanism.inertial_parameters["payload.mass"] == 0.0
+    assert (box.parameters[0].low, box.parameters[0].high) == (0.0, 0.5)
+    report = solve(**{**built, "workspace": None})
+    robust = report.robustness
+    c, cert = robust.crossings[0], report.certificate.crossings[0]
+    assert c.vertex_residual == pytest.approx(c.worst_residual, rel=1e-10)
+    traj = report.result.trajectory
+    xd, xdd = traj(cert.t, 1), traj(cert.t, 2)
+    qd = mechanism.joint_velocity(cert.x, xd, cert.q)
+    qdd = mechanism.joint_acceleration(cert.x, xd, xdd, cert.q)
+
+    def fits(rho):  # every vertex of rho·box within each drive's allowance
+        W = [np.asarray(mechanism.functions.inertial_wrench(cert.x, xd, xdd, cert.q, qd, qdd, th)[0],
+                        float).ravel() for th in box.theta(box.vertices(rho))]
+        k = c.growth * max(abs(w @ cert.t_s) for w in W) / abs(
+            np.linalg.svd(mechanism.A(cert.x, cert.q))[2][-1] @ cert.t_s)
+        return bool(np.all(k <= c.allowance))
+
+    lo, hi = 0.0, 10.0
+    for _ in range(60):
+        lo, hi = ((lo + hi) / 2, hi) if fits((lo + hi) / 2) else (lo, (lo + hi) / 2)
+    assert c.margin == pytest.approx(lo, rel=1e-6)
+
+
+def test_a_robust_plan_for_a_box_beside_its_model():
+    data = yaml.safe_load(ROBUST_CONFIG.read_text())
+    data["uncertainty"]["payload"]["planned"] = 0.0
+    data["ocp"]["nodes"] = 40
+    data["ocp"]["robust"] = {"margin": 0.5, "vertex_torques": True}
+    built = SolveConfig.model_validate({**data, "base_dir": ROOT / "configs"}).build()
+    report = solve(**{**built, "workspace": None})
+    assert report.success, report.reason
+    assert report.robustness.margin == pytest.approx(0.5, rel=2e-3)
+
+
+def test_a_payload_varied_from_zero_keeps_only_its_mass(tmp_path, capsys):
+    """A planner's payload of 0 kg keeps ``payload.mass`` in θ (and nothing else of it); a
+    simulate config can then declare that model, and MuJoCo runs a plant whose payload is
+    nothing."""
+    robot = three_rrr().with_payload(Payload(0.0))
+    assert [k for k in robot.inertial_parameters if k.startswith("payload")] == ["payload.mass"]
+    with pytest.raises(InputError, match="which the planner's model has at 0"):
+        UncertaintySet.of(robot, [{"name": "payload.mass", "relative": 0.1}])
+    box = UncertaintySet.of(robot, [{"name": "payload.mass", "range": [0.0, 0.3]},
+                                    {"name": "links", "select": "*.I", "half_width": 1e-4}])
+    assert box.parameters[0].label() == "payload.mass [0, 0.3] kg"
+    assert box.parameters[1].label() == "links ±0.0001 kg·m²"
+    with pytest.raises(InputError, match="ends reversed"):
+        UncertaintySet.of(robot, [{"name": "payload.mass", "range": [0.3, 0.0]}])

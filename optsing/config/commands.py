@@ -49,7 +49,7 @@ class _MechanismPathConfig(_Spec):
     def _build_mechanism_path(self) -> tuple[Mechanism, LinePath]:
         mechanism = self.mechanism.build(self.base_dir)
         uncertainty = getattr(self, "uncertainty", None)
-        if uncertainty is not None:  # the planner's model: the box centre
+        if uncertainty is not None:  # the planner's model: the box centre, or `planned`
             mechanism, self._uncertainty = uncertainty.build(mechanism, self.mechanism.payload is not None)
         path = self.path.build()
         if path.dof != mechanism.m:

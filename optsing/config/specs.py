@@ -83,7 +83,7 @@ class PayloadSpec(_Spec):
     the platform's frame, m; inertia about it, kg·m² (a number on a planar platform, a 3x3
     tensor on a spatial one). A point platform takes a mass only."""
 
-    mass: PositiveFloat
+    mass: Annotated[Number, Field(ge=0.0)]
     com: list[Number] = Field(default_factory=list)
     inertia: Number | list[list[Number]] = 0.0
 
@@ -172,10 +172,12 @@ def with_payload(mechanism: Mechanism, payload: Payload, field: str) -> Mechanis
 
 
 class UncertainPayloadSpec(_Spec):
-    """An unknown payload: its mass range, kg (the planner's model carries the centre),
-    and the rest of it as in :class:`PayloadSpec`."""
+    """An unknown payload: its mass range, kg, the mass the planner's model carries
+    (``planned``: the range's centre by default; it may be an end, 0 included), and the
+    rest of it as in :class:`PayloadSpec`."""
 
     mass: tuple[Number, Number]
+    planned: Number | None = None
     com: list[Number] = Field(default_factory=list)
     inertia: Number | list[list[Number]] = 0.0
 
@@ -184,19 +186,29 @@ class UncertainPayloadSpec(_Spec):
         lo, hi = self.mass
         if not (0.0 <= lo < hi and np.isfinite(hi)):
             raise ValueError(f"mass: a range [low, high] with 0 <= low < high, got [{lo:g}, {hi:g}]")
+        if self.planned is not None and not lo <= self.planned <= hi:
+            raise ValueError(f"planned: the planner's payload {self.planned:g} kg lies outside "
+                             f"the range [{lo:g}, {hi:g}]")
         return self
+
+    @property
+    def planned_mass(self) -> float:
+        lo, hi = self.mass
+        return 0.5 * (lo + hi) if self.planned is None else float(self.planned)
 
 
 class UncertainParameterSpec(_Spec):
     """One uncertain inertial parameter (see :class:`optsing.UncertaintySet`): a name,
     which of the mechanism's inertial parameters it moves (``select``: patterns such as
-    ``"m7_*.mass"``; the name by default), and ``relative`` (±fraction) or
-    ``half_width`` (±kg or kg·m²)."""
+    ``"m7_*.mass"``; the name by default), and one of ``relative`` (±fraction, or
+    ``[low, high]``), ``half_width`` (±kg or kg·m²) and ``range`` (``[low, high]``, kg or
+    kg·m²), about the planner's model (the declared values)."""
 
     name: str = Field(min_length=1)
     select: str | list[str] | None = None
-    relative: PositiveFloat | None = None
+    relative: PositiveFloat | tuple[Number, Number] | None = None
     half_width: PositiveFloat | None = None
+    range: tuple[Number, Number] | None = None
 
 
 class UncertaintySpec(_Spec):
@@ -214,18 +226,22 @@ class UncertaintySpec(_Spec):
         return self
 
     def build(self, mechanism: Mechanism, declared_payload: bool) -> tuple[Mechanism, UncertaintySet]:
-        """The planner's mechanism (carrying the payload's centre) and the box about it."""
+        """The planner's mechanism (carrying the planned payload) and the box about it."""
         parameters = [p.model_dump(exclude_none=True) for p in self.parameters]
         if self.payload is not None:
             if declared_payload:
                 raise ConfigError("uncertainty.payload: the mechanism already declares a payload "
                                   "(mechanism.payload); the planner's model carries the range's "
-                                  "centre: give one of them")
+                                  "centre or uncertainty.payload.planned: give one of them")
             lo, hi = self.payload.mass
-            payload = PayloadSpec(mass=0.5 * (lo + hi), com=self.payload.com,
-                                  inertia=self.payload.inertia).build(field="uncertainty.payload")
-            mechanism = with_payload(mechanism, payload, "uncertainty.payload")
-            parameters.insert(0, {"name": "payload.mass", "half_width": 0.5 * (hi - lo)})
+            planned = self.payload.planned_mass
+            payload = PayloadSpec(mass=1.0, com=self.payload.com, inertia=self.payload.inertia
+                                  ).build(field="uncertainty.payload")
+            mechanism = with_payload(mechanism, Payload(planned, payload.com, payload.inertia),
+                                     "uncertainty.payload")
+            parameters.insert(0, {"name": "payload.mass", "half_width": 0.5 * (hi - lo)}
+                              if self.payload.planned is None else
+                              {"name": "payload.mass", "range": [lo - planned, hi - planned]})
         try:
             return mechanism, UncertaintySet.of(mechanism, parameters)
         except InputError as exc:

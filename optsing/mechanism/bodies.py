@@ -40,17 +40,20 @@ class PointMass:
         Position in the base frame, m. Shape (2,) in a planar mechanism, (3,) in a
         spatial one.
     name : str, optional
+    keep_zeros : bool, optional
+        List the mass in :meth:`inertial` even where zero (a payload's).
     """
 
     mass: float
     position: Expression
     name: str = ""
+    keep_zeros: bool = False
 
     def inertial(self) -> tuple[tuple[str, float], ...]:
         """The body's inertial parameters that are not zero, ``(name, value)``: those the
         dynamics are linear in (:func:`optsing.mechanism.derive.derive` makes them
         symbolic)."""
-        return _nonzero((("mass", self.mass),))
+        return _nonzero((("mass", self.mass),), self.keep_zeros)
 
     def with_inertial(self, values: dict[str, ca.SX]) -> "PointMass":
         """The same body with the named inertial parameters replaced (by symbols)."""
@@ -80,6 +83,8 @@ class PlanarRigidBody:
         Orientation angle in the plane, rad (any expression whose time derivative
         is the body's angular velocity, e.g. ``atan2`` of a link's direction).
     name : str, optional
+    keep_zeros : bool, optional
+        As for :class:`PointMass`.
     """
 
     mass: float
@@ -87,10 +92,11 @@ class PlanarRigidBody:
     com: Expression
     angle: Expression
     name: str = ""
+    keep_zeros: bool = False
 
     def inertial(self) -> tuple[tuple[str, float], ...]:
         """Mass and moment of inertia, where not zero (see :meth:`PointMass.inertial`)."""
-        return _nonzero((("mass", self.mass), ("I", self.inertia)))
+        return _nonzero((("mass", self.mass), ("I", self.inertia)), self.keep_zeros)
 
     def with_inertial(self, values: dict[str, ca.SX]) -> "PlanarRigidBody":
         return replace(self, mass=values.get("mass", 0.0), inertia=values.get("I", 0.0))
@@ -120,6 +126,8 @@ class RigidBody:
         Rotation matrix from body to base frame, an expression of ``x`` and ``q``.
         Shape (3, 3). The body angular velocity is ``vee(Rᵀ Ṙ)``.
     name : str, optional
+    keep_zeros : bool, optional
+        As for :class:`PointMass`.
     """
 
     mass: float
@@ -127,6 +135,7 @@ class RigidBody:
     com: Expression
     rotation: Expression
     name: str = ""
+    keep_zeros: bool = False
 
     def inertial(self) -> tuple[tuple[str, float], ...]:
         """Mass and the inertia tensor's entries ``I_xx, I_yy, I_zz, I_xy, I_xz, I_yz``
@@ -138,7 +147,7 @@ class RigidBody:
             raise MechanismDeclarationError(f"RigidBody {self.name!r}: inertia must be 3x3")
         I = 0.5 * (I + I.T)  # the kinetic energy sees only the symmetric part
         return _nonzero((("mass", self.mass), *((f"I_{'xyz'[i]}{'xyz'[j]}", I[i, j])
-                                                  for i, j in _TENSOR_ENTRIES)))
+                                                  for i, j in _TENSOR_ENTRIES)), self.keep_zeros)
 
     def with_inertial(self, values: dict[str, ca.SX]) -> "RigidBody":
         I = ca.SX.zeros(3, 3)
@@ -172,7 +181,7 @@ class Payload:
     Parameters
     ----------
     mass : float
-        kg, positive.
+        kg, at least 0 (a planner's model may assume none and still vary it).
     com : sequence of float, optional
         Its centre of mass in the platform's frame, m (shape (2,) on a planar platform,
         (3,) on a spatial one); at the platform's reference point by default. A point
@@ -192,8 +201,8 @@ class Payload:
     def body(self, position: ca.SX, orientation: ca.SX | None) -> Body:
         """The payload on a platform at ``position`` with ``orientation`` (None: a point;
         a scalar angle: planar; a 3x3 rotation matrix, platform to base: spatial)."""
-        if not (np.isfinite(self.mass) and self.mass > 0):
-            raise MechanismDeclarationError(f"payload: mass must be positive, got {self.mass}")
+        if not (np.isfinite(self.mass) and self.mass >= 0):
+            raise MechanismDeclarationError(f"payload: mass must be at least 0, got {self.mass}")
         position = as_column(position)
         try:
             com = np.asarray(self.com, dtype=float).ravel()
@@ -204,7 +213,7 @@ class Payload:
             if com.size or np.any(inertia != 0):
                 raise MechanismDeclarationError(
                     "payload: this platform is a point (no orientation): give only a mass")
-            return PointMass(self.mass, position, self.NAME)
+            return PointMass(self.mass, position, self.NAME, keep_zeros=True)
         orientation = ca.SX(orientation)
         if orientation.shape == (1, 1):
             if com.size not in (0, 2) or inertia.size != 1:
@@ -213,14 +222,15 @@ class Payload:
             c, s = ca.cos(orientation), ca.sin(orientation)
             offset = ca.vertcat(c * com[0] - s * com[1], s * com[0] + c * com[1]) if com.size else 0
             return PlanarRigidBody(self.mass, float(inertia.reshape(-1)[0]), position + offset,
-                                   orientation, self.NAME)
+                                   orientation, self.NAME, keep_zeros=True)
         if com.size not in (0, 3) or (inertia.size != 1 and inertia.shape != (3, 3)) or (
                 inertia.size == 1 and float(inertia.reshape(-1)[0]) != 0):
             raise MechanismDeclarationError(
                 "payload: on a spatial platform com has 3 entries and inertia is a 3x3 tensor")
         tensor = np.zeros((3, 3)) if inertia.size == 1 else inertia
         offset = ca.mtimes(orientation, ca.DM(com)) if com.size else 0
-        return RigidBody(self.mass, tensor, position + offset, orientation, self.NAME)
+        return RigidBody(self.mass, tensor, position + offset, orientation, self.NAME,
+                         keep_zeros=True)
 
 
 def as_column(expr) -> ca.SX:
@@ -234,8 +244,11 @@ def as_column(expr) -> ca.SX:
 _TENSOR_ENTRIES = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
 
 
-def _nonzero(pairs) -> tuple[tuple[str, float], ...]:
-    return tuple((name, float(value)) for name, value in pairs if float(value) != 0.0)
+def _nonzero(pairs, keep_mass: bool = False) -> tuple[tuple[str, float], ...]:
+    """The ``(name, value)`` pairs that are not zero, and with ``keep_mass`` the mass even
+    where zero (a payload's, which the planner's model may leave at 0 and still vary)."""
+    return tuple((name, float(value)) for name, value in pairs
+                 if float(value) != 0.0 or (keep_mass and name == "mass"))
 
 
 def _gravity_potential(mass: float, position: ca.SX, gravity: ca.DM | None) -> ca.SX:

@@ -128,14 +128,14 @@ class FreePathOcp:
             raise InputError("a robust free path makes the crossings' sensitivities vanish "
                              "(insensitive); a margin is the path OCP's")
         if robust is not None:
-            robust.uncertainty.check_centred(mechanism)
+            robust.uncertainty.check_model(mechanism)
             if self.limits.torque_limit is None:
                 raise InputError("a robust plan needs a torque limit (its vertices' torques are "
                                  "bounded by it)")
         self.robust = robust
         #: θ at the box's vertices, whose torques are bounded at every node (robust only).
-        self._vertex_thetas = ([ca.DM(v) for v in robust.uncertainty.theta(robust.uncertainty.vertices())]
-                               if robust is not None and robust.vertex_torques else [])
+        self._vertex_thetas = ([ca.DM(robust.uncertainty.theta(e)) for e in robust.uncertainty.vertices()
+                                if np.any(e)] if robust is not None and robust.vertex_torques else [])
         #: What :mod:`optsing.compiled` did with the node function (empty if not asked).
         self.compilation: list[CompileRecord] = []
         self.det_B_scale = abs(float(mechanism.det_B(self.start, q0)))

@@ -111,7 +111,7 @@ class PathOcp:
         Plan for a box of model errors (:mod:`optsing.ocp.robustness`): every crossing
         keeps the asked margin over it, and the nodes' torques stay within the limits at
         the box's vertices. Needs a torque limit; the guess and the certificate are the
-        planner's model's (the box centre).
+        planner's model's (the box centre, unless the box says otherwise).
     **limit_values : Any
         The limits by name, instead of ``limits``.
 
@@ -253,8 +253,8 @@ class PathOcp:
                       else np.asarray(value, float) for name, value in zip(CROSSING_DATA, d)}
                      for d in self._crossing_data]
             self._robust_data = crossing_sensitivity_data(mech, path_model, box, self.crossings, named)
-            self._vertex_thetas = [ca.DM(v) for v in box.theta(box.vertices())] if (
-                self.robust.vertex_torques) else []
+            self._vertex_thetas = [ca.DM(box.theta(e)) for e in box.vertices() if np.any(e)] if (
+                self.robust.vertex_torques) else []  # (a corner at the model is the model)
         return model
 
     def _lambda_nodes(self) -> ca.Function:
@@ -278,8 +278,8 @@ class PathOcp:
         extra = [(f"lam{p}", m, N + 1) for p, N in enumerate(grid.split)] if lam_form else []
         extra += [(f"lam_inside{p}", m, sum(points for _, points in marked))
                   for p, marked in enumerate(grid.interior) if marked]
-        if self.robust is not None:  # σ_j ≥ |s_j| at each crossing
-            extra += [(f"robust{p}", len(self.robust.uncertainty.parameters), 1)
+        if self.robust is not None:  # σ_j ≥ |s_j| and μ ≥ |Σ s_j m_j| at each crossing
+            extra += [(f"robust{p}", len(self.robust.uncertainty.parameters) + 1, 1)
                       for p in range(P - 1)]
         nlp = Transcription("path_ocp", 1, grid, extra)
         edges = [0.0, *self.crossings, 1.0]
@@ -361,12 +361,15 @@ class PathOcp:
         """The margin ρ* at crossing ``p`` (module :mod:`optsing.ocp.robustness`)."""
         C, G = self._robust_data[p]
         robust = self.robust
+        box = robust.uncertainty
         sensitivity = ca.DM(C[:, 0]) * sdd + ca.DM(C[:, 1]) * sd ** 2 + ca.DM(C[:, 2])
-        sigma = nlp.get(f"robust{p}")
+        slack = nlp.get(f"robust{p}")
+        sigma, mu = slack[:-1], slack[-1]
         nlp.bound(f"robust{p}", 0.0, np.inf)
-        nlp.constrain(ca.vertcat(sensitivity - sigma, -sensitivity - sigma), -np.inf, 0.0,
-                      f"robust_abs{p}")
-        spread = robust.margin * ca.dot(ca.DM(robust.uncertainty.half_widths), sigma)
+        offset = ca.dot(ca.DM(box.offsets), sensitivity)
+        nlp.constrain(ca.vertcat(sensitivity - sigma, -sensitivity - sigma, offset - mu, -offset - mu),
+                      -np.inf, 0.0, f"robust_abs{p}")
+        spread = robust.margin * (mu + ca.dot(ca.DM(box.half_widths), sigma))
         limit = ca.DM(self.limits.torque_limit)
         for sign in (1.0, -1.0):
             nlp.constrain(ca.DM(G) * spread - sd * (limit - sign * tau_crossing)

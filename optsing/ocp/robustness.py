@@ -8,11 +8,13 @@ On a path, at a crossing node, the condition's residual for the error ``e`` is
 ``r(e) = r_c + Σ_j s_j e_j`` with ``s_j = α_j s̈ + β_j ṡ² + γ_j``, where ``α_j, β_j,
 γ_j = t_sᵀ (∂a_p, ∂b_p, ∂c_p)/∂θ · d_j`` (the path's wrench coefficients' forward
 derivative in ``θ`` at ``s*``). With ``Ȧ = A'(s*) ṡ`` the singular coefficient is
-``k_i = G_i Σ_j |s_j| h_j / ṡ``, ``G_i = |(Bᵀu)_i| / |uᵀA'v|``, and a margin ``ρ*``
-asks, on every drive and with ``σ_j ≥ |s_j|``,
+``k_i = G_i (|Σ_j s_j m_j| + Σ_j |s_j| h_j) / ṡ`` over the box (``m``, ``h`` its centre
+and half-widths about the planner's model, where ``r_c = 0``), ``G_i = |(Bᵀu)_i| /
+|uᵀA'v|``, and a margin ``ρ*`` asks, on every drive and with ``σ_j ≥ |s_j|``,
+``μ ≥ |Σ_j s_j m_j|``,
 
-.. math::  \\rho^* G_i \\textstyle\\sum_j \\sigma_j h_j \\le \\dot s\\,(\\tau_{max,i} \\mp
-           \\tau_{c,i})\\,\\delta .
+.. math::  \\rho^* G_i \\big(\\mu + \\textstyle\\sum_j \\sigma_j h_j\\big) \\le \\dot s\\,
+           (\\tau_{max,i} \\mp \\tau_{c,i})\\,\\delta .
 """
 
 from __future__ import annotations
@@ -84,7 +86,7 @@ def crossing_sensitivity_data(mechanism, model: PathModel, uncertainty: Uncertai
     """
     if not crossings:
         return []
-    uncertainty.check_centred(mechanism)
+    uncertainty.check_model(mechanism)
     s, theta = model.s, model.theta
     a_p, b_p, c_p = model.coefficients(s, theta)[:3]
     dtheta = ca.SX.sym("dtheta", theta.numel())

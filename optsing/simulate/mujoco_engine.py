@@ -265,7 +265,9 @@ class MujocoEngine:
         plant = case.plant
         if plant.mjcf is None:
             raise InputError(f"engine mujoco: {plant.name!r} has no MJCF description")
-        if plant.payload is not None:  # the MJCF is the declared robot's, without it
+        load = plant.payload
+        if load is not None and (load.mass != 0 or np.any(np.asarray(load.inertia, float) != 0)):
+            # The MJCF is the declared robot's, without it.
             raise InputError(f"engine mujoco: {plant.name!r} carries a payload its MJCF does not "
                              "describe (engine: descriptor simulates it)")
         mjcf = MjcfModel(plant.mjcf, plant)

@@ -379,3 +379,23 @@ def test_a_payload_varied_from_zero_keeps_only_its_mass(tmp_path, capsys):
     assert box.parameters[1].label() == "links ±0.0001 kg·m²"
     with pytest.raises(InputError, match="ends reversed"):
         UncertaintySet.of(robot, [{"name": "payload.mass", "range": [0.3, 0.0]}])
+
+
+def test_analyze_reports_each_laws_worst_case(tmp_path, capsys):
+    """The paper's laws on a robot carrying 0–0.5 kg at C (planned: 0.25 kg): the paper's
+    method law, planned for that model, crosses with a margin; the quintic does not cross
+    boundedly even on the model, so no fraction of the box is absorbed."""
+    data = yaml.safe_load((ROOT / "configs" / "five_bar_paper.yaml").read_text())
+    data["uncertainty"] = {"payload": {"mass": [0.0, 0.5]}}
+    data["torque_limit"] = 0.5  # N·m: the margin is measured against it
+    data.pop("workspace", None)
+    config = tmp_path / "paper.yaml"
+    config.write_text(yaml.safe_dump(data))
+    assert main(["analyze", str(config), "--out", str(tmp_path / "out")]) == 0
+    assert capsys.readouterr().out.count("over the box (payload.mass ±0.25 kg): margin") == 3
+    entries = {e["name"]: e for e in json.loads((tmp_path / "out" / "summary.json").read_text())["trajectories"]}
+    assert entries["paper_eq39"]["verdict"] == "not_passable"
+    assert entries["paper_eq39"]["robustness"]["margin"] == 0.0
+    method = entries["paper_method"]["robustness"]
+    assert entries["paper_method"]["verdict"] == "passable" and 0 < method["margin"]
+    assert method["crossings"][0]["sensitivity"]["payload.mass"] != 0

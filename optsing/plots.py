@@ -7,6 +7,7 @@ result objects and returns the figure; :func:`save` writes it.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
@@ -423,26 +424,37 @@ def study_figure(axes: Sequence[str], outputs: Sequence[str], rows: Sequence[Map
                  combine: str) -> Figure | None:
     """A study's collected outputs against its axes.
 
-    One varying axis: each numeric output against it, a line, its points coloured by the
-    first categorical output (a verdict, a success flag) or else the case status. Two axes
-    on a grid: a heat map per numeric output and a map of the category. Otherwise (samples,
+    One varying axis: each numeric output against it, a line, its points coloured by a
+    categorical output (a verdict, a success flag) or else the case status. Two axes on a
+    grid: a heat map per numeric output and a map of the category. Otherwise (samples,
     several zipped axes): histograms of the numeric outputs and counts of the category.
-    None when there is nothing to draw.
+    Each panel is coloured by the category whose name shares the longest start with its
+    output's (``robust_deviation`` by ``robust_success``), else the first. None when there
+    is nothing to draw.
     """
     numeric = [c for c in outputs if all(_is_number(r[c]) for r in rows if r.get(c) is not None)
                and any(r.get(c) is not None for r in rows)][:6]
     categories = [c for c in outputs if c not in numeric
-                  and all(isinstance(r.get(c), (str, bool)) for r in rows if r.get(c) is not None)
+                  and all(isinstance(r.get(c), (str, bool, np.bool_)) for r in rows if r.get(c) is not None)
                   and any(r.get(c) is not None for r in rows)]
     category = categories[0] if categories else "status"
     varying = [a for a in axes if all(_is_number(r[a]) for r in rows) and len({r[a] for r in rows}) > 1]
     if not rows:
         return None
-    labels = [str(r.get(category)) if r.get(category) is not None else r["status"] for r in rows]
-    kinds = list(dict.fromkeys(labels))
+    labels_of = {c: [str(r.get(c)) if r.get(c) is not None else r["status"] for r in rows]
+                 for c in (categories or ["status"])}
+    labels = labels_of[category]
+    kinds = list(dict.fromkeys(k for values in labels_of.values() for k in values))
     colours = {k: _CATEGORY_COLOURS.get(k, f"C{n % 10}") for n, k in enumerate(kinds)}
     if len(varying) == 2 and combine == "grid" and len(axes) == 2:
         return _study_maps(varying, numeric, category, rows, labels, colours)
+
+    def colouring(column):  # the category of a panel, and its labels
+        if column is None or len(labels_of) == 1:
+            return category, labels
+        best = max(labels_of, key=lambda c: len(os.path.commonprefix([c, column])))
+        return best, labels_of[best]
+
     panels = numeric or [None]
     fig = _figure(figsize=(8, 2.4 * len(panels) + 0.8), layout="constrained")
     grid = fig.subplots(len(panels), 1, squeeze=False, sharex=len(varying) == 1)[:, 0]
@@ -458,30 +470,36 @@ def study_figure(axes: Sequence[str], outputs: Sequence[str], rows: Sequence[Map
                 ax.set_ylabel(column)
             else:
                 ax.set_yticks([])
-            for kind in kinds:
-                mask = np.array([label == kind for label in labels])
+            name, panel_labels = colouring(column)
+            for kind in dict.fromkeys(panel_labels):
+                mask = np.array([label == kind for label in panel_labels])
                 ax.plot(x[mask], y[mask], "o", ms=5, color=colours[kind], label=kind)
+            ax.legend(title=name, fontsize=8, loc="best")
             ax.grid(alpha=0.3)
         grid[-1].set_xlabel(x_name)
     else:
         for ax, column in zip(grid, panels):
+            name, panel_labels = colouring(column)
             if column:
-                for kind in kinds:
-                    values = [r[column] for r, label in zip(rows, labels)
+                edges = np.histogram_bin_edges(  # the same bins for every kind
+                    [r[column] for r in rows if r.get(column) is not None],
+                    bins=min(30, max(5, len(rows) // 5)))
+                for kind in dict.fromkeys(panel_labels):
+                    values = [r[column] for r, label in zip(rows, panel_labels)
                               if label == kind and r.get(column) is not None]
                     if values:
-                        ax.hist(values, bins=min(30, max(5, len(rows) // 5)), alpha=0.7,
-                                color=colours[kind], label=kind)
+                        ax.hist(values, bins=edges, alpha=0.7, color=colours[kind], label=kind)
                 ax.set_xlabel(column)
                 ax.set_ylabel("cases")
+                ax.legend(title=name, fontsize=8, loc="best")
             else:
-                ax.bar(kinds, [labels.count(k) for k in kinds], color=[colours[k] for k in kinds])
+                shown = list(dict.fromkeys(panel_labels))
+                ax.bar(shown, [panel_labels.count(k) for k in shown], color=[colours[k] for k in shown])
                 ax.set_ylabel("cases")
             ax.grid(alpha=0.3)
-    if grid[0].get_legend_handles_labels()[0]:
-        grid[0].legend(title=category, fontsize=8, loc="best")
-    fig.suptitle(f"study: {len(rows)} cases; {category}: " + ", ".join(
-        f"{labels.count(k)} {k}" for k in kinds))
+    fig.suptitle(f"study: {len(rows)} cases; " + "; ".join(
+        f"{name}: " + ", ".join(f"{values.count(k)} {k}" for k in dict.fromkeys(values))
+        for name, values in labels_of.items()), fontsize=10)
     return fig
 
 

@@ -543,3 +543,22 @@ def test_the_figure_of_two_axes_maps_each_output_on_the_grid():
     line = study_figure(["a"], ["y"], [{"a": a, "status": "ok", "y": a * a} for a in (3, 1, 2)], "grid")
     x, y = line.axes[0].lines[0].get_data()
     assert list(x) == [1, 2, 3] and list(y) == [1, 4, 9]  # drawn in the axis' order
+
+
+def test_a_monte_carlos_histograms_are_coloured_by_their_own_flags():
+    """Two plans' deviations, each histogram split by that plan's success flag (the flag
+    whose name starts like the output's), over the same bins."""
+    from optsing.plots import study_figure
+
+    rows = [{"e": e, "status": "ok", "robust_success": True, "nominal_success": e < 0.5,
+             "robust_deviation": 0.1 * e, "nominal_deviation": e}
+            for e in (k / 39 for k in range(40))]
+    figure = study_figure(["e"], ["robust_success", "nominal_success", "robust_deviation",
+                                  "nominal_deviation"], [{**r, "e": 0.0} for r in rows], "zip")
+    robust, nominal = figure.axes[:2]
+    assert robust.get_legend().get_title().get_text() == "robust_success"
+    assert nominal.get_legend().get_title().get_text() == "nominal_success"
+    assert [t.get_text() for t in nominal.get_legend().get_texts()] == ["True", "False"]
+    assert [sum(p.get_height() for p in c.patches) for c in nominal.containers] == [20, 20]
+    widths = {round(p.get_width(), 12) for c in nominal.containers for p in c.patches}
+    assert len(widths) == 1  # the same bins for both kinds

@@ -174,28 +174,17 @@ class UncertaintySet:
                              f"{low[k]:g} at its lowest)")
         return box
 
-    @property
-    def directions(self) -> np.ndarray:
-        """``D``: row ``j`` is ``d_j``. Shape (k, P)."""
-        return np.array([p.direction for p in self.parameters])
+    def _stacked(self, attribute: str) -> np.ndarray:
+        return np.array([getattr(p, attribute) for p in self.parameters])
 
-    @property
-    def half_widths(self) -> np.ndarray:
-        """``h``. Shape (k,)."""
-        return np.array([p.half_width for p in self.parameters])
-
-    @property
-    def offsets(self) -> np.ndarray:
-        """``m``: the box centre's errors (0 when the planner's model is the centre). Shape (k,)."""
-        return np.array([p.offset for p in self.parameters])
-
-    @property
-    def lows(self) -> np.ndarray:
-        return np.array([p.low for p in self.parameters])
-
-    @property
-    def highs(self) -> np.ndarray:
-        return np.array([p.high for p in self.parameters])
+    directions = property(lambda self: self._stacked("direction"),
+                          doc="``D``: row ``j`` is ``d_j``. Shape (k, P).")
+    half_widths = property(lambda self: self._stacked("half_width"), doc="``h``. Shape (k,).")
+    offsets = property(lambda self: self._stacked("offset"),
+                       doc="``m``: the box centre's errors (0 when the planner's model is the "
+                           "centre). Shape (k,).")
+    lows = property(lambda self: self._stacked("low"), doc="Each range's low end. Shape (k,).")
+    highs = property(lambda self: self._stacked("high"), doc="Each range's high end. Shape (k,).")
 
     def check_model(self, mechanism) -> None:
         """Raise unless ``mechanism``'s inertial parameters are this box's planner's model.

@@ -55,6 +55,9 @@ class OcpPlanner:
         self.mechanism, self.build, self.limits = mechanism, build, first.limits
         self.settings, self.policy, self.name = settings, policy, name
         self._problems: dict[str, Any] = {repr(first.limits.to_dict()): first}
+        #: The last certificate checked over its box, and the times found (``accepts`` and
+        #: ``refine`` ask of the same certificate in a round: computed once).
+        self._over_box_of: tuple[Certificate, np.ndarray] | None = None
 
     def problem(self, planned: DriveLimits):
         key = repr(planned.to_dict())
@@ -74,7 +77,10 @@ class OcpPlanner:
         robust = getattr(problem, "robust", None)
         if robust is None or not robust.vertex_torques:
             return np.zeros(0)
-        return torque_overshoots_over_box(self.mechanism, certificate, robust.uncertainty)
+        if self._over_box_of is None or self._over_box_of[0] is not certificate:
+            self._over_box_of = (certificate, torque_overshoots_over_box(
+                self.mechanism, certificate, robust.uncertainty))
+        return self._over_box_of[1]
 
     #: Why :meth:`accepts` refuses a plan.
     refusal = "its worst-case torques over the uncertainty box exceed a limit"

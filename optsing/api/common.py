@@ -18,7 +18,8 @@ from ..trajectory import GeometricPath, PathTrajectory, Trajectory
 from ..verify import CertificationSettings, Certificate, Verdict
 
 __all__ = ["PaperMethodRequest", "WorkspaceSpec", "resolve_trajectories", "certification_settings",
-           "file_stem", "sampled_paths", "key_poses", "shown", "result_header", "map_workspace"]
+           "file_stem", "sampled_paths", "key_poses", "shown", "result_header", "mechanism_record",
+           "map_workspace"]
 
 
 _SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -154,10 +155,14 @@ def map_workspace(mechanism: Mechanism, workspace: WorkspaceSpec | None) -> Work
 def result_header(command: str, mechanism: Mechanism, config: Mapping[str, Any] | None
                   ) -> dict[str, Any]:
     """The entries every result file starts with: command, mechanism, versions, config."""
-    payload = mechanism.payload
-    return {"command": command,
-            "mechanism": {"name": mechanism.name, "parameters": mechanism.parameters,
-                          "payload": None if payload is None else {
-                              "mass": payload.mass, "com": list(payload.com),
-                              "inertia": np.asarray(payload.inertia, float).tolist()}},
+    return {"command": command, "mechanism": mechanism_record(mechanism),
             "versions": versions(), "config": dict(config or {})}
+
+
+def mechanism_record(mechanism: Mechanism) -> dict[str, Any]:
+    """The model as a result file records it: name, parameters, payload."""
+    payload = mechanism.payload
+    return {"name": mechanism.name, "parameters": mechanism.parameters,
+            "payload": None if payload is None else {
+                "mass": payload.mass, "com": list(payload.com),
+                "inertia": np.asarray(payload.inertia, float).tolist()}}

@@ -15,7 +15,7 @@ from ..errors import ConfigError, InputError
 from ..mechanism import Mechanism
 from ..ocp import BoundaryState, ConditionForm, Objective, RobustCrossings
 from ..simulate import ENGINES, Perturbation
-from ..api.common import result_header
+from ..api.common import mechanism_record
 from ..trajectory import (LinePath, PathTrajectory, PiecewisePolynomialLaw,
                           PiecewisePolynomialTrajectory)
 from .load import load_config
@@ -351,7 +351,7 @@ class PlannedLawSpec(_Spec):
 
 def model_record(mechanism: Mechanism) -> dict:
     """A mechanism's model as ``result.json`` records it (name, parameters, payload)."""
-    return json.loads(json.dumps(result_header("solve", mechanism, {})["mechanism"], default=repr))
+    return json.loads(json.dumps(mechanism_record(mechanism), default=repr))
 
 
 def same_model(one: Any, other: Any, rtol: float = 1e-9) -> bool:
@@ -486,7 +486,8 @@ class SimulateConfig(_MechanismPathConfig):
                     values[name] = value * (1.0 + error)
                 plant = self.mechanism.build(self.base_dir, values)
             if spec.plant_payload is not None:
-                declared = self.mechanism.payload or PayloadSpec(mass=1.0)
+                # The model's payload, or a point load, with the plant's mass (0: none).
+                declared = self.mechanism.payload or PayloadSpec(mass=spec.plant_payload)
                 plant = with_payload(plant or mechanism,
                                      declared.build(spec.plant_payload, f"runs.{k}.plant_payload")
                                      if spec.plant_payload > 0

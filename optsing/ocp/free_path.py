@@ -169,13 +169,15 @@ class FreePathOcp:
         common = ca.vertcat(ca.det(B), qd, qdd, q, passive)
         node = node_function("free_node", [x, xd, xdd, theta],
                              [ca.cse(ca.vertcat(tau, ca.det(A), common))], 1)
-        directions = ca.SX.sym("directions", theta.numel(),
-                               0 if self.robust is None else len(self.robust.uncertainty.parameters))
+        model = {}
+        if self.robust is not None:  # t_sᵀ ∂W_p/∂θ · d_j at a crossing, a forward derivative each
+            directions = ca.SX.sym("directions", theta.numel(), len(self.robust.uncertainty.parameters))
+            model["sensitivity"] = node_function(
+                "free_sensitivity", [x, xd, xdd, ts, theta, directions],
+                [ca.mtimes(ca.jtimes(W_p, theta, directions).T, ts)], 2)
         return {
+            **model,
             "node": node,
-            # t_sᵀ ∂W_p/∂θ · d_j at a crossing, one forward derivative per direction.
-            "sensitivity": node_function("free_sensitivity", [x, xd, xdd, ts, theta, directions], [
-                ca.mtimes(ca.jtimes(W_p, theta, directions).T, ts)], 2),
             # Inside a marked interval the same rows, with τ in the λ-form (Aᵀλ = W_p,
             # τ = W_b + Bᵀλ): a marked interval may touch the locus, where A⁻ᵀ blows up.
             "lambda": node_function("free_lambda", [x, xd, xdd, lam, theta], [

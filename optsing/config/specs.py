@@ -235,10 +235,9 @@ class UncertaintySpec(_Spec):
                                   "centre or uncertainty.payload.planned: give one of them")
             lo, hi = self.payload.mass
             planned = self.payload.planned_mass
-            payload = PayloadSpec(mass=1.0, com=self.payload.com, inertia=self.payload.inertia
+            payload = PayloadSpec(mass=planned, com=self.payload.com, inertia=self.payload.inertia
                                   ).build(field="uncertainty.payload")
-            mechanism = with_payload(mechanism, Payload(planned, payload.com, payload.inertia),
-                                     "uncertainty.payload")
+            mechanism = with_payload(mechanism, payload, "uncertainty.payload")
             parameters.insert(0, {"name": "payload.mass", "half_width": 0.5 * (hi - lo)}
                               if self.payload.planned is None else
                               {"name": "payload.mass", "range": [lo - planned, hi - planned]})

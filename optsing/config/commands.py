@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 import numpy as np
-from pydantic import Field, PrivateAttr, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from ..api import PaperMethodRequest, PlanRequest, SimulationRun, solve, solve_free_path
 from ..errors import ConfigError, InputError
@@ -50,7 +50,7 @@ class _MechanismPathConfig(_Spec):
         mechanism = self.mechanism.build(self.base_dir)
         uncertainty = getattr(self, "uncertainty", None)
         if uncertainty is not None:  # the planner's model: the box centre, or `planned`
-            mechanism, self._uncertainty = uncertainty.build(mechanism, self.mechanism.payload is not None)
+            mechanism = uncertainty.planner(mechanism, self.mechanism.payload is not None)
         path = self.path.build()
         if path.dof != mechanism.m:
             raise ConfigError(
@@ -115,13 +115,13 @@ class _Robustness(_Spec):
     """An optional box of model errors the results are checked against."""
 
     uncertainty: UncertaintySpec | None = None
-    _uncertainty: Any = PrivateAttr(default=None)
 
-    def _robustness(self) -> dict[str, Any]:
-        """The API's ``uncertainty`` and ``controller_period`` (after the mechanism is built)."""
+    def _robustness(self, mechanism: Mechanism) -> dict[str, Any]:
+        """The API's ``uncertainty`` and ``controller_period``, about the planner's
+        ``mechanism`` (as :meth:`_build_mechanism_path` made it)."""
         if self.uncertainty is None:
             return {}
-        return {"uncertainty": self._uncertainty,
+        return {"uncertainty": self.uncertainty.box(mechanism),
                 "controller_period": self.uncertainty.controller_period}
 
 
@@ -144,7 +144,7 @@ class AnalyzeConfig(_PathProblemConfig, _LimitFields, _Robustness):
             "workspace": None if self.workspace is None else self.workspace.build(mechanism),
             "annotations": annotations,
             "config": self.source,
-            **self._robustness(),
+            **self._robustness(mechanism),
         }
 
 
@@ -256,13 +256,14 @@ class SolveConfig(_MechanismPathConfig, _Robustness):
             "workspace": None if self.workspace is None else self.workspace.build(mechanism),
             "refinement": self.ocp.refinement.build(),
             "config": self.source,
-            **self._robustness(),
+            **self._robustness(mechanism),
         }
+        robust = None if self.ocp.robust is None else self.ocp.robust.build(
+            common["uncertainty"], self.uncertainty.controller_period)
         if self.free_path is None:
             options = self.ocp.options()
-            if self.ocp.robust is not None:
-                options["robust"] = self.ocp.robust.build(self._uncertainty,
-                                                          self.uncertainty.controller_period)
+            if robust is not None:
+                options["robust"] = robust
             return {**common, "path": path, "ocp_options": options}
         unsupported = [k for k in ("torque_rate_limit", "type1_margin", "interior_points",
                                    "condition_form") if getattr(self.ocp, k) != OcpSpec.model_fields[k].default]
@@ -274,8 +275,8 @@ class SolveConfig(_MechanismPathConfig, _Robustness):
         free = {k: options[k] for k in ("objective", "final_time", "nodes", "jerk_regularization",
                                         "ipopt_options", "compile")}
         free["crossings"] = self.free_path.crossings
-        if self.ocp.robust is not None:
-            free["robust"] = self.ocp.robust.build(self._uncertainty, self.uncertainty.controller_period)
+        if robust is not None:
+            free["robust"] = robust
         return {**common, "start": list(path.start), "goal": list(path.goal),
                 "ocp_options": free, "bows": list(self.free_path.bows)}
 

@@ -225,24 +225,29 @@ class UncertaintySpec(_Spec):
             raise ValueError("give a payload or at least one parameter")
         return self
 
-    def build(self, mechanism: Mechanism, declared_payload: bool) -> tuple[Mechanism, UncertaintySet]:
-        """The planner's mechanism (carrying the planned payload) and the box about it."""
+    def planner(self, mechanism: Mechanism, declared_payload: bool) -> Mechanism:
+        """The planner's mechanism: carrying the planned payload, if the box has one."""
+        if self.payload is None:
+            return mechanism
+        if declared_payload:
+            raise ConfigError("uncertainty.payload: the mechanism already declares a payload "
+                              "(mechanism.payload); the planner's model carries the range's "
+                              "centre or uncertainty.payload.planned: give one of them")
+        payload = PayloadSpec(mass=self.payload.planned_mass, com=self.payload.com,
+                              inertia=self.payload.inertia).build(field="uncertainty.payload")
+        return with_payload(mechanism, payload, "uncertainty.payload")
+
+    def box(self, mechanism: Mechanism) -> UncertaintySet:
+        """The box about the planner's mechanism (:meth:`planner`'s)."""
         parameters = [p.model_dump(exclude_none=True) for p in self.parameters]
         if self.payload is not None:
-            if declared_payload:
-                raise ConfigError("uncertainty.payload: the mechanism already declares a payload "
-                                  "(mechanism.payload); the planner's model carries the range's "
-                                  "centre or uncertainty.payload.planned: give one of them")
             lo, hi = self.payload.mass
             planned = self.payload.planned_mass
-            payload = PayloadSpec(mass=planned, com=self.payload.com, inertia=self.payload.inertia
-                                  ).build(field="uncertainty.payload")
-            mechanism = with_payload(mechanism, payload, "uncertainty.payload")
             parameters.insert(0, {"name": "payload.mass", "half_width": 0.5 * (hi - lo)}
                               if self.payload.planned is None else
                               {"name": "payload.mass", "range": [lo - planned, hi - planned]})
         try:
-            return mechanism, UncertaintySet.of(mechanism, parameters)
+            return UncertaintySet.of(mechanism, parameters)
         except InputError as exc:
             raise ConfigError(f"uncertainty: {exc}") from None
 

@@ -450,7 +450,8 @@ class PlanRequest:
         InfeasibleError
             The plan failed (infeasible, the solver, the certificate): named.
         """
-        report = (solve_free_path if self.free_path else solve)(**self.arguments)
+        report = (solve_free_path if self.free_path else solve)(**{**self.arguments,
+                                                                    "mechanism": mechanism})
         if not report.success:
             raise InfeasibleError(f"{self.name}: the plan failed: {report.reason}")
         trajectory = report.result.trajectory

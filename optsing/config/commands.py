@@ -23,7 +23,7 @@ from .specs import (BoundaryStateSpec, CertificationSpec, ControllerSpec, Intege
                     LinePathSpec, MechanismSpec, Name, Number, ObjectiveSpec, PaperMethodLawSpec,
                     PiecewisePolynomialLawSpec, PolynomialLawSpec, PositiveFloat, QuinticLawSpec,
                     PayloadSpec, RefinementSpec, UncertaintySpec, WorkspaceMapSpec, _LimitFields,
-                    _Spec, with_payload)
+                    _Spec, mechanism_cache, with_payload)
 
 __all__ = [
     "SCHEMA_VERSION", "InverseDynamicsConfig", "AnalyzeConfig", "OcpSpec", "FreePathSpec",
@@ -462,7 +462,12 @@ class SimulateConfig(_MechanismPathConfig):
         return self
 
     def build(self) -> dict[str, Any]:
-        """The keyword arguments of :func:`optsing.api.simulate`."""
+        """The keyword arguments of :func:`optsing.api.simulate` (a planned law's solve
+        config names the same mechanism: it is derived once)."""
+        with mechanism_cache():
+            return self._build()
+
+    def _build(self) -> dict[str, Any]:
         mechanism, path = self._build_mechanism_path()
         runs = []
         for k, spec in enumerate(self.runs):

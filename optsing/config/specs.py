@@ -67,9 +67,15 @@ _BUILT: ContextVar[dict | None] = ContextVar("optsing_built_mechanisms", default
 def mechanism_cache() -> Iterator[dict]:
     """Within the block, a mechanism spec with the same source and options is built once.
 
-    For validating many configs of one mechanism (the cases of a study): deriving a
-    mechanism is the costly part of building a config. Yields the cache (spec → Mechanism).
+    For validating many configs of one mechanism (the cases of a study), or a config that
+    names another (a planned law's solve config): deriving a mechanism is the costly part
+    of building a config. Yields the cache (spec → Mechanism); inside another such block,
+    that block's.
     """
+    outer = _BUILT.get()
+    if outer is not None:
+        yield outer
+        return
     cache: dict = {}
     token = _BUILT.set(cache)
     try:

@@ -71,8 +71,10 @@ def motion_table(mechanism: Mechanism, motion: MotionSamples) -> tuple[list[str]
 RESULT_FILES = ("summary.json", "result.json")
 
 
-def check_output_folder(out_dir: str | os.PathLike) -> Path:
-    """``out_dir`` must be new, empty, or an earlier optsing output (which is replaced).
+def check_output_folder(out_dir: str | os.PathLike, markers: Sequence[str] = RESULT_FILES,
+                        what: str = "an optsing output") -> Path:
+    """``out_dir`` must be new, empty, or an earlier optsing output (which is replaced):
+    one that holds one of ``markers`` (files or folders).
 
     Raises
     ------
@@ -82,8 +84,8 @@ def check_output_folder(out_dir: str | os.PathLike) -> Path:
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out}: exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()) and not any((out / f).is_file() for f in RESULT_FILES):
-        raise InputError(f"--out {out}: a folder of other files, not an optsing output; "
+    if out.is_dir() and any(out.iterdir()) and not any((out / f).exists() for f in markers):
+        raise InputError(f"--out {out}: a folder of other files, not {what}; "
                          "choose a new or empty folder")
     return out
 

@@ -18,12 +18,10 @@ import csv
 import io
 import json
 import os
-from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from ..errors import InputError
-from ..output import RESULT_FILES, replace_file, staged_output, write_json
-from .spec import RESERVED_COLUMNS, Case, get_field
+from ..output import RESULT_FILES, check_output_folder, replace_file, staged_output, write_json
+from .spec import Case, get_field
 
 __all__ = ["StudyFolder", "FINAL_STATUSES", "table_rows", "statistics"]
 
@@ -38,13 +36,7 @@ class StudyFolder:
     """The output folder of a study (new, empty, or an earlier run of a study)."""
 
     def __init__(self, out_dir: str | os.PathLike) -> None:
-        self.path = Path(out_dir)
-        if self.path.exists() and not self.path.is_dir():
-            raise InputError(f"--out {self.path}: exists and is not a folder")
-        if (self.path.is_dir() and any(self.path.iterdir())
-                and not (self.path / "study.json").is_file() and not (self.path / "cases").is_dir()):
-            raise InputError(f"--out {self.path}: a folder of other files, not an optsing study; "
-                             "choose a new or empty folder")
+        self.path = check_output_folder(out_dir, ("study.json", "cases"), "an optsing study")
         self.cases = self.path / "cases"
 
     def record(self, case_id: str) -> dict | None:

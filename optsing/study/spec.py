@@ -26,7 +26,7 @@ import json
 from dataclasses import dataclass, field
 from itertools import product
 from pathlib import Path
-from typing import Any, Literal, Mapping
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -295,19 +295,23 @@ def _file_fields(config: dict) -> list[tuple[str, dict]]:
     return fields
 
 
-def _shipped(config: dict, base_dir: Path) -> tuple[dict[str, bytes], dict[str, str]]:
-    """The files a case needs are read here and shipped: the config then names each by a
-    name of its own (``<k>_<file name>``).
+def _shipped(config: dict, base_dir: Path, read: dict[Path, bytes]
+             ) -> tuple[dict[str, bytes], dict[str, str]]:
+    """The files a case needs are read here (once for all the cases: ``read``, path →
+    bytes) and shipped: the config then names each by a name of its own (``<k>_<file
+    name>``).
 
     Returns the files (name → bytes) and where each is on the client.
     """
     files, origins = {}, {}
     for k, (where, holder) in enumerate(_file_fields(config)):
         path = (base_dir / holder["file"]).resolve()
-        try:
-            content = path.read_bytes()
-        except OSError:
-            raise ConfigError(f"{where}: no such file {str(path)!r}") from None
+        if path not in read:
+            try:
+                read[path] = path.read_bytes()
+            except OSError:
+                raise ConfigError(f"{where}: no such file {str(path)!r}") from None
+        content = read[path]
         name = path.name if where == "mechanism.file" else f"{k}_{path.name}"
         holder["file"] = name
         files[name], origins[name] = content, str(path)
@@ -331,7 +335,7 @@ def prepare_cases(spec: StudySpec, study_dir: Path) -> list[Case]:
         except InputError as exc:
             raise ConfigError(f"fixed.{path}: {exc}") from None
     validate_config(base, model, base_dir, f"base config with fixed fields ({spec.command})")
-    cases = []
+    cases, read = [], {}
     for index, values in enumerate(axis_points(spec)):
         config = copy.deepcopy(base)
         for k, (path, value) in enumerate(values.items()):
@@ -347,7 +351,7 @@ def prepare_cases(spec: StudySpec, study_dir: Path) -> list[Case]:
                 raise ConfigError(f"{where}: runs.{k}.plan: a planned law names another config "
                                   "file, which a study does not ship to its workers; plan "
                                   "in the study (command: solve) or give the law itself")
-        files, origins = _shipped(config, base_dir)
+        files, origins = _shipped(config, base_dir, read)
         cases.append(Case(index, values, spec.command, config, files, origins))
     seen: dict[str, int] = {}
     for case in cases:

@@ -186,7 +186,7 @@ def simulate(
                           perturbation=perturbation or Perturbation(), passive=passive,
                           start_time=start_time, duration=duration, tolerance=tolerance)
     reference = drive_reference(case)
-    t, n = reference.t, plant.n
+    t = reference.t
     steps = len(t) - 1
     controls = np.hstack([reference.feedforward, reference.q[:-1], reference.qd[:-1],
                           reference.qdd[:-1], t[:-1, None]]).T  # (4n + 1, steps)

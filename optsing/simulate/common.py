@@ -246,10 +246,12 @@ class DriveReference:
     limit: np.ndarray
     state: np.ndarray
 
-    def torque(self, k: int, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    def torque(self, k, t, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """The torque applied at time ``t`` in period ``k`` with the joints at ``(q, q̇)``:
-        the feed-forward plus PD on the reference moving within the period, saturated."""
-        elapsed = t - self.t[k]
+        the feed-forward plus PD on the reference moving within the period, saturated.
+        One instant (``k`` an int, shape (n,) out) or several (``k``, ``t`` of shape (N,),
+        ``q``, ``q̇`` of shape (N, n); shape (N, n) out)."""
+        elapsed = np.asarray(t - self.t[k], dtype=float)[..., None]
         q_ref = self.q[k] + self.qd[k] * elapsed + 0.5 * self.qdd[k] * elapsed**2
         qd_ref = self.qd[k] + self.qdd[k] * elapsed
         tau = self.feedforward[k] + self.kp * (q_ref - q) + self.kd * (qd_ref - qd)

@@ -103,7 +103,6 @@ class _Plant:
         if compile:  # an integrator asks for a Jacobian at set-up; Adams never uses it
             dae, self.compilation = compiled(dae, derivatives=False, finite_differences=True)
         self.dae = dae
-        self.torque = ca.Function("applied", [t, ca.vertcat(z, zd), u, p], [tau])
         self.theta = np.array(list(mechanism.inertial_parameters.values()), dtype=float)
 
     @classmethod
@@ -213,8 +212,9 @@ def simulate(
             f"cannot step over, or a Type-1 singularity of the plant): {failure}"
         )
     states = np.vstack([state, np.asarray(out["xf"], dtype=float).T])
-    applied = np.asarray(dae.torque.map(steps)(t[:-1].reshape(1, -1), states[:-1].T, controls,
-                                               parameters), dtype=float).T
+    m, n = plant.m, plant.n  # state rows: x, q, ẋ, q̇; the torque at each period's start
+    applied = reference.torque(np.arange(steps), t[:-1], states[:-1, m:m + n],
+                               states[:-1, 2 * m + n:])
     result = finish(case, reference, states, applied, start, DescriptorEngine.name,
                     integrator_tolerance=used_tolerance, integrator_method=method)
     logger.info("simulated %.3g s in %d steps: max deviation %.3g", t[-1] - t[0], steps,

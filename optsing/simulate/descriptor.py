@@ -180,10 +180,17 @@ def simulate(
     -------
     SimulationResult
     """
-    start = time.perf_counter()
     case = SimulationCase(trajectory, plant, model=model, controller=controller or Controller(),
                           perturbation=perturbation or Perturbation(), passive=passive,
                           start_time=start_time, duration=duration, tolerance=tolerance)
+    return DescriptorEngine(integrator_tolerance, baumgarte, compile).run(case)
+
+
+def _run(case: SimulationCase, baumgarte: float, integrator_tolerance: float,
+         compile: bool) -> SimulationResult:
+    """:meth:`DescriptorEngine.run`: the case's drive references, CVODES, the metrics."""
+    start = time.perf_counter()
+    plant = case.plant
     reference = drive_reference(case)
     t = reference.t
     steps = len(t) - 1
@@ -242,10 +249,6 @@ class DescriptorEngine:
     name: ClassVar[str] = "descriptor"
 
     def run(self, case: SimulationCase) -> SimulationResult:
-        return simulate(case.plant, case.plan, model=case.model, controller=case.controller,
-                        perturbation=case.perturbation, passive=case.passive,
-                        duration=case.duration, tolerance=case.tolerance,
-                        baumgarte=self.baumgarte, integrator_tolerance=self.integrator_tolerance,
-                        start_time=case.start_time, compile=self.compile)
+        return _run(case, self.baumgarte, self.integrator_tolerance, self.compile)
 
 

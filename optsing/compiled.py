@@ -168,6 +168,8 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
         A Function with the same inputs and outputs, and what was done.
     """
     name = function.name()
+    if not function.is_a("SXFunction"):  # (an implicit function inside: no C generated)
+        return function, CompileRecord(name, "interpreted", 0.0, "", "not an SX Function")
     folder = cache_folder() / "functions"
     external = {"enable_fd": True} if finite_differences else {}
     started = time.perf_counter()

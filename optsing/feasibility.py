@@ -384,7 +384,8 @@ def path_range_violation(mechanism: Mechanism, path: GeometricPath, limits: Driv
     s = np.linspace(0.0, 1.0, samples)
     xs = np.atleast_2d(path(s))
     qs = mechanism.joint_path(xs)
-    columns = [(name, qs[:, i], limits.joint_range[i])
+    joints = mechanism.actuated_joints(qs)
+    columns = [(name, joints[:, i], limits.joint_range[i])
                for i, name in enumerate(limits.drives) if limits.joint_range is not None]
     if limits.passive_joint_range:
         values = np.atleast_2d(mechanism.passive_joint_values(xs, qs))

@@ -132,6 +132,9 @@ class CrossingReport:
     bounded : bool
     torque_before, torque_after : ndarray or None
         One-sided limits of τ (None where unbounded). Shape (n,).
+    configuration : ndarray or None
+        All the joints there, for a mechanism in descriptor form (whose ``t_s`` is then
+        the passive joints' direction, shape (k,)); None otherwise.
     """
 
     t: float
@@ -147,6 +150,7 @@ class CrossingReport:
     bounded: bool
     torque_before: np.ndarray | None
     torque_after: np.ndarray | None
+    configuration: np.ndarray | None = None
 
     @property
     def torque_jump(self) -> np.ndarray | None:
@@ -162,6 +166,8 @@ class CrossingReport:
             value = getattr(self, key)
             out[key] = None if value is None else np.asarray(value, float).tolist()
         out["condition"] = None if self.condition is None else self.condition.as_dict()
+        if self.configuration is not None:
+            out["configuration"] = np.asarray(self.configuration, float).tolist()
         return out
 
 
@@ -441,7 +447,8 @@ def _limit_checks(mechanism, trajectory, limits: DriveLimits, settings, motion, 
         for c in detected:
             away &= np.abs(t - c.u) >= settings.fit_range[1] * trajectory.duration
         xddd = np.atleast_2d(trajectory(t, 3))
-        value = np.abs(mechanism.torque_rate(motion.x, motion.xd, motion.xdd, xddd, motion.q))
+        value = np.abs(mechanism.torque_rate(motion.x, motion.xd, motion.xdd, xddd,
+                                             motion.configurations))
         value = np.where(away[:, None], np.nan_to_num(value), 0.0)
         checks["torque_rate_limit"] = rate("torque_rate_limit", value, limits.torque_rate_limit)
     if limits.joint_velocity_limit is not None:
@@ -462,7 +469,7 @@ def _limit_checks(mechanism, trajectory, limits: DriveLimits, settings, motion, 
     if limits.passive_joint_range:
         names = tuple(limits.passive_joint_range)
         columns = [mechanism.passive_joint_names.index(j) for j in names]
-        values = np.atleast_2d(mechanism.passive_joint_values(motion.x, motion.q))[:, columns]
+        values = np.atleast_2d(mechanism.passive_joint_values(motion.x, motion.configurations))[:, columns]
         bounds = np.array([limits.passive_joint_range[j] for j in names])
         checks["passive_joint_range"] = span("passive_joint_range", names, values, bounds)
     return checks
@@ -541,21 +548,12 @@ def _crossing_report(mechanism, trajectory, crossing, deltas, threshold) -> Cros
     if crossing.corank > 1:
         logger.warning("crossing at t = %.6g has corank %d", t_c, crossing.corank)
     limits = finite_part if bounded else {}
+    joints = mechanism.actuated_joints(q)
     return CrossingReport(
-        t=float(t_c),
-        x=x,
-        q=q,
-        s=s,
-        kind=crossing.kind,
-        corank=crossing.corank,
-        t_s=t_s,
-        residual=residual,
-        condition=condition,
-        singular_coefficient=k_total,
-        bounded=bounded,
-        torque_before=limits.get("before"),
-        torque_after=limits.get("after"),
-    )
+        t=float(t_c), x=x, q=joints, s=s, kind=crossing.kind, corank=crossing.corank,
+        t_s=t_s, residual=residual, condition=condition, singular_coefficient=k_total,
+        bounded=bounded, torque_before=limits.get("before"), torque_after=limits.get("after"),
+        configuration=None if joints is q else q)
 
 
 def _breaks(trajectory) -> np.ndarray:

@@ -88,8 +88,8 @@ def test_heavy_dependencies_have_one_home(module):
         assert module == "retime"
     if {"dask", "distributed"} & external:
         assert module == "study"
-    if "mujoco" in external:
-        assert module == "simulate"
+    if "mujoco" in external:  # the engine, and the compiler that reads an MJCF file
+        assert module in ("simulate", "mechanism")
 
 
 @pytest.mark.parametrize("module", MODULES)

@@ -136,9 +136,11 @@ def shown(certificates: Sequence[Certificate]) -> Certificate:
 
 def key_poses(certificate: Certificate) -> list[tuple[str, np.ndarray, np.ndarray]]:
     motion = certificate.motion
-    poses = [("start", motion.x[0], motion.q[0])]
-    poses += [(f"crossing t={c.t:.3g} s", c.x, c.q) for c in certificate.crossings]
-    poses.append(("end", motion.x[-1], motion.q[-1]))
+    joints = motion.configurations  # what the mechanism draws from
+    poses = [("start", motion.x[0], joints[0])]
+    poses += [(f"crossing t={c.t:.3g} s", c.x, c.q if c.configuration is None else c.configuration)
+              for c in certificate.crossings]
+    poses.append(("end", motion.x[-1], joints[-1]))
     return poses
 
 

@@ -4,26 +4,22 @@ workspace map, the refinement, the objective and the controller."""
 
 from __future__ import annotations
 
-import contextlib
-import importlib.util
-import inspect
-import json
-from contextvars import ContextVar
-from importlib.metadata import entry_points
-from pathlib import Path
-from typing import Annotated, Any, Iterator, Literal, Mapping, Union
+from typing import Annotated, Any, Literal, Mapping, Union
 
 import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from ..api import PaperMethodRequest, RefinementPolicy, RefineMode, WorkspaceSpec
 from ..errors import ConfigError, InputError
 from ..limits import LIMIT_NAMES, DriveLimits
-from ..mechanism import Mechanism, Payload
+from ..mechanism import Mechanism
 from ..mechanism.uncertainty import UncertaintySet
 from ..simulate import Controller
 from ..trajectory import (GeometricPath, LinePath, PiecewisePolynomialLaw, PolynomialLaw,
                           rest_to_rest_quintic)
+from .fields import Integer, Name, Number, PositiveFloat, _Spec
+from .mechanism_spec import (MECHANISM_ENTRY_POINT_GROUP, MechanismSpec, PayloadSpec,
+                             mechanism_cache, registered_mechanisms, with_payload)
 
 __all__ = [
     "MECHANISM_ENTRY_POINT_GROUP", "Number", "PositiveFloat", "Integer", "Name",
@@ -32,150 +28,6 @@ __all__ = [
     "CertificationSpec", "WorkspaceMapSpec", "RefinementSpec", "BoundaryStateSpec",
     "ObjectiveSpec", "ControllerSpec", "PayloadSpec", "UncertaintySpec", "with_payload",
 ]
-
-#: Entry-point group under which packages register mechanism factories.
-MECHANISM_ENTRY_POINT_GROUP = "optsing.mechanisms"
-
-
-class _Spec(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-def _not_a_bool(value):
-    if isinstance(value, bool):
-        raise ValueError("expected a number, got a boolean")
-    return value
-
-
-#: A number (YAML's true/false are not numbers here).
-Number = Annotated[float, BeforeValidator(_not_a_bool)]
-PositiveFloat = Annotated[Number, Field(gt=0)]
-Integer = Annotated[int, BeforeValidator(_not_a_bool)]
-#: A law's name, which names its CSV file.
-Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")]
-
-
-def registered_mechanisms() -> dict[str, object]:
-    """The registered mechanism factories, by name (entry points, not yet loaded)."""
-    return {ep.name: ep for ep in entry_points(group=MECHANISM_ENTRY_POINT_GROUP)}
-
-
-_BUILT: ContextVar[dict | None] = ContextVar("optsing_built_mechanisms", default=None)
-
-
-@contextlib.contextmanager
-def mechanism_cache() -> Iterator[dict]:
-    """Within the block, a mechanism spec with the same source and options is built once.
-
-    For validating many configs of one mechanism (the cases of a study), or a config that
-    names another (a planned law's solve config): deriving a mechanism is the costly part
-    of building a config. Yields the cache (spec → Mechanism); inside another such block,
-    that block's.
-    """
-    outer = _BUILT.get()
-    if outer is not None:
-        yield outer
-        return
-    cache: dict = {}
-    token = _BUILT.set(cache)
-    try:
-        yield cache
-    finally:
-        _BUILT.reset(token)
-
-
-class PayloadSpec(_Spec):
-    """A load on the platform (see :class:`optsing.Payload`): mass, kg; centre of mass in
-    the platform's frame, m; inertia about it, kg·m² (a number on a planar platform, a 3x3
-    tensor on a spatial one). A point platform takes a mass only."""
-
-    mass: Annotated[Number, Field(ge=0.0)]
-    com: list[Number] = Field(default_factory=list)
-    inertia: Number | list[list[Number]] = 0.0
-
-    def build(self, mass: float | None = None, field: str = "payload") -> Payload:
-        """The payload (another ``mass`` if given); a bad inertia is one line naming ``field``."""
-        try:
-            inertia = np.asarray(self.inertia, dtype=float)
-        except ValueError:
-            raise ConfigError(f"{field}.inertia: a number, or a 3x3 tensor of numbers") from None
-        return Payload(self.mass if mass is None else mass, tuple(self.com), inertia)
-
-
-class MechanismSpec(_Spec):
-    """Which mechanism, and the keyword arguments of its factory; optionally the payload
-    its platform carries.
-
-    Give ``name`` (a registered mechanism) or ``file`` and ``factory`` (a function in
-    a Python file of yours, resolved relative to the config file).
-    """
-
-    name: str | None = None
-    file: str | None = None
-    factory: str | None = None
-    options: dict[str, Any] = Field(default_factory=dict)
-    payload: PayloadSpec | None = None
-
-    @model_validator(mode="after")
-    def _one_source(self) -> "MechanismSpec":
-        if (self.name is None) == (self.file is None):
-            raise ValueError("give either 'name' (a registered mechanism) or 'file'")
-        if self.file is not None and self.factory is None:
-            raise ValueError("'file' needs 'factory', the function that returns the mechanism")
-        if self.name is not None and self.factory is not None:
-            raise ValueError("'factory' goes with 'file', not with 'name'")
-        return self
-
-    def build(self, base_dir: Path, overrides: Mapping[str, Any] | None = None) -> Mechanism:
-        """Call the factory with the options (and ``overrides``); errors name the field."""
-        cache = _BUILT.get()
-        if cache is None:
-            return self._build(base_dir, overrides)
-        source = self.name if self.file is None else str((base_dir / self.file).resolve())
-        key = json.dumps([source, self.factory, {**self.options, **(overrides or {})},
-                          None if self.payload is None else self.payload.model_dump()],
-                         sort_keys=True, default=repr)
-        if key not in cache:
-            cache[key] = self._build(base_dir, overrides)
-        return cache[key]
-
-    def _build(self, base_dir: Path, overrides: Mapping[str, Any] | None) -> Mechanism:
-        if self.name is not None:
-            factories = registered_mechanisms()
-            if self.name not in factories:
-                known = ", ".join(sorted(factories)) or "none"
-                raise ConfigError(
-                    f"mechanism.name: unknown mechanism {self.name!r} (registered: {known})"
-                )
-            factory = factories[self.name].load()
-        else:
-            factory = _load_factory(base_dir / self.file, self.factory)
-        options = {**self.options, **(overrides or {})}
-        try:
-            inspect.signature(factory).bind(**options)
-        except TypeError as exc:
-            raise ConfigError(f"mechanism.options: {exc}") from None
-        try:
-            mechanism = factory(**options)
-        except InputError as exc:
-            raise ConfigError(f"mechanism.options: {exc}") from None
-        except (TypeError, ValueError) as exc:
-            raise ConfigError(f"mechanism.options: {exc}") from None
-        if not isinstance(mechanism, Mechanism):
-            raise ConfigError(f"mechanism: the factory returned {type(mechanism).__name__}, not a Mechanism")
-        if self.payload is not None:
-            mechanism = with_payload(mechanism, self.payload.build(field="mechanism.payload"),
-                                     "mechanism.payload")
-        return mechanism
-
-
-def with_payload(mechanism: Mechanism, payload: Payload, field: str) -> Mechanism:
-    """The mechanism carrying ``payload``; errors name ``field``."""
-    try:
-        return mechanism.with_payload(payload)
-    except InputError as exc:
-        raise ConfigError(f"{field}: {exc}") from None
-
 
 class UncertainPayloadSpec(_Spec):
     """An unknown payload: its mass range, kg, the mass the planner's model carries
@@ -256,21 +108,6 @@ class UncertaintySpec(_Spec):
             return UncertaintySet.of(mechanism, parameters)
         except InputError as exc:
             raise ConfigError(f"uncertainty: {exc}") from None
-
-
-def _load_factory(path: Path, name: str):
-    if not path.is_file():
-        raise ConfigError(f"mechanism.file: no such file {str(path)!r}")
-    spec = importlib.util.spec_from_file_location(f"optsing_user_mechanism_{path.stem}", path)
-    module = importlib.util.module_from_spec(spec)
-    try:
-        spec.loader.exec_module(module)
-    except Exception as exc:  # a user's file: report what broke, in one line
-        raise ConfigError(f"mechanism.file: {path} failed to import: {exc!r}") from None
-    factory = getattr(module, name, None)
-    if not callable(factory):
-        raise ConfigError(f"mechanism.factory: {path} has no function {name!r}")
-    return factory
 
 
 class LinePathSpec(_Spec):

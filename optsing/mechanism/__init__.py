@@ -49,6 +49,7 @@ from .bodies import Body, Expression, Payload, PlanarRigidBody, PointMass, Rigid
 from .mjcf import MjcfDescription, PlatformReading
 from .derive import MechanismFunctions, build_newton, derive, evaluate
 from .kinematics import Kinematics
+from .descriptor import DescriptorMechanism
 
 __all__ = [
     "PointMass",
@@ -61,6 +62,7 @@ __all__ = [
     "MotionSamples",
     "MjcfDescription",
     "PlatformReading",
+    "DescriptorMechanism",
 ]
 
 logger = logging.getLogger(__name__)
@@ -85,6 +87,10 @@ class MotionSamples:
     passive : ndarray
         The declared passive-joint angles (:attr:`Mechanism.passive_joint_names`),
         rad. Shape (N, p); p = 0 when none are declared.
+    configuration : ndarray, optional
+        What the mechanism's methods take for ``q``, where that is more than ``q``: all
+        the joints of a :class:`~optsing.mechanism.descriptor.DescriptorMechanism`.
+        Shape (N, n + k); None for a mechanism in (x, q) form.
     """
 
     t: np.ndarray
@@ -98,6 +104,13 @@ class MotionSamples:
     det_A: np.ndarray
     det_B: np.ndarray
     passive: np.ndarray
+    configuration: np.ndarray | None = None
+
+    @property
+    def configurations(self) -> np.ndarray:
+        """What the mechanism's methods take for ``q`` at each sample: ``configuration``,
+        or else ``q``."""
+        return self.q if self.configuration is None else self.configuration
 
 
 class Mechanism(Kinematics):
@@ -293,6 +306,25 @@ class Mechanism(Kinematics):
         self._newton = None if inverse_kinematics is not None else build_newton(
             self.functions.closure
         )
+
+    @property
+    def newton(self) -> ca.Function:
+        """Newton's method on the closure, ``(x0 = q seed, p = x) → q`` (it does not raise
+        on failure: check ``stats()["success"]``); what planners solve inside their
+        problems when no closed form is declared."""
+        if self._newton is None:
+            self._newton = build_newton(self.functions.closure)
+        return self._newton
+
+    @property
+    def direction_scale(self) -> np.ndarray:
+        """The metric of the null direction ``t_s``: :attr:`coordinate_scale`."""
+        return self.coordinate_scale
+
+    def actuated_joints(self, q):
+        """The actuated joints of what the methods take for ``q``: ``q`` itself (a
+        :class:`~optsing.mechanism.descriptor.DescriptorMechanism` picks them out of ``z``)."""
+        return q
 
     def with_payload(self, payload: Payload | None) -> "Mechanism":
         """The same mechanism carrying ``payload`` instead of its own (None: no payload).

@@ -95,6 +95,8 @@ class FreePathOcp:
                              f"{mechanism.name!r} declares none")
         m = mechanism.m
         self.mechanism = mechanism
+        #: How the joints follow the platform: the declared closed form.
+        self.kinematics = "closed form"
         self.start = np.asarray(start, dtype=float).ravel()
         self.goal = np.asarray(goal, dtype=float).ravel()
         if self.start.size != m or self.goal.size != m:

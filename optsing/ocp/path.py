@@ -149,11 +149,6 @@ class PathOcp:
         robust: RobustCrossings | None = None,
         **limit_values: Any,
     ) -> None:
-        if mechanism.functions.closed_form_ik is None:
-            raise InputError(
-                f"optimal control along a path needs a closed-form inverse kinematics; "
-                f"{mechanism.name!r} declares none"
-            )
         if not hasattr(path, "symbolic"):
             raise InputError("the path needs a symbolic(s) method (a CasADi expression of s)")
         self.mechanism, self.path = mechanism, path
@@ -215,11 +210,16 @@ class PathOcp:
         and on PAMINSA each pass took 0.16 s for 0.2 % fewer nodes."""
         mech = self.mechanism
         path_model = PathModel(mech, self.path)
+        #: How the joints follow the path (:attr:`PathModel.kinematics`).
+        self.kinematics = path_model.kinematics
         s, sd, sdd, theta = path_model.s, path_model.sd, path_model.sdd, path_model.theta
         #: The inertial parameters' values, passed to every node Function.
         self._theta = ca.DM(path_model.theta_values)
-        jerk, h = ca.SX.sym("jerk"), ca.SX.sym("h")
-        lam = ca.SX.sym("lam", mech.m)
+        kind = type(s)  # SX, or MX where the joints are an implicit function of s
+        jerk, h = kind.sym("jerk"), kind.sym("h")
+        #: Rows of A (the platform's m; a descriptor mechanism's k passive joints).
+        self._rows = path_model.A.size1()
+        lam = kind.sym("lam", self._rows)
         qd, qdd = path_model.qd, path_model.qdd
         W_p, W_b, A, B = path_model.W_p, path_model.W_b, path_model.A, path_model.B
         tau_point = W_b + ca.mtimes(B.T, ca.solve(A.T, W_p))
@@ -231,7 +231,7 @@ class PathOcp:
             # intervals, which may touch the locus, where A⁻ᵀ would blow up.
             "lambda": node_function("node_lambda", [s, sd, sdd, lam, theta], [
                 W_b + ca.mtimes(B.T, lam), ca.mtimes(A.T, lam) - W_p], 1),
-            "crossing": _crossing_function(mech.m, mech.n),
+            "crossing": _crossing_function(self._rows, mech.n),
         }
         if "torque_rate_limit" in self.bounds:  # τ̇ at both ends of an interval, its jerk
             rate = node_function("rate", [s, sd, sdd, jerk, theta], [ca.jtimes(
@@ -274,7 +274,7 @@ class PathOcp:
             return self._built[grid]
         model, n, P, theta = self._model, self.mechanism.n, self.phases, self._theta
         lam_form = self.condition_form is ConditionForm.LAMBDA
-        m = self.mechanism.m
+        m = self._rows
         extra = [(f"lam{p}", m, N + 1) for p, N in enumerate(grid.split)] if lam_form else []
         extra += [(f"lam_inside{p}", m, sum(points for _, points in marked))
                   for p, marked in enumerate(grid.interior) if marked]

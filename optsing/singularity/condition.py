@@ -167,6 +167,23 @@ def path_condition(mechanism: Mechanism, path: GeometricPath, s: float, t_s=None
     )
 
 
+#: Points on which the joints are solved along a path before planning: the start of
+#: Newton's method inside a path model (linear between them), not its answer.
+GUESS_POINTS = 201
+
+
+def implicit_joints(mechanism: Mechanism, path: GeometricPath, s: ca.MX, x: ca.MX) -> ca.MX:
+    """The joints along ``x(s)`` as an implicit function of ``s``: Newton's method on the
+    closure (:attr:`Mechanism.newton`) started from the joints solved on
+    :data:`GUESS_POINTS` points of the path, interpolated linearly. Its value is the
+    closure's root to Newton's tolerance, and its derivatives in ``s`` (any order) are
+    the implicit function's; the start point does not enter them."""
+    grid = np.linspace(0.0, 1.0, GUESS_POINTS)
+    joints = mechanism.joint_path(np.atleast_2d(path(grid)))
+    start = ca.interpolant("joints_on_path", "linear", [grid], joints.ravel())
+    return mechanism.newton(start(s), x)
+
+
 @dataclass(frozen=True)
 class PointCondition:
     """The condition at one Type-2 pose for any motion through it (the paper's eqs. 28, 51):
@@ -304,27 +321,34 @@ class PathModel:
 
     def __init__(self, mechanism: Mechanism, path: GeometricPath, compile: bool = False) -> None:
         F = mechanism.functions
-        if F.closed_form_ik is None:
-            raise InputError(f"{mechanism.name!r} declares no closed-form inverse kinematics")
         if not hasattr(path, "symbolic"):
             raise InputError("the path needs a symbolic(s) method (a CasADi expression of s)")
-        s, sd, sdd = (ca.SX.sym(name) for name in ("s", "sd", "sdd"))
-        x = ca.SX(path.symbolic(s))
-        dx, q = ca.jacobian(x, s), F.closed_form_ik(x)
-        ddx, dq = ca.jacobian(dx, s), ca.jacobian(q, s)
-        ddq = ca.jacobian(dq, s)
+        #: How the joints follow the path: a closed form, or Newton's method inside the
+        #: model (an implicit function: MX expressions).
+        self.kinematics = "closed form" if F.closed_form_ik is not None else "implicit (Newton)"
+        kind = ca.SX if F.closed_form_ik is not None else ca.MX
+        s, sd, sdd = (kind.sym(name) for name in ("s", "sd", "sdd"))
+        x = kind(ca.vertcat(path.symbolic(s)))
+        if F.closed_form_ik is not None:
+            config = F.closed_form_ik(x)
+        else:
+            config = implicit_joints(mechanism, path, s, x)
+        dx, dconfig = ca.jacobian(x, s), ca.jacobian(config, s)
+        ddx, ddconfig = ca.jacobian(dx, s), ca.jacobian(dconfig, s)
         xd, xdd = dx * sd, ddx * sd**2 + dx * sdd
-        qd, qdd = dq * sd, ddq * sd**2 + dq * sdd
+        config_d, config_dd = dconfig * sd, ddconfig * sd**2 + dconfig * sdd
+        q, dq, ddq, qd, qdd = (mechanism.actuated_joints(v) for v in
+                               (config, dconfig, ddconfig, config_d, config_dd))
         self.s, self.sd, self.sdd = s, sd, sdd
         self.x, self.dx, self.ddx, self.q, self.dq, self.ddq = x, dx, ddx, q, dq, ddq
         self.xd, self.xdd, self.qd, self.qdd = xd, xdd, qd, qdd
-        self.theta = ca.SX.sym("theta", len(mechanism.inertial_parameters))
+        self.theta = kind.sym("theta", len(mechanism.inertial_parameters))
         self.theta_values = np.array(list(mechanism.inertial_parameters.values()), dtype=float)
-        self.W_p, self.W_b = F.inertial_wrench(x, xd, xdd, q, qd, qdd, self.theta)
-        self.A, self.B = F.A(x, q), F.B(x, q)
+        self.W_p, self.W_b = F.inertial_wrench(x, xd, xdd, config, config_d, config_dd, self.theta)
+        self.A, self.B = F.A(x, config), F.B(x, config)
 
         def at(expr, sd_value, sdd_value):
-            return ca.substitute(expr, ca.vertcat(sd, sdd), ca.vertcat(sd_value, sdd_value))
+            return ca.substitute([expr], [sd, sdd], [kind(sd_value), kind(sdd_value)])[0]
 
         outputs = []
         for W in (self.W_p, self.W_b):
@@ -336,7 +360,7 @@ class PathModel:
         # nodes with it, 29 420 without, and 0.43 s saved).
         self.coefficients = ca.Function("path_coefficients", [s, self.theta], outputs,
                                         ["s", "theta"], names)
-        self._m, self._n = mechanism.m, mechanism.n
+        self._m, self._n = self.A.size1(), mechanism.n
         self._mapped: dict[int, ca.Function] = {}
         self._A = ca.Function("A_of_s", [s], [ca.vec(self.A), x])
         #: What :mod:`optsing.compiled` did with the evaluated Functions (empty if not asked).
@@ -347,7 +371,7 @@ class PathModel:
             self._A, record_A = compiled(self._A, derivatives=False)
             self.compilation += [record, record_A]
         self._E = None if mechanism.rates_are_twist else F.rate_to_twist
-        self._scale = mechanism.coordinate_scale
+        self._scale = mechanism.direction_scale
 
     def evaluate(self, s) -> dict[str, np.ndarray]:
         """The coefficients on a grid ``s`` (shape (K,)): arrays with a leading axis K."""

@@ -47,8 +47,8 @@ def null_direction(mechanism: Mechanism, x, q) -> tuple[np.ndarray, np.ndarray]:
     sigma : ndarray
         Singular values of ``A``, decreasing. Shape (m,).
     """
-    _, sigma, vt = np.linalg.svd(np.asarray(mechanism.A(x, q)).reshape(mechanism.m, mechanism.m))
-    return _orient(vt[-1], mechanism.coordinate_scale), sigma
+    _, sigma, vt = np.linalg.svd(np.atleast_2d(mechanism.A(x, q)))
+    return _orient(vt[-1], mechanism.direction_scale), sigma
 
 
 def type2_measures(mechanism: Mechanism, x, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -131,7 +131,8 @@ def find_crossings(
         def twist_jacobian(v):
             xs = np.atleast_2d(pose_of(v))
             qs = mechanism.joint_path(xs) if joints is None or v is not u else joints
-            return np.asarray(mechanism.twist_jacobian(xs, qs)).reshape(-1, mechanism.m, mechanism.m)
+            A_t = np.asarray(mechanism.twist_jacobian(xs, qs))
+            return A_t.reshape(-1, *A_t.shape[-2:]) if A_t.ndim > 1 else A_t.reshape(-1, 1, 1)
 
     A_t = twist_jacobian(u)
     sigma_grid = np.linalg.svd(A_t, compute_uv=False)

@@ -151,7 +151,9 @@ class MechanismSpec(_Spec):
                     reference=self.reference, where="mechanism.mjcf",
                     characteristic_length=self.characteristic_length or 1.0)
             except InputError as exc:
-                raise ConfigError(str(exc)) from None
+                message = str(exc)
+                raise ConfigError(message if message.startswith("mechanism.mjcf")
+                                  else f"mechanism.mjcf: {message}") from None
         if self.name is not None:
             factories = registered_mechanisms()
             if self.name not in factories:

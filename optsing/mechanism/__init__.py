@@ -198,6 +198,10 @@ class Mechanism(Kinematics):
     21.62
     """
 
+    #: The MJCF tree a mechanism was read from (:mod:`~optsing.mechanism.mjcf_tree`):
+    #: None for a declared one.
+    tree = None
+
     def __init__(
         self,
         name: str,

@@ -171,6 +171,8 @@ class DescriptorMechanism:
     platform_frame = None
     working_mode = None
     mjcf = None
+    #: The :class:`~optsing.mechanism.mjcf_tree.MjcfTree` it was read from (None if declared).
+    tree = None
 
     def __init__(self, name: str, z: ca.SX, coordinate_names: Sequence[str],
                  actuated: Sequence[str], closure: ca.SX, platform: ca.SX,

@@ -16,7 +16,7 @@ dependency).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
@@ -28,7 +28,7 @@ from .bodies import RigidBody
 from .descriptor import DescriptorMechanism
 
 __all__ = ["MjcfTree", "read_mjcf", "mjcf_mechanism", "PLATFORM_READINGS", "rpy_rotation",
-           "rpy_of_quaternion"]
+           "rpy_of_quaternion", "quaternion_of_rpy"]
 
 #: The platform coordinates a mechanism read from MJCF may have: the platform site's (or
 #: body's) position in the world, and its roll, pitch and yaw
@@ -88,6 +88,42 @@ class MjcfTree:
     ranges: dict
 
     skeleton_lines: tuple = ()
+    #: Per joint: ``(kind, qpos address, first coordinate)``, kind one of hinge, slide,
+    #: ball, free.
+    joints: tuple = ()
+    #: The size of MuJoCo's qpos.
+    nq: int = 0
+    #: ``(joint, actuator)`` of the actuators that drive a joint.
+    motors: tuple = ()
+    #: Site name → ``(its body's name, whether its frame is turned in the body)``.
+    site_bodies: dict = field(default_factory=dict)
+
+    def qpos(self, z) -> np.ndarray:
+        """MuJoCo's ``qpos`` of coordinates ``z`` (the charts' angles as quaternions)."""
+        z = np.asarray(z, float).ravel()
+        qpos = np.zeros(self.nq)
+        for kind, adr, k in self.joints:
+            if kind == "free":
+                qpos[adr:adr + 3] = z[k:k + 3]
+                qpos[adr + 3:adr + 7] = quaternion_of_rpy(z[k + 3:k + 6])
+            elif kind == "ball":
+                qpos[adr:adr + 4] = quaternion_of_rpy(z[k:k + 3])
+            else:
+                qpos[adr] = z[k]
+        return qpos
+
+    def coordinates(self, qpos) -> np.ndarray:
+        """The coordinates ``z`` of MuJoCo's ``qpos``, the inverse of :meth:`qpos`."""
+        qpos = np.asarray(qpos, float).ravel()
+        z = np.zeros(len(self.names))
+        for kind, adr, k in self.joints:
+            if kind == "free":
+                z[k:k + 3], z[k + 3:k + 6] = qpos[adr:adr + 3], rpy_of_quaternion(qpos[adr + 3:adr + 7])
+            elif kind == "ball":
+                z[k:k + 3] = rpy_of_quaternion(qpos[adr:adr + 4])
+            else:
+                z[k] = qpos[adr]
+        return z
 
     def skeleton(self) -> list[list[ca.SX]]:
         """Segments that draw the tree: each body's origin to its children's and to its
@@ -114,6 +150,13 @@ def rpy_of_quaternion(quaternion) -> np.ndarray:
     return np.array([np.arctan2(R[2, 1], R[2, 2]),
                      np.arctan2(-R[2, 0], np.hypot(R[0, 0], R[1, 0])),
                      np.arctan2(R[1, 0], R[0, 0])])
+
+
+def quaternion_of_rpy(angles) -> np.ndarray:
+    """The unit quaternion ``(w, x, y, z)`` of ``R_z(yaw) R_y(pitch) R_x(roll)``."""
+    (cr, cp, cy), (sr, sp, sy) = np.cos(np.asarray(angles, float) / 2), np.sin(np.asarray(angles, float) / 2)
+    return np.array([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                     cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])
 
 
 def _quaternion_matrix(quaternion: np.ndarray) -> np.ndarray:
@@ -181,7 +224,7 @@ def read_mjcf(source: str | Path, where: str = "mjcf") -> MjcfTree:
     qpos0 = np.array(model.qpos0, float)
     start = np.array(model.key_qpos[0] if model.nkey else model.qpos0, float)
 
-    names, joint_of, reference, ranges, coordinate = [], [], [], {}, {}
+    names, joint_of, reference, ranges, coordinate, joint_table = [], [], [], {}, {}, []
     for j in range(model.njnt):
         joint = _name(mujoco, model, obj.mjOBJ_JOINT, j, f"joint{j}")
         kind, adr = kinds[int(model.jnt_type[j])], int(model.jnt_qposadr[j])
@@ -195,6 +238,7 @@ def read_mjcf(source: str | Path, where: str = "mjcf") -> MjcfTree:
             if model.jnt_limited[j]:
                 ranges[joint] = tuple(float(v) for v in model.jnt_range[j])
         coordinate[joint] = len(names)
+        joint_table.append((kind, adr, len(names)))
         names += [f"{joint}.{part}" if part else joint for part in parts]
         joint_of += [joint] * len(parts)
         reference += [float(v) for v in values]
@@ -261,7 +305,14 @@ def read_mjcf(source: str | Path, where: str = "mjcf") -> MjcfTree:
         frames={body_names[b]: frames[b] for b in range(model.nbody)}, sites=sites,
         bodies=tuple(bodies), closure=closure, closure_labels=labels,
         gravity=np.array(model.opt.gravity, float), ranges=ranges,
-        skeleton_lines=tuple(tuple(line) for line in lines))
+        skeleton_lines=tuple(tuple(line) for line in lines), joints=tuple(joint_table),
+        nq=int(model.nq), motors=tuple(
+            (_name(mujoco, model, obj.mjOBJ_JOINT, int(model.actuator_trnid[a, 0]), ""),
+             _name(mujoco, model, obj.mjOBJ_ACTUATOR, a, f"actuator{a}")) for a in range(model.nu)
+            if int(model.actuator_trntype[a]) == int(mujoco.mjtTrn.mjTRN_JOINT)),
+        site_bodies={name: (body_names[int(model.site_bodyid[i])],
+                            not np.allclose(model.site_quat[i], (1.0, 0.0, 0.0, 0.0)))
+                     for i, name in enumerate(sites)})
 
 
 def mjcf_mechanism(source: str | Path, platform: str, actuated: Sequence[str],
@@ -325,12 +376,36 @@ def mjcf_mechanism(source: str | Path, platform: str, actuated: Sequence[str],
             start[tree.names.index(key)] = float(value)
     elif reference is not None:
         start = np.asarray(reference, float).ravel()
-    return DescriptorMechanism(name or tree.name, tree.z, tree.names, actuated, tree.closure,
-               ca.vertcat(*[readings[c] for c in coordinates]), coordinates, tree.bodies,
-               tree.gravity, start, tree.ranges, skeleton=tree.skeleton(),
-               angular_coordinates=[c for c in coordinates if c in ("roll", "pitch", "yaw")],
-               characteristic_length=characteristic_length,
-               parameters={"mjcf": str(source), "platform": platform})
+    mechanism = DescriptorMechanism(
+        name or tree.name, tree.z, tree.names, actuated, tree.closure,
+        ca.vertcat(*[readings[c] for c in coordinates]), coordinates, tree.bodies,
+        tree.gravity, start, tree.ranges, skeleton=tree.skeleton(),
+        angular_coordinates=[c for c in coordinates if c in ("roll", "pitch", "yaw")],
+        characteristic_length=characteristic_length,
+        parameters={"mjcf": str(source), "platform": platform})
+    mechanism.tree = tree  # (MuJoCo's qpos of a configuration: tree.qpos)
+    mechanism.mjcf = _description(Path(source), tree, platform, actuated, coordinates)
+    return mechanism
+
+
+def _description(source: Path, tree: MjcfTree, platform: str, actuated, coordinates):
+    """The file as the MuJoCo engine's :class:`MjcfDescription`: its motors on the actuated
+    joints, the platform read at its site (angles: of the site's body, when the site's
+    frame is the body's). None where the file does not allow a replay (no motor on a
+    joint, a body as the platform, a site turned in its body)."""
+    from .mjcf import MjcfDescription, PlatformReading
+
+    motors = dict(tree.motors)
+    if platform not in tree.sites or any(joint not in motors for joint in actuated):
+        return None
+    body, turned = tree.site_bodies[platform]
+    angles = {"roll": 0, "pitch": 1, "yaw": 2}
+    if turned and any(c in angles for c in coordinates):
+        return None
+    readings = tuple(PlatformReading("rpy", body, angles[c]) if c in angles
+                     else PlatformReading("position", platform, "xyz".index(c))
+                     for c in coordinates)
+    return MjcfDescription(source.read_text(), tuple(motors[j] for j in actuated), readings)
 
 
 def _closure_rows(mujoco, model, frames, sites, body_names, where):

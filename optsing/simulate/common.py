@@ -232,6 +232,9 @@ class DriveReference:
         zero for a passive run). Shape (n,).
     state : ndarray
         The plant's initial ``(x, q, ẋ, q̇)`` (with the initial pose error). Shape (2(m+n),).
+    configurations : ndarray or None
+        The plan's configurations at ``t`` where the model's methods take more than ``q``
+        (all the joints of a descriptor mechanism); None otherwise.
     """
 
     t: np.ndarray
@@ -245,6 +248,7 @@ class DriveReference:
     kd: np.ndarray
     limit: np.ndarray
     state: np.ndarray
+    configurations: np.ndarray | None = None
 
     def torque(self, k, t, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """The torque applied at time ``t`` in period ``k`` with the joints at ``(q, q̇)``:
@@ -274,10 +278,11 @@ def drive_reference(case: "SimulationCase") -> DriveReference:
     t = t0 + np.linspace(0.0, T, steps + 1)
     t_plan = np.minimum(t, trajectory.duration)
     x_plan = np.atleast_2d(trajectory(t_plan))
-    q_plan = model.joint_path(x_plan)
+    config_plan = model.joint_path(x_plan)
     xd_plan, xdd_plan = (np.atleast_2d(trajectory(t_plan, k)) for k in (1, 2))
-    qd_plan = model.joint_velocity(x_plan, xd_plan, q_plan)
-    qdd_plan = model.joint_acceleration(x_plan, xd_plan, xdd_plan, q_plan)
+    q_plan, qd_plan, qdd_plan = (model.actuated_joints(v) for v in (
+        config_plan, model.joint_velocity(x_plan, xd_plan, config_plan),
+        model.joint_acceleration(x_plan, xd_plan, xdd_plan, config_plan)))
     n = plant.n
     tau_plan = np.zeros((steps, n))
     if not passive:
@@ -288,9 +293,9 @@ def drive_reference(case: "SimulationCase") -> DriveReference:
     x0 = np.asarray(trajectory(t0), dtype=float)
     if perturbation.initial_pose_error is not None:
         x0 = x0 + np.asarray(perturbation.initial_pose_error, dtype=float)
-    q0 = plant.inverse_kinematics(x0)
+    config0 = plant.inverse_kinematics(x0)
     xd0 = np.asarray(trajectory(t0, 1), dtype=float)
-    qd0 = plant.joint_velocity(x0, xd0, q0)
+    q0, qd0 = plant.actuated_joints(config0), plant.actuated_joints(plant.joint_velocity(x0, xd0, config0))
     limit = np.full(n, 1e12) if controller.torque_limit is None else np.broadcast_to(
         np.asarray(controller.torque_limit, float), (n,)).copy()
     kp, kd = (np.zeros(n), np.zeros(n)) if controller.kp is None else (
@@ -302,27 +307,33 @@ def drive_reference(case: "SimulationCase") -> DriveReference:
     if passive:
         kp, kd, limit = np.zeros(n), np.zeros(n), np.zeros(n)
     return DriveReference(t, x_plan, q_plan, qd_plan, qdd_plan, tau_plan, feedforward, kp, kd,
-                          limit, np.concatenate([x0, q0, xd0, qd0]))
+                          limit, np.concatenate([x0, q0, xd0, qd0]),
+                          None if config_plan is q_plan else config_plan)
 
 
 def finish(case: "SimulationCase", reference: DriveReference, states: np.ndarray,
-           applied: np.ndarray, started: float, engine: str, **engine_fields) -> SimulationResult:
+           applied: np.ndarray, started: float, engine: str, configurations=None,
+           **engine_fields) -> SimulationResult:
     """The result of a run: the states ``(x, q, ẋ, q̇)`` at ``reference.t`` (shape
-    (K, 2(m+n))) against the plan — deviation, drift, energy (passive), final mode."""
+    (K, 2(m+n))) against the plan — deviation, drift, energy (passive), final mode. A
+    descriptor plant's run gives its ``configurations`` (K, n+k) too: the drift and the
+    final mode are judged on them (no energy check)."""
     plant, model = case.plant, case.model or case.plant
     m, n = plant.m, plant.n
     x, q = states[:, :m], states[:, m : m + n]
     xd, qd = states[:, m + n : 2 * m + n], states[:, 2 * m + n :]
     deviation = np.linalg.norm((x - reference.x) * plant.coordinate_scale, axis=1)  # m
-    drift = float(np.max(np.abs(np.atleast_2d(plant.closure(x, q)))))
+    joints = q if configurations is None else configurations
+    drift = float(np.max(np.abs(np.atleast_2d(plant.closure(x, joints)))))
     energy_error = None
-    if case.passive:
+    if case.passive and configurations is None:
         E = np.atleast_1d(plant.energy(x, xd, q, qd))
         zd = np.hstack([xd, qd])
         kinetic = 0.5 * np.einsum("ni,nij,nj->n", zd, np.asarray(plant.mass_matrix(x, q)), zd)
         energy_error = float(np.max(np.abs(E - E[0])) / max(kinetic.max(), 1e-300))
-    planned_sign = np.sign(model.det_A(reference.x[-1], reference.q[-1]))
-    final_mode = bool(planned_sign == np.sign(plant.det_A(x[-1], q[-1])))
+    planned = reference.q if reference.configurations is None else reference.configurations
+    planned_sign = np.sign(model.det_A(reference.x[-1], planned[-1]))
+    final_mode = bool(planned_sign == np.sign(plant.det_A(x[-1], joints[-1])))
     tolerance = case.tolerance
     success = None if tolerance is None else bool(final_mode and deviation.max() <= tolerance)
     return SimulationResult(

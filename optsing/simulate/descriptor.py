@@ -41,6 +41,7 @@ import casadi as ca
 import numpy as np
 
 from ..compiled import compiled
+from ..errors import InputError
 from ..mechanism import Mechanism
 from ..trajectory import Trajectory
 from .common import (Controller, Perturbation, SimulationCase, SimulationFailure, SimulationResult,
@@ -249,6 +250,11 @@ class DescriptorEngine:
     name: ClassVar[str] = "descriptor"
 
     def run(self, case: SimulationCase) -> SimulationResult:
+        for role, mechanism in (("plant", case.plant), ("model", case.model)):
+            if mechanism is not None and mechanism.tree is not None:
+                raise InputError(f"engine descriptor: the {role} {mechanism.name!r} is read from "
+                                 "MJCF, whose joints this engine does not integrate: replay it "
+                                 "with engine: mujoco")
         return _run(case, self.baumgarte, self.integrator_tolerance, self.compile)
 
 

@@ -201,12 +201,14 @@ class MjcfModel:
         m, n = mechanism.m, mechanism.n
         x, q, xd, qd = state[:m], state[m:m + n], state[m + n:2 * m + n], state[2 * m + n:]
         qpos = self.model.qpos0.copy()
-        passive = (np.ravel(mechanism.passive_joint_values(x, q))
-                   if mechanism.passive_joint_names else ())
-        for name, value in zip(mechanism.passive_joint_names, passive):
-            joint = self.passive_names.get(name)
-            if joint is not None:
-                qpos[self.model.jnt_qposadr[joint]] = value
+        if mechanism.tree is not None:  # read from this MJCF: every joint known at x
+            qpos = mechanism.tree.qpos(mechanism.inverse_kinematics(x))
+        elif mechanism.passive_joint_names:
+            passive = np.ravel(mechanism.passive_joint_values(x, q))
+            for name, value in zip(mechanism.passive_joint_names, passive):
+                joint = self.passive_names.get(name)
+                if joint is not None:
+                    qpos[self.model.jnt_qposadr[joint]] = value
         qpos[self.qpos_of_joints] = q
         free = self.free_dofs
         for _ in range(50):
@@ -283,6 +285,8 @@ class MujocoEngine:
         m = plant.m
         angles = mjcf.angular
         states = [reference.state]
+        tree = plant.tree  # a plant read from MJCF: its configurations from qpos
+        configurations = None if tree is None else [tree.coordinates(data.qpos)]
         applied = np.zeros((len(t) - 1, plant.n))
         for k in range(len(t) - 1):
             for sub in range(substeps):
@@ -302,7 +306,10 @@ class MujocoEngine:
             states.append(np.concatenate([x, data.qpos[mjcf.qpos_of_joints], mjcf.platform_rate(data),
                                           data.qvel[mjcf.dof_of_joints]]))
             gap = max(gap, float(np.max(np.abs(mjcf.closure_residual(data)), initial=0.0)))
+            if configurations is not None:
+                configurations.append(tree.coordinates(data.qpos))
         return finish(case, reference, np.array(states), applied, started, self.name,
+                      configurations=None if tree is None else np.array(configurations),
                       integrator_tolerance=float("nan"),
                       integrator_method=f"MuJoCo {mujoco.__version__} RK4, {model.opt.timestep:g} s",
                       closure_gap=gap)

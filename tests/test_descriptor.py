@@ -1,0 +1,323 @@
+"""Mechanisms in descriptor form, read from MJCF: the tree against MuJoCo's own kinematics
+and kinetic energy, the Type-2 analysis and the torques against the declared (x, q) robots,
+minimum-time plans without a closed-form inverse kinematics against the declared robots'
+(the same optimum), and bad files or mappings refused in one line."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+from optsing import LinePath, PathTrajectory, paper_method_law  # noqa: E402
+from optsing.api.plan import solve  # noqa: E402
+from optsing.cli import main  # noqa: E402
+from optsing.errors import MechanismDeclarationError, Type1SingularityError  # noqa: E402
+from optsing.mechanism import DescriptorMechanism  # noqa: E402
+from optsing.mechanism.mjcf_tree import read_mjcf  # noqa: E402
+from optsing.singularity import find_crossings, path_condition  # noqa: E402
+from optsing_problems.five_bar import five_bar  # noqa: E402
+from optsing_problems.gough_stewart import gough_stewart  # noqa: E402
+from optsing_problems.planar_3dof import three_rrr  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+FILES = ROOT / "examples" / "mjcf"
+#: The shipped robots' MJCF files, how optsing reads them, the declared robot, a path
+#: through its Type-2 locus and the minimum-time settings of its config.
+ROBOTS = {
+    "five_bar": dict(
+        file="five_bar.xml", platform="C", actuated=["q1", "q2"], coordinates=["x", "y"],
+        declared=five_bar, path=((0.1, 0.345), (-0.1, 0.145)),
+        plan=dict(law=(2.0, 1.0, 1.0), torque_limit=0.3435, options={"nodes": 100})),
+    "three_rrr": dict(
+        file="three_rrr.xml", platform="P", actuated=["q1", "q2", "q3"],
+        coordinates=["x", "y", "yaw"], declared=three_rrr,
+        path=((0.02, 0.01, 0.3), (-0.02, 0.0, 0.9)),
+        plan=dict(law=(2.0, 1.0, 1.0), torque_limit=0.09067, options={"nodes": 100})),
+    "gough_stewart": dict(
+        file="gough_stewart.xml", platform="P", actuated=[f"q{i}" for i in range(1, 7)],
+        coordinates=["x", "y", "z", "roll", "pitch", "yaw"], declared=gough_stewart,
+        path=((0.0, 0.0, 0.5, 0.0, 0.0, 1.2), (0.0, 0.0, 0.5, 0.0, 0.0, 1.9)),
+        plan=dict(law=(0.8, 0.3, 3.0), torque_limit=863.2,
+                  options={"nodes": 60, "jerk_regularization": 1e-12},
+                  settings={"samples": 2001})),
+}
+
+
+def _read(name: str) -> DescriptorMechanism:
+    spec = ROBOTS[name]
+    return DescriptorMechanism.from_mjcf(FILES / spec["file"], spec["platform"], spec["actuated"],
+                                         spec["coordinates"])
+
+
+@pytest.fixture(scope="module")
+def robots():
+    return {name: (_read(name), spec["declared"](), LinePath(*spec["path"]))
+            for name, spec in ROBOTS.items()}
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_the_files_are_the_shipped_robots(name, tmp_path):
+    """The committed file is the declared robot's generated MJCF plus a keyframe: the same
+    bodies, joints, sites and closures (so that the comparisons below compare one robot)."""
+    generated = tmp_path / "generated.xml"
+    generated.write_text(ROBOTS[name]["declared"]().mjcf.xml)
+    shipped, made = (mujoco.MjModel.from_xml_path(str(f)) for f in (FILES / ROBOTS[name]["file"], generated))
+    for field in ("body_parentid", "body_pos", "body_quat", "body_ipos", "body_iquat", "body_mass",
+                  "body_inertia", "jnt_type", "jnt_axis", "jnt_pos", "site_pos", "eq_obj1id",
+                  "eq_obj2id", "opt.gravity"):
+        a, b = (np.asarray(eval(f"model.{field}", {"model": model})) for model in (shipped, made))
+        assert np.array_equal(a, b), field
+    assert shipped.nkey == 1
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_the_tree_is_mujocos_kinematics(name):
+    """Bodies, sites and centres of mass at random configurations against MuJoCo's
+    mj_kinematics (quaternion charts included): an independent implementation."""
+    import casadi as ca
+
+    tree = read_mjcf(FILES / ROBOTS[name]["file"])
+    model = mujoco.MjModel.from_xml_path(str(FILES / ROBOTS[name]["file"]))
+    data = mujoco.MjData(model)
+    frames = ca.Function("frames", [tree.z], [p for P, R in tree.frames.values() for p in (P, R)])
+    sites = ca.Function("sites", [tree.z], [P for P, _ in tree.sites.values()])
+    coms = ca.Function("coms", [tree.z], [body.com for body in tree.bodies])
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        z = tree.reference + rng.normal(scale=0.4, size=tree.reference.size)
+        data.qpos[:] = tree.qpos(z)
+        mujoco.mj_kinematics(model, data)
+        got = [np.asarray(v) for v in frames(z)]
+        for b, body in enumerate(tree.frames):
+            i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body)
+            assert np.allclose(got[2 * b].ravel(), data.xpos[i], atol=1e-14)
+            assert np.allclose(got[2 * b + 1], data.xmat[i].reshape(3, 3), atol=1e-14)
+        for site, P in zip(tree.sites, sites(z)):
+            i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
+            assert np.allclose(np.asarray(P).ravel(), data.site_xpos[i], atol=1e-14)
+        for body, P in zip(tree.bodies, coms(z)):
+            i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body.name)
+            assert np.allclose(np.asarray(P).ravel(), data.xipos[i], atol=1e-14)
+
+
+@pytest.mark.parametrize("name", ["five_bar", "three_rrr"])
+def test_the_kinetic_energy_is_mujocos(name, robots):
+    """½ żᵀ M ż with MuJoCo's mass matrix (mj_fullM; hinge and slide joints, so qvel = ż)
+    against the descriptor's energy (no gravity on these robots): the inertias read right."""
+    mechanism = robots[name][0]
+    model = mujoco.MjModel.from_xml_path(str(FILES / ROBOTS[name]["file"]))
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        z = mechanism.reference + rng.normal(scale=0.4, size=mechanism.reference.size)
+        zd = rng.normal(size=z.size)
+        data.qpos[:] = z
+        mujoco.mj_forward(model, data)
+        M = np.zeros((model.nv, model.nv))
+        mujoco.mj_fullM(model, data, M)
+        kinetic = 0.5 * zd @ M @ zd
+        assert mechanism.energy(None, None, z, zd) == pytest.approx(kinetic, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", ["five_bar", "three_rrr"])
+def test_the_crossing_and_the_condition_are_the_declared_robots(name, robots):
+    """The Type-2 test on the closure's passive Jacobian finds the declared robot's crossing
+    of the path, and the condition's ratio s̈/ṡ² there (the virtual power along the
+    uncontrollable motion: the same number in either form), both to 1e-8."""
+    mechanism, declared, path = robots[name]
+    grid = np.linspace(0.0, 1.0, 401)
+    ours = find_crossings(mechanism, path, grid, joints=mechanism.joint_path(path(grid)))
+    theirs = find_crossings(declared, path, grid, joints=declared.joint_path(path(grid)))
+    assert [c.kind for c in ours] == [c.kind for c in theirs] and len(ours) == 1
+    assert ours[0].u == pytest.approx(theirs[0].u, abs=1e-8)
+    a, b = (path_condition(m, path, c.u) for m, c in ((mechanism, ours[0]), (declared, theirs[0])))
+    assert a.gamma == b.gamma == 0.0  # no gravity: the ratio is -β/α
+    assert a.beta / a.alpha == pytest.approx(b.beta / b.alpha, rel=1e-8)
+
+
+def test_the_gough_stewarts_singular_orientation_is_the_declared_ones(robots):
+    """The yaw where the line meets the locus (π/2, the legs' lines in one linear complex)
+    and the crossing acceleration the condition demands at ṡ = 3 (gravity: not a ratio),
+    to 1e-8 (the MJCF's legs carry an axial inertia of 1e-9 kg·m² that the declared ones
+    do not)."""
+    mechanism, declared, path = robots["gough_stewart"]
+    grid = np.linspace(0.0, 1.0, 401)
+    ours = find_crossings(mechanism, path, grid, joints=mechanism.joint_path(path(grid)))
+    theirs = find_crossings(declared, path, grid, joints=declared.joint_path(path(grid)))
+    assert len(ours) == len(theirs) == 1
+    assert path(ours[0].u)[5] == pytest.approx(np.pi / 2, abs=1e-8)
+    assert ours[0].u == pytest.approx(theirs[0].u, abs=1e-8)
+    a, b = (path_condition(m, path, c.u).acceleration_for(3.0)
+            for m, c in ((mechanism, ours[0]), (declared, theirs[0])))
+    assert a == pytest.approx(b, rel=1e-8)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_the_torques_are_the_declared_robots(name, robots):
+    """τ = W_q + Bᵀ A⁻ᵀ W_p of the descriptor form against the declared robot's inverse
+    dynamics, along a motion on the path away from the locus: rel 1e-8."""
+    mechanism, declared, path = robots[name]
+    for s in (0.1, 0.3, 0.8):
+        x, dx, ddx = (np.asarray(path(s, k)) for k in range(3))
+        xd, xdd = 0.7 * dx, 0.49 * ddx + 0.3 * dx
+        ours = mechanism.torque(x, xd, xdd, mechanism.inverse_kinematics(x))
+        theirs = declared.torque(x, xd, xdd, declared.inverse_kinematics(x))
+        assert np.allclose(ours, theirs, rtol=1e-8, atol=1e-8 * np.abs(theirs).max())
+
+
+def _minimum_time(mechanism, name):
+    spec, path = ROBOTS[name]["plan"], LinePath(*ROBOTS[name]["path"])
+    law = paper_method_law(mechanism, path, *spec["law"])
+    report = solve(mechanism, path, PathTrajectory(path, law.law), torque_limit=spec["torque_limit"],
+                   ocp_options=spec["options"], settings=spec.get("settings"))
+    assert report.summary["certificate"]["verdict"] == "passable"
+    return report.summary
+
+
+@pytest.mark.parametrize("name", ["three_rrr", "gough_stewart"])
+def test_minimum_time_from_the_mjcf_is_the_declared_robots(name, robots):
+    """Planned and certified with the joints as Newton's method inside the NLP, the same
+    optimum as the declared robot's closed form, to 1e-6."""
+    mechanism, declared, _ = robots[name]
+    ours, theirs = _minimum_time(mechanism, name), _minimum_time(declared, name)
+    assert (ours["kinematics"], theirs["kinematics"]) == ("implicit (Newton)", "closed form")
+    assert ours["duration"] == pytest.approx(theirs["duration"], rel=1e-6)
+
+
+def test_newtons_method_in_the_nlp_gives_the_closed_forms_optimum():
+    """The declared 5R without its closed form (Newton's method on its closure, in the
+    NLP): the same minimum time, to 1e-9."""
+    ours = _minimum_time(five_bar(newton_ik=True), "five_bar")
+    theirs = _minimum_time(five_bar(), "five_bar")
+    assert ours["kinematics"] == "implicit (Newton)"
+    assert ours["duration"] == pytest.approx(theirs["duration"], rel=1e-9)
+
+
+def test_the_five_bar_config_from_mjcf_plans_the_declared_robots_minimum_time(tmp_path):
+    """The issue's check: ``optsing solve configs/five_bar_mjcf.yaml`` gives the minimum time
+    of ``configs/five_bar_min_time.yaml`` to 1e-6, certified, and says how the joints were
+    solved."""
+    results = {}
+    for config in ("five_bar_mjcf", "five_bar_min_time"):
+        out = tmp_path / config
+        assert main(["solve", str(ROOT / "configs" / f"{config}.yaml"), "--out", str(out)]) == 0
+        results[config] = json.loads((out / "result.json").read_text())
+    ours, theirs = results["five_bar_mjcf"], results["five_bar_min_time"]
+    assert ours["certificate"]["verdict"] == "passable"
+    assert ours["kinematics"] == "implicit (Newton)"
+    assert ours["duration"] == pytest.approx(theirs["duration"], rel=1e-6)
+    crossing = ours["certificate"]["crossings"][0]
+    assert len(crossing["configuration"]) == 4 and len(crossing["q"]) == 2
+    assert {p.name for p in (tmp_path / "five_bar_mjcf").iterdir()} >= {
+        "result.json", "trajectory.csv", "torques.png", "workspace.png"}
+
+
+def test_a_path_out_of_the_working_mode_is_a_type1_error(robots):
+    mechanism = robots["five_bar"][0]
+    with pytest.raises(Type1SingularityError, match="leaves the reachable set"):
+        mechanism.joint_path(np.linspace((0.1, 0.345), (0.1, 0.6), 50))
+
+
+BAD_XML = {
+    "malformed": "<mujoco><worldbody><body></mujoco>",
+    "weld": """<mujoco><worldbody>
+      <body name="a"><joint name="q1" type="hinge" axis="0 0 1"/><geom size="0.1" mass="1"/></body>
+      <body name="b" pos="1 0 0"><joint name="q2" type="hinge" axis="0 0 1"/><geom size="0.1" mass="1"/></body>
+      </worldbody><equality><weld name="glued" body1="a" body2="b"/></equality></mujoco>""",
+}
+
+
+@pytest.mark.parametrize("case, change, message", [
+    ("no file", {"mjcf": "missing.xml"}, "mechanism.mjcf: no MJCF file"),
+    ("malformed", {"mjcf": "bad.xml", "xml": "malformed"}, "mechanism.mjcf: bad.xml: "),
+    ("weld", {"mjcf": "bad.xml", "xml": "weld", "platform": "a", "actuated": ["q1", "q2"]},
+     "equality 'glued' is a weld; only connect equalities close loops here"),
+    ("no site", {"platform": "D"}, "mechanism.mjcf: no site or body 'D' in the MJCF"),
+    ("no joint", {"actuated": ["q1", "q3"]}, "no hinge or slide joint 'q3' to actuate"),
+    ("too few actuated", {"actuated": ["q1"], "coordinates": ["x"]},
+     "mechanism.mjcf: mechanism 'five_bar': 2 independent loop closures for 3 passive joints: "
+     "the mechanism has 2 degrees of freedom and 1 actuated joints"),
+    ("coordinate", {"coordinates": ["x", "theta"]}, "mechanism.coordinates"),
+    ("no platform", {"platform": None}, "'mjcf' needs 'platform'"),
+    ("options", {"options": {"r1": 0.3}}, "'options' go with 'name' or 'file'"),
+    ("reference", {"reference": {"q9": 1.0}}, "reference names no joint 'q9'"),
+])
+def test_a_bad_file_or_mapping_is_one_line(case, change, message, tmp_path, capsys):
+    import yaml
+
+    config = yaml.safe_load((ROOT / "configs" / "five_bar_mjcf.yaml").read_text())
+    config["mechanism"]["mjcf"] = str(FILES / "five_bar.xml")
+    if "xml" in change:
+        (tmp_path / "bad.xml").write_text(BAD_XML[change.pop("xml")])
+    for key, value in change.items():
+        if value is None:
+            config["mechanism"].pop(key)
+        else:
+            config["mechanism"][key] = value
+    path = tmp_path / "config.yaml"
+    path.write_text(yaml.safe_dump(config))
+    out = tmp_path / "out"
+    assert main(["solve", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and "\n" not in err and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_a_reference_of_the_wrong_size_is_a_clear_error():
+    with pytest.raises(MechanismDeclarationError, match="reference has 3 values for 4 joints"):
+        DescriptorMechanism.from_mjcf(FILES / "five_bar.xml", "C", ["q1", "q2"], ["x", "y"],
+                                      reference=[0.0, 0.0, 0.0])
+
+
+def test_a_robot_given_only_as_mjcf_is_analysed_planned_certified_and_replayed(tmp_path):
+    """The 3-PRR of examples/mjcf/three_prr.xml, which no declaration covers: planned through
+    its Type-2 locus and certified, the crossing where the file's geometry says it is (the
+    three links' lines concurrent, from the crossing's joints alone), and the plan replayed
+    in MuJoCo on the same file, fed forward, ending in the planned assembly mode within
+    1 mm."""
+    out, replay = tmp_path / "plan", tmp_path / "replay"
+    assert main(["solve", str(ROOT / "configs" / "three_prr_mjcf.yaml"), "--out", str(out)]) == 0
+    result = json.loads((out / "result.json").read_text())
+    assert result["certificate"]["verdict"] == "passable"
+    assert result["kinematics"] == "implicit (Newton)"
+    [crossing] = result["certificate"]["crossings"]
+    assert crossing["kind"] == "transversal" and crossing["bounded"]
+    _, _, _, s1, r1, s2, r2, s3, r3 = crossing["configuration"]
+    rows = []
+    for s, r, angle in ((s1, r1, 90.0), (s2, r2, 210.0), (s3, r3, 330.0)):
+        rail = np.array([np.cos(np.radians(angle)), np.sin(np.radians(angle))])
+        normal = np.array([-np.sin(r), np.cos(r)])  # the link's line: normal · p = c
+        rows.append([*normal, normal @ (s * rail)])
+    assert abs(np.linalg.det(rows)) < 1e-9  # (|det| of the rows is ~0.05 away from the locus)
+    assert main(["simulate", str(ROOT / "configs" / "three_prr_mujoco.yaml"),
+                 "--out", str(replay)]) == 0
+    runs = json.loads((replay / "result.json").read_text())["runs"]
+    assert {run["name"]: run["success"] for run in runs} == {
+        "minimum_time_feedforward": True, "paper_method_feedforward": True}
+    assert all(run["final_assembly_mode"] == "planned" and run["engine"] == "mujoco" for run in runs)
+
+
+def test_joint_ranges_bound_the_mjcf_joints_as_the_declared_ones(robots):
+    """A passive-joint range names an MJCF hinge (the 5R's elbow_D is the declared robot's
+    elbow angle): the same refusal of the path, at the same sample and value, in both forms;
+    a range the path keeps passes in both."""
+    from optsing.errors import InputError
+    from optsing.feasibility import check_path_ranges
+    from optsing.limits import DriveLimits
+
+    mechanism, declared, path = robots["five_bar"]
+    messages = []
+    for robot in (mechanism, declared):
+        def limits(high, robot=robot):
+            return DriveLimits.resolve(robot, torque_limit=0.3435, joint_range=[[1.0, 2.5], [1.05, 2.0]],
+                                       passive_joint_range={"elbow_D": [1.4, high]})
+        with pytest.raises(InputError, match="leaves the range of joint elbow_D") as error:
+            check_path_ranges(robot, path, limits(1.75))
+        messages.append(str(error.value))
+        assert check_path_ranges(robot, path, limits(1.8)) is None
+    assert messages[0] == messages[1]

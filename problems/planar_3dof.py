@@ -30,7 +30,7 @@ from optsing import Mechanism, MjcfDescription, PlanarRigidBody, PlatformReading
 
 from ._parameters import checked_parameters, mjcf_closure, mjcf_document, mjcf_number
 
-__all__ = ["ThreeRPRParameters", "ThreeRRRParameters", "three_rpr", "three_rrr",
+__all__ = ["ThreeRPRParameters", "ThreeRRRParameters", "three_rpr", "three_rrr", "three_rpr_mjcf",
            "three_rrr_mjcf", "base_points", "platform_points", "leg_lines"]
 
 ANGLES = np.radians([90.0, 210.0, 330.0])
@@ -136,7 +136,44 @@ def three_rpr(**parameters: float) -> Mechanism:
         platform_frame=lambda x: (x[:2], x[2]),
         skeleton=lambda x, q: [[A[i], B] for i, B in enumerate(platform_points(x, p.R_p))]
         + [[*platform_points(x, p.R_p), platform_points(x, p.R_p)[0]]],
+        mjcf=three_rpr_mjcf(p),
     )
+
+
+def three_rpr_mjcf(p: ThreeRPRParameters = ThreeRPRParameters()) -> MjcfDescription:
+    """The 3-RPR as MJCF: the platform a body with two slides and a hinge (its planar pose);
+    per leg a cylinder on a base hinge at A_i (``a1``…) carrying the rod on the actuated
+    slide along the leg (``q1``…, its position the leg length: the rod's frame sits at its
+    platform end), closed at the platform's joint B_i by an equality ``connect``; contacts
+    off. Cylinder and rod turn with the leg; their inertias are ``(ε, I, I)`` (rod-like,
+    only I about z is used).
+    """
+    f = mjcf_number
+    legs, closures = [], []
+    for i, a in enumerate(base_points(p.R_b), start=1):
+        legs.append(
+            f'<body name="cylinder{i}" pos="{f(a[0])} {f(a[1])} 0">'
+            f'<joint name="a{i}" type="hinge" axis="0 0 1"/>'
+            f'<inertial pos="{f(p.c_cylinder)} 0 0" mass="{f(p.m_cylinder)}" '
+            f'diaginertia="1e-09 {f(p.I_cylinder)} {f(p.I_cylinder)}"/>'
+            f'<body name="rod{i}"><joint name="q{i}" type="slide" axis="1 0 0"/>'
+            f'<inertial pos="{f(-p.c_rod)} 0 0" mass="{f(p.m_rod)}" '
+            f'diaginertia="1e-09 {f(p.I_rod)} {f(p.I_rod)}"/>'
+            f'<site name="B{i}_of_rod"/></body></body>')
+        closures.append(mjcf_closure(f"B{i}", f"B{i}_of_rod"))
+    joints = "".join(f'<site name="B{i}" pos="{f(p.R_p * np.cos(a))} {f(p.R_p * np.sin(a))} 0"/>'
+                     for i, a in enumerate(ANGLES, start=1))
+    platform = (f'<body name="platform"><joint name="x" type="slide" axis="1 0 0"/>'
+                f'<joint name="y" type="slide" axis="0 1 0"/>'
+                f'<joint name="phi" type="hinge" axis="0 0 1"/>'
+                f'<inertial pos="0 0 0" mass="{f(p.m_platform)}" diaginertia="{f(p.I_platform)} '
+                f'{f(p.I_platform)} {f(p.I_platform)}"/><site name="P"/>{joints}</body>')
+    motors = "".join(f'<motor name="q{i}" joint="q{i}"/>' for i in (1, 2, 3))
+    xml = mjcf_document("three_rpr", (0.0, 0.0, 0.0), platform + "".join(legs),
+                        "".join(closures), motors)
+    return MjcfDescription(xml, ("q1", "q2", "q3"), (
+        PlatformReading("position", "P", 0), PlatformReading("position", "P", 1),
+        PlatformReading("angle", "platform", 2)))
 
 
 def three_rrr(**parameters: float) -> Mechanism:

@@ -22,7 +22,7 @@ from optsing.mechanism.mjcf_tree import read_mjcf  # noqa: E402
 from optsing.singularity import find_crossings, path_condition  # noqa: E402
 from optsing_problems.five_bar import five_bar  # noqa: E402
 from optsing_problems.gough_stewart import gough_stewart  # noqa: E402
-from optsing_problems.planar_3dof import three_rrr  # noqa: E402
+from optsing_problems.planar_3dof import three_rpr, three_rrr  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 FILES = ROOT / "examples" / "mjcf"
@@ -38,6 +38,11 @@ ROBOTS = {
         coordinates=["x", "y", "yaw"], declared=three_rrr,
         path=((0.02, 0.01, 0.3), (-0.02, 0.0, 0.9)),
         plan=dict(law=(2.0, 1.0, 1.0), torque_limit=0.09067, options={"nodes": 100})),
+    "three_rpr": dict(
+        file="three_rpr.xml", platform="P", actuated=["q1", "q2", "q3"],
+        coordinates=["x", "y", "yaw"], declared=three_rpr,
+        path=((0.03, 0.02, -0.35), (-0.03, -0.01, 0.3)),
+        plan=dict(law=(2.0, 1.0, 1.0), torque_limit=0.4721, options={"nodes": 100})),
     "gough_stewart": dict(
         file="gough_stewart.xml", platform="P", actuated=[f"q{i}" for i in range(1, 7)],
         coordinates=["x", "y", "z", "roll", "pitch", "yaw"], declared=gough_stewart,
@@ -105,7 +110,7 @@ def test_the_tree_is_mujocos_kinematics(name):
             assert np.allclose(np.asarray(P).ravel(), data.xipos[i], atol=1e-14)
 
 
-@pytest.mark.parametrize("name", ["five_bar", "three_rrr"])
+@pytest.mark.parametrize("name", ["five_bar", "three_rrr", "three_rpr"])
 def test_the_kinetic_energy_is_mujocos(name, robots):
     """½ żᵀ M ż with MuJoCo's mass matrix (mj_fullM; hinge and slide joints, so qvel = ż)
     against the descriptor's energy (no gravity on these robots): the inertias read right."""
@@ -124,7 +129,7 @@ def test_the_kinetic_energy_is_mujocos(name, robots):
         assert mechanism.energy(None, None, z, zd) == pytest.approx(kinetic, rel=1e-12)
 
 
-@pytest.mark.parametrize("name", ["five_bar", "three_rrr"])
+@pytest.mark.parametrize("name", ["five_bar", "three_rrr", "three_rpr"])
 def test_the_crossing_and_the_condition_are_the_declared_robots(name, robots):
     """The Type-2 test on the closure's passive Jacobian finds the declared robot's crossing
     of the path, and the condition's ratio s̈/ṡ² there (the virtual power along the
@@ -179,7 +184,7 @@ def _minimum_time(mechanism, name):
     return report.summary
 
 
-@pytest.mark.parametrize("name", ["three_rrr", "gough_stewart"])
+@pytest.mark.parametrize("name", ["three_rrr", "three_rpr", "gough_stewart"])
 def test_minimum_time_from_the_mjcf_is_the_declared_robots(name, robots):
     """Planned and certified with the joints as Newton's method inside the NLP, the same
     optimum as the declared robot's closed form, to 1e-6."""
@@ -321,3 +326,22 @@ def test_joint_ranges_bound_the_mjcf_joints_as_the_declared_ones(robots):
         messages.append(str(error.value))
         assert check_path_ranges(robot, path, limits(1.8)) is None
     assert messages[0] == messages[1]
+
+
+def test_a_free_path_without_a_closed_form_is_the_declared_robots(robots):
+    """The free-path OCP on the 5R read from MJCF: the joints at every node held on the
+    loops, Newton's method on them inside the node functions; the same optimum as the
+    declared robot's closed form from the same start, to 1e-9 (one solve, 40 nodes)."""
+    from optsing import rest_to_rest_quintic
+    from optsing.ocp import FreePathOcp
+
+    mechanism, declared, line = robots["five_bar"]
+    guess = PathTrajectory(line, rest_to_rest_quintic(2.0))
+    ours, theirs = (FreePathOcp(robot, line.start, line.goal, torque_limit=0.3435, nodes=40)
+                    for robot in (mechanism, declared))
+    assert (ours.kinematics, theirs.kinematics) == ("implicit (Newton)", "closed form")
+    a, b = ours.solve(guess), theirs.solve(guess)
+    assert a.success and b.success
+    assert a.duration == pytest.approx(b.duration, rel=1e-9)
+    assert np.allclose(a.trajectory(np.linspace(0, a.duration, 50)),
+                       b.trajectory(np.linspace(0, b.duration, 50)), atol=1e-7)

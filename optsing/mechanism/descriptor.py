@@ -74,6 +74,9 @@ class DescriptorFunctions:
         (x, z) -> A with its rows scaled to unit rows of ∂φ/∂z
     J : ca.Function
         (x, z) -> ∂Ψ/∂z, shape (n+k, n+k)
+    det_B : ca.Function
+        (x, z) -> det J, zero on the Type-1 locus (the (x, q) form's det B; MX: an LU
+        at evaluation, differentiable)
     J_bias : ca.Function
         (z, zd) -> d/dt (J) ż
     wrench : ca.Function
@@ -97,6 +100,7 @@ class DescriptorFunctions:
     B: ca.Function
     type2_jacobian: ca.Function
     J: ca.Function
+    det_B: ca.Function
     J_bias: ca.Function
     wrench: ca.Function
     inertial_wrench: ca.Function
@@ -274,7 +278,8 @@ class DescriptorMechanism:
             A=F_A, B=F_B,
             type2_jacobian=fn("type2_jacobian", xz, [A / ca.repmat(norms, 1, self.k)],
                               xz_names, ["A"]),
-            J=F_J, J_bias=F_bias, wrench=F_W,
+            J=F_J, det_B=fn("det_B", [X, Z], [ca.det(J_)], xz_names, ["det_B"]),
+            J_bias=F_bias, wrench=F_W,
             inertial_wrench=fn("inertial_wrench", [x, xd, xdd, z, zd, zdd, theta],
                                [W_theta[pas], W_theta[act]],
                                ["x", "xd", "xdd", "q", "qd", "qdd", "theta"], ["W_p", "W_b"]),

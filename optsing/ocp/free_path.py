@@ -45,8 +45,10 @@ class FreePathOcp:
 
     Parameters
     ----------
-    mechanism : Mechanism
-        With a closed-form inverse kinematics.
+    mechanism : Mechanism or DescriptorMechanism
+        Without a closed-form inverse kinematics the joints of every node are decision
+        variables held on the loops, and the node functions solve them by Newton's
+        method from there (:attr:`kinematics`); not with ``robust``.
     start, goal : sequence of float
         Poses, shape (m,).
     limits : DriveLimits, optional
@@ -90,13 +92,18 @@ class FreePathOcp:
                  jerk_regularization: float = 1e-7, ipopt_options: dict | None = None,
                  compile: bool = False, robust: RobustCrossings | None = None,
                  **limit_values: Any) -> None:
-        if mechanism.functions.closed_form_ik is None:
-            raise InputError(f"free-path optimal control needs a closed-form inverse kinematics; "
-                             f"{mechanism.name!r} declares none")
         m = mechanism.m
         self.mechanism = mechanism
-        #: How the joints follow the platform: the declared closed form.
-        self.kinematics = "closed form"
+        #: Without a closed form, the joints at each node are decision variables held on
+        #: the loops (``closure(x, z) = 0``) and, in the node Functions, Newton's method
+        #: on the loops started from them: an implicit function of ``x``, exact whatever
+        #: the variables' values (their derivatives do not enter).
+        self.implicit = mechanism.functions.closed_form_ik is None
+        #: How the joints follow the platform.
+        self.kinematics = "implicit (Newton)" if self.implicit else "closed form"
+        if self.implicit and robust is not None:
+            raise InputError("a robust free path needs a closed-form inverse kinematics; "
+                             f"{mechanism.name!r} declares none")
         self.start = np.asarray(start, dtype=float).ravel()
         self.goal = np.asarray(goal, dtype=float).ravel()
         if self.start.size != m or self.goal.size != m:
@@ -141,6 +148,8 @@ class FreePathOcp:
         #: What :mod:`optsing.compiled` did with the node function (empty if not asked).
         self.compilation: list[CompileRecord] = []
         self.det_B_scale = abs(float(mechanism.det_B(self.start, q0)))
+        #: Sizes of the joints' configuration (q, or a descriptor's z) and of A's rows.
+        self._joints, self._a_rows = np.size(q0), np.atleast_2d(mechanism.A(self.start, q0)).shape[0]
         self._model = self._symbolic_model()
         self._model["node_compiled"] = self._model["node"]
         if self.compile:  # evaluated at every node and iteration
@@ -150,30 +159,35 @@ class FreePathOcp:
 
     def _symbolic_model(self) -> dict[str, ca.Function]:
         mech, F = self.mechanism, self.mechanism.functions
-        m = mech.m
-        x, xd, xdd, jerk = (ca.SX.sym(k, m) for k in ("x", "xd", "xdd", "jerk"))
-        ts, lam = ca.SX.sym("ts", m), ca.SX.sym("lam", m)
-        q = F.closed_form_ik(x)
-        dq = ca.jacobian(q, x)
-        qd = ca.mtimes(dq, xd)
-        qdd = ca.jtimes(qd, x, xd) + ca.mtimes(dq, xdd)
-        theta = ca.SX.sym("theta", len(mech.inertial_parameters))
+        m, rows = mech.m, self._a_rows
+        kind = ca.MX if self.implicit else ca.SX
+        x, xd, xdd, jerk = (kind.sym(k, m) for k in ("x", "xd", "xdd", "jerk"))
+        ts, lam = kind.sym("ts", rows), kind.sym("lam", rows)
+        # The node's joints: a Newton start (data, not differentiated) where implicit.
+        start = [kind.sym("joints", self._joints)] if self.implicit else []
+        config = mech.newton(start[0], x) if self.implicit else F.closed_form_ik(x)
+        dconfig = ca.jacobian(config, x)
+        config_d = ca.mtimes(dconfig, xd)
+        config_dd = ca.jtimes(config_d, x, xd) + ca.mtimes(dconfig, xdd)
+        q, qd, qdd = (mech.actuated_joints(v) for v in (config, config_d, config_dd))
+        theta = kind.sym("theta", len(mech.inertial_parameters))
         #: The inertial parameters' values, an input of every node Function (a compiled
         #: one then serves other masses too).
         self._theta = ca.DM(list(mech.inertial_parameters.values()))
-        W_p, W_b = F.inertial_wrench(x, xd, xdd, q, qd, qdd, theta)
-        A, B = F.A(x, q), F.B(x, q)
+        W_p, W_b = F.inertial_wrench(x, xd, xdd, config, config_d, config_dd, theta)
+        A, B = F.A(x, config), F.B(x, config)
         tau = W_b + ca.mtimes(B.T, ca.solve(A.T, W_p))
         W_p_dot = ca.jtimes(W_p, ca.vertcat(x, xd, xdd), ca.vertcat(xd, xdd, jerk))
-        A_dot = ca.reshape(ca.jtimes(ca.vec(A), x, xd), m, m)
-        passive = self._passive(x, q)
-        # Rows of a node: τ, det A, det B, q̇, q̈, q, the bounded passive joints.
-        common = ca.vertcat(ca.det(B), qd, qdd, q, passive)
-        node = node_function("free_node", [x, xd, xdd, theta],
-                             [ca.cse(ca.vertcat(tau, ca.det(A), common))], 1)
+        A_dot = ca.reshape(ca.jtimes(ca.vec(A), x, xd), rows, rows)
+        passive = self._passive(x, config)
+        # Rows of a node: τ, det A, det B (Type-1), q̇, q̈, q, the bounded passive joints.
+        common = ca.vertcat(F.det_B(x, config), qd, qdd, q, passive)
+        data = 1 + len(start)  # (the Newton start and θ are data)
+        node = node_function("free_node", [x, xd, xdd, *start, theta],
+                             [ca.cse(ca.vertcat(tau, ca.det(A), common))], data)
         model = {}
         if self.robust is not None:  # t_sᵀ ∂W_p/∂θ · d_j at a crossing, a forward derivative each
-            directions = ca.SX.sym("directions", theta.numel(), len(self.robust.uncertainty.parameters))
+            directions = kind.sym("directions", theta.numel(), len(self.robust.uncertainty.parameters))
             model["sensitivity"] = node_function(
                 "free_sensitivity", [x, xd, xdd, ts, theta, directions],
                 [ca.mtimes(ca.jtimes(W_p, theta, directions).T, ts)], 2)
@@ -182,17 +196,18 @@ class FreePathOcp:
             "node": node,
             # Inside a marked interval the same rows, with τ in the λ-form (Aᵀλ = W_p,
             # τ = W_b + Bᵀλ): a marked interval may touch the locus, where A⁻ᵀ blows up.
-            "lambda": node_function("free_lambda", [x, xd, xdd, lam, theta], [
+            # (Its Newton start is one column per interior point: shared=1 keeps θ only.)
+            "lambda": node_function("free_lambda", [x, xd, xdd, lam, *start, theta], [
                 ca.vertcat(W_b + ca.mtimes(B.T, lam), ca.det(A), common),
-                ca.mtimes(A.T, lam) - W_p], 1),
+                ca.mtimes(A.T, lam) - W_p], data),
             "crossing": node_function(
-                "free_crossing", [x, xd, xdd, jerk, ts, lam, theta],
+                "free_crossing", [x, xd, xdd, jerk, ts, lam, *start, theta],
                 [ca.cse(ca.vertcat(
                     ca.mtimes(A, ts), ca.dot(ts, ts) - 1.0,
                     ca.mtimes(A.T, lam) - W_p,
                     ca.dot(ts, ca.mtimes(A_dot.T, lam) - W_p_dot),
                     W_b + ca.mtimes(B.T, lam), 0.0, common,
-                ))], 1,
+                ))], data,
             ),
         }
 
@@ -210,7 +225,7 @@ class FreePathOcp:
     def _passive(self, x, q):
         names = tuple(self.limits.passive_joint_range)
         if not names:
-            return ca.SX(0, 1)
+            return type(x)(0, 1)
         values = self.mechanism.functions.passive_joints(x, q)
         return ca.vertcat(*[values[self.mechanism.passive_joint_names.index(j)] for j in names])
 
@@ -229,10 +244,12 @@ class FreePathOcp:
         """The NLP on one node grid, built once (building leaves the problem as it was)."""
         if grid in self._built:
             return self._built[grid]
-        m, P, model = self.mechanism.m, self.phases, self._model
-        extra = [(f"{k}{p}", m, 1) for p in range(P - 1) for k in ("ts", "lam")]
-        extra += [(f"lam_inside{p}", m, sum(points for _, points in marked))
+        m, P, model, rows = self.mechanism.m, self.phases, self._model, self._a_rows
+        extra = [(f"{k}{p}", rows, 1) for p in range(P - 1) for k in ("ts", "lam")]
+        extra += [(f"lam_inside{p}", rows, sum(points for _, points in marked))
                   for p, marked in enumerate(grid.interior) if marked]
+        if self.implicit:  # the joints at every node, held on the loops
+            extra += [(f"joints{p}", self._joints, N + 1) for p, N in enumerate(grid.split)]
         nlp = Transcription("free_path_ocp", m, grid, extra)
         if self.fixed_line:
             direction = (self.goal - self.start) / np.linalg.norm(self.goal - self.start)
@@ -242,13 +259,23 @@ class FreePathOcp:
         for p, phase in enumerate(nlp.phases):
             X, Xd, Xdd, J, N = phase.X, phase.Xd, phase.Xdd, phase.J, phase.N
             idx = nlp.off_locus(p)
+            Z = nlp.get(f"joints{p}") if self.implicit else None
+
+            def start(columns, repeat=1):  # the Newton starts of those nodes (none if explicit)
+                if Z is None:
+                    return []
+                return [ca.horzcat(*[Z[:, j] for j in columns for _ in range(repeat)])]
+
+            if Z is not None:
+                nlp.constrain(self.mechanism.functions.closure.map(N + 1)(X, Z), 0, 0, f"loops{p}")
+            span = range(idx.start, idx.stop)
             # (rows, whether det A's sign is bounded there): the nodes off the locus, the
             # marked intervals' interior points, the crossing node ending the phase.
             blocks = [(model["node_compiled"].map(idx.stop - idx.start)(
-                X[:, idx], Xd[:, idx], Xdd[:, idx], self._theta), True)]
+                X[:, idx], Xd[:, idx], Xdd[:, idx], *start(span), self._theta), True)]
             for vertex in self._vertex_thetas:  # bounded: the crossings are insensitive
                 at_vertex = model["node_compiled"].map(idx.stop - idx.start)(
-                    X[:, idx], Xd[:, idx], Xdd[:, idx], vertex)
+                    X[:, idx], Xd[:, idx], Xdd[:, idx], *start(span), vertex)
                 nlp.constrain(*self.bounds["torque_limit"].rows(
                     self._rows(at_vertex)["torque_limit"], self.limits), f"vertex_torque{p}")
             column = 0
@@ -257,7 +284,7 @@ class FreePathOcp:
                 column += points * len(marked)
                 inner, residual = self._inside(points).map(len(marked))(
                     X[:, marked], Xd[:, marked], Xdd[:, marked], J[:, marked], phase.H[:, marked], lam,
-                    self._theta)
+                    *start(marked, points), self._theta)
                 nlp.constrain(residual, 0, 0, f"lambda_inside{p}")
                 blocks.append((inner, True))
             tau_nodes = [self._rows(blocks[0][0])["torque_limit"]]
@@ -265,13 +292,14 @@ class FreePathOcp:
                 tau_nodes.insert(0, tau_crossing)
             if p < P - 1:
                 ts, lam = nlp.get(f"ts{p}"), nlp.get(f"lam{p}")
-                c = model["crossing"](X[:, N], Xd[:, N], Xdd[:, N], J[:, N - 1], ts, lam, self._theta)
-                nlp.constrain(c[: 2 * m + 2], 0, 0, f"crossing{p}")  # A t_s, ‖t_s‖, Aᵀλ − W_p, d/dt
+                c = model["crossing"](X[:, N], Xd[:, N], Xdd[:, N], J[:, N - 1], ts, lam,
+                                      *start([N]), self._theta)
+                nlp.constrain(c[: 2 * rows + 2], 0, 0, f"crossing{p}")  # A t_s, ‖t_s‖, Aᵀλ − W_p, d/dt
                 if self.robust is not None:
                     nlp.constrain(model["sensitivity"](
                         X[:, N], Xd[:, N], Xdd[:, N], ts, self._theta,
                         ca.DM(self.robust.uncertainty.directions.T)), 0, 0, f"insensitive{p}")
-                blocks.append((c[2 * m + 2:], False))
+                blocks.append((c[2 * rows + 2:], False))
                 tau_crossing = self._rows(blocks[-1][0])["torque_limit"]
                 tau_nodes.append(tau_crossing)
                 nlp.stitch(p)
@@ -325,6 +353,9 @@ class FreePathOcp:
         for p, f in enumerate(grid.fractions):
             t = breaks[p] + (breaks[p + 1] - breaks[p]) * np.concatenate([[0.0], np.cumsum(f)])
             nlp.guess(w0, p, t, *(np.atleast_2d(guess(t, k)) for k in range(3)))
+            if self.implicit:
+                nlp.layout.put(w0, f"joints{p}", mech.joint_path(
+                    np.atleast_2d(guess(t)).reshape(t.size, -1), what="initial guess").T)
             if grid.interior[p]:
                 inside = grid.interior_times(p, breaks[p], breaks[p + 1] - breaks[p])
                 nlp.layout.put(w0, f"lam_inside{p}", multipliers(mech, guess, inside).T)

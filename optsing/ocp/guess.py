@@ -67,7 +67,8 @@ def phase_samples(law: Trajectory, t: np.ndarray, low: float, high: float, at=No
 
 def multipliers(mechanism: Mechanism, trajectory: Trajectory, t) -> np.ndarray:
     """``λ`` with ``Aᵀλ = W_p`` along a platform trajectory (:func:`multipliers_at` on
-    its states at the times ``t``, shape (K,)). Shape (K, m)."""
+    its states at the times ``t``, shape (K,)). Shape (K, m) (a descriptor mechanism's:
+    (K, k))."""
     t = np.atleast_1d(np.asarray(t, dtype=float))
     return multipliers_at(mechanism, *(np.atleast_2d(trajectory(t, k)).reshape(t.size, mechanism.m)
                                        for k in range(3)))
@@ -94,5 +95,5 @@ def multipliers_at(mechanism: Mechanism, x, xd, xdd) -> np.ndarray:
     qd = mechanism.joint_velocity(x, xd, q)
     qdd = mechanism.joint_acceleration(x, xd, xdd, q)
     W_p = np.atleast_2d(mechanism.platform_wrench(x, xd, xdd, q, qd, qdd)).reshape(K, -1)
-    A = np.asarray(mechanism.A(x, q)).reshape(K, mechanism.m, mechanism.m)
+    A = np.asarray(mechanism.A(x, q)).reshape(K, W_p.shape[1], W_p.shape[1])
     return np.array([np.linalg.lstsq(A[k].T, W_p[k], rcond=None)[0] for k in range(K)])

@@ -294,17 +294,18 @@ def inside_interval(node: ca.Function, points: int, shared: int = 0) -> ca.Funct
     point side by side (so that, mapped over K intervals, it has ``points · K`` columns).
     """
     dim = node.size1_in(0)
-    x, xd, xdd, jerk = (ca.SX.sym(k, dim) for k in ("x", "xd", "xdd", "jerk"))
-    h = ca.SX.sym("h")
+    kind = ca.SX if node.is_a("SXFunction") else ca.MX  # (MX: an implicit function inside)
+    x, xd, xdd, jerk = (kind.sym(k, dim) for k in ("x", "xd", "xdd", "jerk"))
+    h = kind.sym("h")
     last = node.n_in() - shared
-    extra = [ca.SX.sym(f"extra{i}", node.size1_in(i), points) for i in range(3, last)]
-    fixed = [ca.SX.sym(node.name_in(i), node.sparsity_in(i)) for i in range(last, node.n_in())]
+    extra = [kind.sym(f"extra{i}", node.size1_in(i), points) for i in range(3, last)]
+    fixed = [kind.sym(node.name_in(i), node.sparsity_in(i)) for i in range(last, node.n_in())]
     outs = [node(*advance(x, xd, xdd, jerk, r / (points + 1) * h), *(e[:, r - 1] for e in extra),
                  *fixed) for r in range(1, points + 1)]
     outs = [out if isinstance(out, (list, tuple)) else [out] for out in outs]
     return node_function(f"{node.name()}_inside{points}", [x, xd, xdd, jerk, h, *extra, *fixed],
                          [ca.horzcat(*[out[k] for out in outs]) if points else
-                          ca.SX(node.size1_out(k), 0) for k in range(node.n_out())], shared)
+                          kind(node.size1_out(k), 0) for k in range(node.n_out())], shared)
 
 
 class Transcription:

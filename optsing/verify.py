@@ -367,7 +367,8 @@ def certify(
     threshold = settings.bounded_tolerance * max(tau_ref, np.finfo(float).tiny) * T
 
     reports = [
-        _crossing_report(mechanism, trajectory, c, deltas, threshold) for c in detected
+        _crossing_report(mechanism, trajectory, c, deltas, threshold,
+                         q_uniform[np.argmin(np.abs(uniform - c.u))]) for c in detected
     ]
 
     keep = finite.copy()
@@ -505,10 +506,10 @@ def _fit_side(tau: np.ndarray, d: np.ndarray, tangent: bool) -> tuple[np.ndarray
     return fit[0], np.zeros_like(fit[0]), fit[1]
 
 
-def _crossing_report(mechanism, trajectory, crossing, deltas, threshold) -> CrossingReport:
+def _crossing_report(mechanism, trajectory, crossing, deltas, threshold, seed) -> CrossingReport:
     t_c = crossing.u
     x, xd, xdd = (np.asarray(trajectory(t_c, k), dtype=float) for k in range(3))
-    q = mechanism.inverse_kinematics(x)
+    q = mechanism.inverse_kinematics(x, seed)  # (from the nearest sample: its working mode)
     t_s, _ = null_direction(mechanism, x, q)
     residual = condition_residual(mechanism, x, xd, xdd, q, t_s)
     s, condition = None, None

@@ -245,7 +245,7 @@ BAD_XML = {
     ("no site", {"platform": "D"}, "mechanism.mjcf: no site or body 'D' in the MJCF"),
     ("no joint", {"actuated": ["q1", "q3"]}, "no hinge or slide joint 'q3' to actuate"),
     ("too few actuated", {"actuated": ["q1"], "coordinates": ["x"]},
-     "mechanism.mjcf: mechanism 'five_bar': 2 independent loop closures for 3 passive joints: "
+     "mechanism.mjcf: 2 independent loop closures for 3 passive joints: "
      "the mechanism has 2 degrees of freedom and 1 actuated joints"),
     ("coordinate", {"coordinates": ["x", "theta"]}, "mechanism.coordinates"),
     ("no platform", {"platform": None}, "'mjcf' needs 'platform'"),
@@ -271,6 +271,101 @@ def test_a_bad_file_or_mapping_is_one_line(case, change, message, tmp_path, caps
     err = capsys.readouterr().err.strip()
     assert message in err and "\n" not in err and "Traceback" not in err
     assert not out.exists()
+
+
+def _five_bar_variant(tmp_path, old: str, new: str, keyframe: bool = True) -> Path:
+    """The 5R's file with one change (``old`` → ``new``), without its keyframe if asked."""
+    text = (FILES / "five_bar.xml").read_text()
+    assert old in text
+    text = text.replace(old, new)
+    if not keyframe:
+        text = text[:text.index("<keyframe>")] + text[text.index("</keyframe>") + 11:]
+    path = tmp_path / "variant.xml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("old, new, keyframe, message", [
+    ('<joint name="elbow_B" type="hinge" axis="0 0 1"/>',
+     '<joint name="elbow_B" type="hinge" axis="0 0 1" stiffness="0.05"/>', True,
+     "joint 'elbow_B' has stiffness 0.05, which optsing's model of the tree leaves out"),
+    ('<joint name="q1" type="hinge" axis="0 0 1"/>',
+     '<joint name="q1" type="hinge" axis="0 0 1" armature="0.01"/>', True,
+     "joint 'q1' has armature 0.01"),
+    ('<site name="C_of_DC" pos="0.25 0 0"/>', '<site name="C_of_DC" pos="0.25 0 0.05"/>', True,
+     "connect C/C_of_DC: z is -0.05 m whatever the joints: this loop can never close"),
+    ('name="crossing"', 'name="crossing"', False,
+     "the reference configuration does not close the loops (connect C/C_of_DC: x is"),
+])
+def test_a_file_optsing_would_misread_is_refused(tmp_path, old, new, keyframe, message):
+    """What the tree's model would leave out (a spring, an armature), a loop that can never
+    close (a constant row that is not zero, which the rank test drops), and a reference
+    that does not close the loops: one line naming the joint or the loop."""
+    with pytest.raises(MechanismDeclarationError, match="mechanism.mjcf: ") as error:
+        DescriptorMechanism.from_mjcf(_five_bar_variant(tmp_path, old, new, keyframe), "C",
+                                      ["q1", "q2"], ["x", "y"])
+    assert message in str(error.value) and "\n" not in str(error.value)
+
+
+def test_a_partial_reference_is_closed_onto_the_loops():
+    """``reference`` may give only the joints that pick the working mode (here the file's
+    keyframe moved by 0.05 rad on q1): the rest is solved so that the loops close."""
+    shipped = _read("five_bar")
+    moved = {"q1": float(shipped.reference[0]) + 0.05}
+    mechanism = DescriptorMechanism.from_mjcf(FILES / "five_bar.xml", "C", ["q1", "q2"], ["x", "y"],
+                                              reference=moved)
+    assert mechanism.reference[0] != shipped.reference[0]
+    assert np.max(np.abs(mechanism.closure(mechanism.platform(mechanism.reference),
+                                           mechanism.reference))) < 1e-12
+
+
+def test_newton_does_not_wander_into_another_working_mode(robots):
+    """A pose that Newton's method from the reference reaches only in another working mode
+    (the other sign of det J: elbow_D past π) is out of reach, not silently the other
+    branch."""
+    from optsing.errors import UnreachablePoseError
+
+    mechanism = robots["five_bar"][0]
+    with pytest.raises(UnreachablePoseError, match="working mode"):
+        mechanism.inverse_kinematics([0.25, -0.2])
+
+
+def test_a_missing_motor_names_the_joint_when_a_replay_asks(tmp_path):
+    path = _five_bar_variant(tmp_path, '<motor name="q2" joint="q2"/>', "")
+    mechanism = DescriptorMechanism.from_mjcf(path, "C", ["q1", "q2"], ["x", "y"])
+    assert mechanism.mjcf is None  # planned all the same: the motors are the replay's
+    assert mechanism.mjcf_missing == "no motor in the MJCF drives joint 'q2'"
+
+
+def test_a_coordinate_of_a_free_joint_cannot_be_actuated():
+    with pytest.raises(MechanismDeclarationError, match="a coordinate of a ball or free joint"):
+        DescriptorMechanism.from_mjcf(FILES / "gough_stewart.xml", "P",
+                                      ["platform.x", "q2", "q3", "q4", "q5", "q6"],
+                                      ["x", "y", "z", "roll", "pitch", "yaw"])
+
+
+def test_retiming_an_mjcf_robot_gives_the_declared_robots_law(robots):
+    """toppra on the 3-RRR from its MJCF: its passive joints' det A is another scale than the
+    declared robot's; with every torque row divided by its bound the same law, to 1e-9."""
+    from optsing.retime import retime
+
+    durations = []
+    for robot in robots["three_rrr"][:2]:
+        result = retime(robot, robots["three_rrr"][2], torque_limit=0.2, grid=300)
+        durations.append(result.duration)
+    assert durations[0] == pytest.approx(durations[1], rel=1e-9)
+
+
+def test_one_config_block_builds_each_mjcf_mapping_once(tmp_path):
+    """The mechanism cache tells MJCF mappings apart (another platform, another reference)."""
+    from optsing.config.mechanism_spec import MechanismSpec, mechanism_cache
+
+    base = {"mjcf": str(FILES / "five_bar.xml"), "platform": "C", "actuated": ["q1", "q2"],
+            "coordinates": ["x", "y"]}
+    with mechanism_cache():
+        a, b, c = (MechanismSpec(**spec).build(tmp_path) for spec in (
+            base, base, {**base, "reference": {"q1": 1.3}}))
+    assert a is b and a is not c
 
 
 def test_a_reference_of_the_wrong_size_is_a_clear_error():
@@ -345,3 +440,35 @@ def test_a_free_path_without_a_closed_form_is_the_declared_robots(robots):
     assert a.duration == pytest.approx(b.duration, rel=1e-9)
     assert np.allclose(a.trajectory(np.linspace(0, a.duration, 50)),
                        b.trajectory(np.linspace(0, b.duration, 50)), atol=1e-7)
+
+
+SHIPPED_PATHS = {name: (spec["declared"], spec["path"]) for name, spec in ROBOTS.items()}
+SHIPPED_PATHS["paminsa"] = (None, ((0.0, 0.0, -0.45, 0.0), (0.3, 0.0, -0.45, 0.0)))
+
+
+@pytest.mark.parametrize("name", SHIPPED_PATHS)
+def test_every_shipped_robot_in_descriptor_form_is_itself(name):
+    """Each shipped declaration written in descriptor form (its platform coordinates as the
+    passive joints, ``FK(z) = x``): the same crossing of its config's line, the same
+    crossing acceleration the condition demands at ṡ = 1, and the same torques along the
+    line — the joint rates and torques through the descriptor's equations (J, W_q + Bᵀμ),
+    not the (x, q) form's (B⁻¹A, W_b + Bᵀλ); PAMINSA's four coordinates included."""
+    from optsing_problems.paminsa import paminsa
+
+    factory, ends = SHIPPED_PATHS[name]
+    declared = (factory or paminsa)()
+    path = LinePath(*ends)
+    mechanism = DescriptorMechanism.of_mechanism(declared, path(0.0))
+    grid = np.linspace(0.0, 1.0, 201)
+    ours, theirs = (find_crossings(m, path, grid, joints=m.joint_path(path(grid)))
+                    for m in (mechanism, declared))
+    assert len(ours) == len(theirs) == 1
+    assert ours[0].u == pytest.approx(theirs[0].u, abs=1e-10)
+    a, b = (path_condition(m, path, c.u).acceleration_for(1.0)
+            for m, c in ((mechanism, ours[0]), (declared, theirs[0])))
+    assert a == pytest.approx(b, rel=1e-9)
+    for s in (0.2, 0.7):
+        x, dx, ddx = (np.asarray(path(s, k)) for k in range(3))
+        expected = declared.torque(x, dx, ddx + dx, declared.inverse_kinematics(x))
+        got = mechanism.torque(x, dx, ddx + dx, mechanism.inverse_kinematics(x))
+        assert np.allclose(got, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())

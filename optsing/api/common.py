@@ -158,7 +158,8 @@ def result_header(command: str, mechanism: Mechanism, config: Mapping[str, Any] 
                   ) -> dict[str, Any]:
     """The entries every result file starts with: command, mechanism, versions, config."""
     return {"command": command, "mechanism": mechanism_record(mechanism),
-            "versions": versions(), "config": dict(config or {})}
+            "kinematics": mechanism.kinematics, "versions": versions(),
+            "config": dict(config or {})}
 
 
 def mechanism_record(mechanism: Mechanism) -> dict[str, Any]:

@@ -132,9 +132,12 @@ class MechanismSpec(_Spec):
         cache = _BUILT.get()
         if cache is None:
             return self._build(base_dir, overrides)
-        source = self.name if self.file is None else str((base_dir / self.file).resolve())
+        source = (self.name if self.name is not None
+                  else str((base_dir / (self.file or self.mjcf)).resolve()))
         key = json.dumps([source, self.factory, {**self.options, **(overrides or {})},
-                          None if self.payload is None else self.payload.model_dump()],
+                          None if self.payload is None else self.payload.model_dump(),
+                          self.model_dump(include={"platform", "actuated", "coordinates",
+                                                   "reference", "characteristic_length"})],
                          sort_keys=True, default=repr)
         if key not in cache:
             cache[key] = self._build(base_dir, overrides)

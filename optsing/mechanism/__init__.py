@@ -201,6 +201,8 @@ class Mechanism(Kinematics):
     #: The MJCF tree a mechanism was read from (:mod:`~optsing.mechanism.mjcf_tree`):
     #: None for a declared one.
     tree = None
+    #: Why :attr:`mjcf` is None where a replay needs it (None: nothing to say).
+    mjcf_missing = None
 
     def __init__(
         self,
@@ -319,6 +321,13 @@ class Mechanism(Kinematics):
         if self._newton is None:
             self._newton = build_newton(self.functions.closure)
         return self._newton
+
+    @property
+    def kinematics(self) -> str:
+        """How the joints follow the platform, as results say it."""
+        if self.functions.closed_form_ik is not None:
+            return "closed form"
+        return "implicit (Newton)"
 
     @property
     def direction_scale(self) -> np.ndarray:

@@ -70,6 +70,8 @@ class DescriptorFunctions:
         (z) -> FK(z)
     A, B : ca.Function
         (x, z) -> ∂φ/∂p (k, k), −∂φ/∂q (k, n)
+    G : ca.Function
+        (x, z) -> ∂φ/∂z (k, n+k)
     type2_jacobian : ca.Function
         (x, z) -> A with its rows scaled to unit rows of ∂φ/∂z
     J : ca.Function
@@ -98,6 +100,7 @@ class DescriptorFunctions:
     platform: ca.Function
     A: ca.Function
     B: ca.Function
+    G: ca.Function
     type2_jacobian: ca.Function
     J: ca.Function
     det_B: ca.Function
@@ -147,8 +150,8 @@ class DescriptorMechanism:
     reference : array_like, optional
         A configuration of the working mode, shape (n + k,): the inverse kinematics
         continues from it (zeros by default).
-    ranges : mapping, optional
-        Coordinate name → ``(low, high)``, rad or m.
+    closure_labels : sequence of str, optional
+        What each closure row closes, for the messages.
     skeleton : sequence, optional
         Polylines drawing the mechanism, each a sequence of points (expressions of ``z``).
     angular_coordinates : sequence of str, optional
@@ -160,6 +163,10 @@ class DescriptorMechanism:
         What the mechanism was built from, for reports.
     type1_tolerance : float, optional
         A configuration with :meth:`type1_measure` below this is Type-1 singular.
+    where : str, optional
+        What the messages name (a config field).
+    potential : casadi.SX, optional
+        An extra potential energy (springs), J, an expression of ``z``.
 
     Raises
     ------
@@ -177,19 +184,25 @@ class DescriptorMechanism:
     mjcf = None
     #: The :class:`~optsing.mechanism.mjcf_tree.MjcfTree` it was read from (None if declared).
     tree = None
+    #: Why :attr:`mjcf` is None for a mechanism read from MJCF (what a replay lacks).
+    mjcf_missing = None
+    #: How the joints follow the platform, as results say it: Newton's method on the loops
+    #: (continued along a path; inside a planner's problem, an implicit function).
+    kinematics = "implicit (Newton)"
 
     def __init__(self, name: str, z: ca.SX, coordinate_names: Sequence[str],
                  actuated: Sequence[str], closure: ca.SX, platform: ca.SX,
                  platform_coordinates: Sequence[str], bodies: Sequence[Body],
                  gravity: Sequence[float] | None = None, reference=None,
-                 ranges: dict | None = None, skeleton=None,
-                 angular_coordinates: Sequence[str] = (), characteristic_length: float = 1.0,
-                 parameters: dict | None = None, type1_tolerance: float = 1e-9) -> None:
+                 skeleton=None, angular_coordinates: Sequence[str] = (),
+                 characteristic_length: float = 1.0, closure_labels: Sequence[str] = (),
+                 parameters: dict | None = None, type1_tolerance: float = 1e-9,
+                 where: str | None = None, potential: ca.SX | None = None) -> None:
         self.name = str(name)
         self.coordinate_names = tuple(coordinate_names)
         self.joint_coordinates = tuple(actuated)
         self.platform_coordinates = tuple(platform_coordinates)
-        where = f"mechanism {self.name!r}"
+        where = where or f"mechanism {self.name!r}"
         unknown = [a for a in self.joint_coordinates if a not in self.coordinate_names]
         if unknown:
             raise MechanismDeclarationError(f"{where}: no joint {unknown[0]!r} among "
@@ -209,6 +222,10 @@ class DescriptorMechanism:
                 f"{where}: {phi.numel()} independent loop closures for {self.k} passive joints: "
                 f"the mechanism has {self.n + self.k - phi.numel()} degrees of freedom and "
                 f"{self.n} actuated joints")
+        if self.k == 0:
+            raise MechanismDeclarationError(
+                f"{where}: every joint is actuated: no loop, no passive joint, no Type-2 "
+                "singularity to plan through")
         if fk.numel() != self.m or self.m != self.n:
             raise MechanismDeclarationError(
                 f"{where}: {self.m} platform coordinates for {self.n} actuated joints "
@@ -218,7 +235,6 @@ class DescriptorMechanism:
         if self.reference.size != self.n + self.k:
             raise MechanismDeclarationError(f"{where}: the reference has {self.reference.size} "
                                             f"values for {self.n + self.k} joints")
-        self.ranges = MappingProxyType(dict(ranges or {}))
         self.parameters = dict(parameters or {})
         self.type1_tolerance = float(type1_tolerance)
         self.characteristic_length = float(characteristic_length)
@@ -227,18 +243,22 @@ class DescriptorMechanism:
                                           else 1.0 for c in self.platform_coordinates])
         #: The metric of the null direction ``t_p`` (passive joints' rates): ones.
         self.direction_scale = np.ones(self.k)
-        self._derive(z, phi, fk, list(bodies), gravity, skeleton)
+        self._derive(z, phi, fk, list(bodies), gravity, skeleton, potential)
+        self.reference = self._closed(self.reference, tuple(closure_labels), where)
         self._reference_pose = np.asarray(self.functions.platform(self.reference), float).ravel()
+        #: The sign of ``det J`` in the reference's working mode: kept along every path.
+        self.mode_sign = float(np.sign(self.det_B(self._reference_pose, self.reference)))
 
     # ---------------------------------------------------------------- derivation
 
-    def _derive(self, z, phi, fk, bodies, gravity, skeleton) -> None:
+    def _derive(self, z, phi, fk, bodies, gravity, skeleton, potential) -> None:
         N, act, pas = self.n + self.k, self.actuated_index.tolist(), self.passive_index.tolist()
         zd, zdd = ca.SX.sym("zd", N), ca.SX.sym("zdd", N)
         x, xd, xdd = (ca.SX.sym(s, self.m) for s in ("x", "xd", "xdd"))
         empty = ca.SX(0, 1)
-        L, theta, names, values = _lagrangian(self.name, (z, zd, empty, empty),
-                                              lambda *_: bodies, None, gravity, None)
+        L, theta, names, values = _lagrangian(
+            self.name, (z, zd, empty, empty), lambda *_: bodies, None, gravity,
+            None if potential is None else (lambda *_: potential))
         W_theta = ca.cse(_wrench(L, z, zd, zdd))
         W = ca.substitute(W_theta, theta, ca.DM(values)) if names else W_theta
         L = ca.substitute(L, theta, ca.DM(values)) if names else L
@@ -275,7 +295,7 @@ class DescriptorMechanism:
         self.functions = DescriptorFunctions(
             closure=fn("closure", xz, [psi], xz_names, ["f"]),
             platform=fn("platform", [z], [fk], ["q"], ["x"]),
-            A=F_A, B=F_B,
+            A=F_A, B=F_B, G=fn("G", xz, [G], xz_names, ["G"]),
             type2_jacobian=fn("type2_jacobian", xz, [A / ca.repmat(norms, 1, self.k)],
                               xz_names, ["A"]),
             J=F_J, det_B=fn("det_B", [X, Z], [ca.det(J_)], xz_names, ["det_B"]),
@@ -298,7 +318,53 @@ class DescriptorMechanism:
                                     {"error_on_fail": False, "abstol": 1e-12, "max_iter": 50,
                                      "show_eval_warnings": False})
 
+    def _closed(self, z: np.ndarray, labels: tuple[str, ...], where: str) -> np.ndarray:
+        """The configuration nearest ``z`` that closes the loops (Gauss–Newton, minimum
+        norm steps): a reference given in part, or rounded, is made exact."""
+        G, closure = self.functions.G, self.functions.closure
+        x = np.zeros(self.m)
+        for _ in range(50):
+            residual = np.asarray(closure(x, z), float).ravel()[:self.k]
+            if np.max(np.abs(residual)) < 1e-13:
+                return z
+            step = np.linalg.lstsq(np.asarray(G(x, z), float), -residual, rcond=None)[0]
+            z = z + step
+        worst = int(np.argmax(np.abs(residual)))
+        label = labels[worst] if worst < len(labels) else f"closure row {worst}"
+        raise MechanismDeclarationError(
+            f"{where}: the reference configuration does not close the loops ({label} is "
+            f"{residual[worst]:.3g} off): give one in the working mode (a keyframe, or "
+            "'reference')")
+
     # ---------------------------------------------------------------- constructors
+
+    @classmethod
+    def of_mechanism(cls, mechanism, at) -> "DescriptorMechanism":
+        """A declared (x, q) mechanism written in this form: ``z = (q, x)``, its passive
+        joints its platform coordinates, ``φ = f(x, q)``, ``FK(z) = x``, the same bodies
+        (and payload), gravity and springs; the working mode of the joints at pose ``at``.
+        (A check of this form's machinery on any declared robot: the same A, the same
+        torques through other equations.)"""
+        d = mechanism._declaration
+        if d["bodies"] is None:
+            raise MechanismDeclarationError(f"mechanism {mechanism.name!r} declares a Lagrangian, "
+                                            "not bodies: its descriptor form needs bodies")
+        n, m = mechanism.n, mechanism.m
+        z = ca.SX.sym("z", n + m)
+        q, x = z[:n], z[n:]
+        bodies = list(d["bodies"](x, q))
+        if mechanism.payload is not None:
+            bodies.append(mechanism.payload.body(*mechanism.platform_frame(x)))
+        potential = None if d["potential"] is None else ca.SX(d["potential"](x, q))
+        skeleton = None if d["skeleton"] is None else d["skeleton"](x, q)
+        at = np.asarray(at, float).ravel()
+        return cls(mechanism.name, z, [*mechanism.joint_coordinates, *mechanism.platform_coordinates],
+                   mechanism.joint_coordinates, as_column(d["closure"](x, q)), x,
+                   mechanism.platform_coordinates, bodies, d["gravity"],
+                   np.concatenate([mechanism.inverse_kinematics(at), at]), skeleton=skeleton,
+                   angular_coordinates=d["angular_coordinates"],
+                   characteristic_length=mechanism.characteristic_length,
+                   parameters=dict(mechanism.parameters), potential=potential)
 
     @classmethod
     def from_mjcf(cls, source: str | Path, platform: str, actuated: Sequence[str],
@@ -457,6 +523,10 @@ class DescriptorMechanism:
         if z is None:
             raise UnreachablePoseError(
                 f"pose {_fmt(x)} of {self.name!r} is out of reach from the reference configuration")
+        if np.sign(self.det_B(x, z)) != self.mode_sign:  # Newton found another working mode
+            raise UnreachablePoseError(
+                f"pose {_fmt(x)} of {self.name!r} is out of reach in the reference "
+                "configuration's working mode")
         measure = self.type1_measure(x, z)
         if measure < self.type1_tolerance:
             raise Type1SingularityError(f"pose {_fmt(x)} of {self.name!r} is at a Type-1 "
@@ -512,7 +582,7 @@ class DescriptorMechanism:
         tree = cKDTree(scaled)
         spacing = tree.query(scaled, k=2)[0][:, 1] if N > 1 else np.ones(1)
         radius = 1.5 * float(np.min(spacing[spacing > 0])) if np.any(spacing > 0) else 0.0
-        sign = np.sign(self.det_B(self._reference_pose, self.reference))
+        sign = self.mode_sign
         first = int(tree.query(self._reference_pose * self.coordinate_scale)[1])
         try:
             zs[first] = self.inverse_kinematics(xs[first])

@@ -7,7 +7,7 @@ slide's displacement are MuJoCo's ``qpos`` (rotations and translations relative 
 a free joint three positions and three angles (``R = R_z(yaw) R_y(pitch) R_x(roll)``),
 charts of MuJoCo's quaternions. It gives each body's frame, each body with mass as a
 :class:`~optsing.mechanism.bodies.RigidBody` (centre of mass and principal axes of the
-MJCF's inertial frame), each site's frame, gravity, the joints' ranges, and the loop
+MJCF's inertial frame), each site's frame, gravity, and the loop
 closures: the model's active ``connect`` equalities, ``p_1 − p_2 = 0`` (rows that no
 motion of the tree can change, such as the normal row of a planar loop, are left
 out). MuJoCo is imported here, and only when a file is read (it is an optional
@@ -70,8 +70,6 @@ class MjcfTree:
         What each row closes (``"connect C/C_of_DC: x"``).
     gravity : ndarray
         m/s², shape (3,).
-    ranges : dict
-        Coordinate name → ``(low, high)``, for the MJCF's limited hinge and slide joints.
     """
 
     name: str
@@ -85,7 +83,6 @@ class MjcfTree:
     closure: ca.SX
     closure_labels: tuple[str, ...]
     gravity: np.ndarray
-    ranges: dict
 
     skeleton_lines: tuple = ()
     #: Per joint: ``(kind, qpos address, first coordinate)``, kind one of hinge, slide,
@@ -224,7 +221,7 @@ def read_mjcf(source: str | Path, where: str = "mjcf") -> MjcfTree:
     qpos0 = np.array(model.qpos0, float)
     start = np.array(model.key_qpos[0] if model.nkey else model.qpos0, float)
 
-    names, joint_of, reference, ranges, coordinate, joint_table = [], [], [], {}, {}, []
+    names, joint_of, reference, coordinate, joint_table = [], [], [], {}, []
     for j in range(model.njnt):
         joint = _name(mujoco, model, obj.mjOBJ_JOINT, j, f"joint{j}")
         kind, adr = kinds[int(model.jnt_type[j])], int(model.jnt_qposadr[j])
@@ -235,8 +232,7 @@ def read_mjcf(source: str | Path, where: str = "mjcf") -> MjcfTree:
             parts, values = ("roll", "pitch", "yaw"), list(rpy_of_quaternion(start[adr:adr + 4]))
         else:
             parts, values = ("",), [start[adr]]
-            if model.jnt_limited[j]:
-                ranges[joint] = tuple(float(v) for v in model.jnt_range[j])
+        _plain(mujoco, model, j, joint, where)
         coordinate[joint] = len(names)
         joint_table.append((kind, adr, len(names)))
         names += [f"{joint}.{part}" if part else joint for part in parts]
@@ -304,7 +300,7 @@ def read_mjcf(source: str | Path, where: str = "mjcf") -> MjcfTree:
         z=z, names=tuple(names), joint_of=tuple(joint_of), reference=np.array(reference),
         frames={body_names[b]: frames[b] for b in range(model.nbody)}, sites=sites,
         bodies=tuple(bodies), closure=closure, closure_labels=labels,
-        gravity=np.array(model.opt.gravity, float), ranges=ranges,
+        gravity=np.array(model.opt.gravity, float),
         skeleton_lines=tuple(tuple(line) for line in lines), joints=tuple(joint_table),
         nq=int(model.nq), motors=tuple(
             (_name(mujoco, model, obj.mjOBJ_JOINT, int(model.actuator_trnid[a, 0]), ""),
@@ -319,7 +315,7 @@ def mjcf_mechanism(source: str | Path, platform: str, actuated: Sequence[str],
                    coordinates: Sequence[str], reference=None, where: str = "mechanism.mjcf",
                    name: str | None = None, characteristic_length: float = 1.0):
     """A :class:`~optsing.mechanism.descriptor.DescriptorMechanism` read from an MJCF file
-    (:func:`read_mjcf`): its kinematic tree, bodies, gravity, joint ranges and loops.
+    (:func:`read_mjcf`): its kinematic tree, bodies, gravity and loops.
 
     Parameters
     ----------
@@ -354,10 +350,11 @@ def mjcf_mechanism(source: str | Path, platform: str, actuated: Sequence[str],
     else:
         raise MechanismDeclarationError(f"{where}: no site or body {platform!r} in the MJCF")
     for joint in actuated:
-        if joint not in tree.names:
+        if joint not in tree.names or tree.joint_of[tree.names.index(joint)] != joint:
+            known = joint in tree.joint_of or joint in tree.names
             raise MechanismDeclarationError(
                 f"{where}: no hinge or slide joint {joint!r} to actuate in the MJCF"
-                + (" (a ball or free joint cannot be)" if joint in tree.joint_of else ""))
+                + (" (a coordinate of a ball or free joint cannot be)" if known else ""))
     readings = {"x": position[0], "y": position[1], "z": position[2],
                 "roll": ca.atan2(rotation[2, 1], rotation[2, 2]),
                 "pitch": ca.atan2(-rotation[2, 0], ca.sqrt(rotation[0, 0]**2 + rotation[1, 0]**2)),
@@ -379,13 +376,33 @@ def mjcf_mechanism(source: str | Path, platform: str, actuated: Sequence[str],
     mechanism = DescriptorMechanism(
         name or tree.name, tree.z, tree.names, actuated, tree.closure,
         ca.vertcat(*[readings[c] for c in coordinates]), coordinates, tree.bodies,
-        tree.gravity, start, tree.ranges, skeleton=tree.skeleton(),
+        tree.gravity, start, skeleton=tree.skeleton(),
         angular_coordinates=[c for c in coordinates if c in ("roll", "pitch", "yaw")],
-        characteristic_length=characteristic_length,
-        parameters={"mjcf": str(source), "platform": platform})
+        characteristic_length=characteristic_length, closure_labels=tree.closure_labels,
+        parameters={"mjcf": str(Path(source).resolve()), "platform": platform,
+                    "actuated": list(actuated), "coordinates": list(coordinates),
+                    "reference": dict(zip(tree.names, (float(v) for v in start)))},
+        where=where)
     mechanism.tree = tree  # (MuJoCo's qpos of a configuration: tree.qpos)
-    mechanism.mjcf = _description(Path(source), tree, platform, actuated, coordinates)
+    mechanism.mjcf, mechanism.mjcf_missing = _description(Path(source), tree, platform, actuated,
+                                                          coordinates)
     return mechanism
+
+
+def _plain(mujoco, model, j: int, joint: str, where: str) -> None:
+    """Refuse what the tree's dynamics would leave out: a joint's spring, damping,
+    armature or friction loss."""
+    dofs = range(int(model.jnt_dofadr[j]), int(model.jnt_dofadr[j]) + {0: 6, 1: 3}.get(
+        int(model.jnt_type[j]), 1))
+    extras = {"stiffness": model.jnt_stiffness[j],
+              "damping": max(abs(model.dof_damping[d]) for d in dofs),
+              "armature": max(abs(model.dof_armature[d]) for d in dofs),
+              "frictionloss": max(abs(model.dof_frictionloss[d]) for d in dofs)}
+    for name, value in extras.items():
+        if value:
+            raise MechanismDeclarationError(
+                f"{where}: joint {joint!r} has {name} {float(value):g}, which optsing's model "
+                "of the tree leaves out (remove it from the file)")
 
 
 def _description(source: Path, tree: MjcfTree, platform: str, actuated, coordinates):
@@ -396,16 +413,19 @@ def _description(source: Path, tree: MjcfTree, platform: str, actuated, coordina
     from .mjcf import MjcfDescription, PlatformReading
 
     motors = dict(tree.motors)
-    if platform not in tree.sites or any(joint not in motors for joint in actuated):
-        return None
+    if platform not in tree.sites:
+        return None, f"its platform {platform!r} is a body: MuJoCo reads a site's position"
+    missing = [joint for joint in actuated if joint not in motors]
+    if missing:
+        return None, f"no motor in the MJCF drives joint {missing[0]!r}"
     body, turned = tree.site_bodies[platform]
     angles = {"roll": 0, "pitch": 1, "yaw": 2}
     if turned and any(c in angles for c in coordinates):
-        return None
+        return None, f"its platform site {platform!r} is turned in its body {body!r}"
     readings = tuple(PlatformReading("rpy", body, angles[c]) if c in angles
                      else PlatformReading("position", platform, "xyz".index(c))
                      for c in coordinates)
-    return MjcfDescription(source.read_text(), tuple(motors[j] for j in actuated), readings)
+    return MjcfDescription(source.read_text(), tuple(motors[j] for j in actuated), readings), None
 
 
 def _closure_rows(mujoco, model, frames, sites, body_names, where):
@@ -450,6 +470,12 @@ def _independent(rows, labels, z: ca.SX, reference: np.ndarray, where: str):
         trial = kept + [i]
         if all(_rank(J[trial]) == len(trial) for J in samples):
             kept.append(i)
+    values = np.asarray(ca.Function("closure", [z], [column])(reference), float).ravel()
+    for i in range(len(rows)):  # a row no motion changes can never close unless it is closed
+        if all(not np.any(J[i]) for J in samples) and abs(values[i]) > 1e-9:
+            raise MechanismDeclarationError(
+                f"{where}: {labels[i]} is {values[i]:.3g} m whatever the joints: this loop "
+                "can never close")
     return ca.vertcat(*[rows[i] for i in kept]), tuple(labels[i] for i in kept)
 
 

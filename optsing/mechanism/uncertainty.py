@@ -120,6 +120,9 @@ class UncertaintySet:
             A pattern selects nothing, a name repeats, a range is empty or leaves out the
             planner's model, or the box reaches negative masses or inertias.
         """
+        if mechanism.tree is not None:
+            raise InputError(f"{mechanism.name!r} is read from MJCF: robust plans and model-error "
+                             "boxes need a declared mechanism (not done for MJCF yet)")
         names = tuple(mechanism.inertial_parameters)
         model = np.array(list(mechanism.inertial_parameters.values()), dtype=float)
         if not names:

@@ -260,7 +260,10 @@ def _torque_constraint(coeff: PathCoefficients, tau_max: np.ndarray | None) -> T
     Off the crossings the torque rows are ``|N| ≤ τ_max |det A|`` and the condition row
     is idle (``0 ∈ [−1, 1]``); at a crossing the torque rows are the one-sided torque
     ``τ(s*) = lim_a u + lim_b x + lim_c`` within ``±τ_max`` and the condition row is
-    ``|α u + β x + γ| ≤ band`` (normalised by the coefficients' size). The condition
+    ``|α u + β x + γ| ≤ band`` (normalised by the coefficients' size). Every torque row is
+    divided by its bound (within ±1 then): ``det A`` has another scale in another form of
+    the same robot (a descriptor mechanism's, of its passive joints, is 8–17 times the
+    3-RRR's), and toppra's LPs are not scale-free. The condition
     is imposed whatever the limits: without it a plan limited only in its joint rates
     would cross with unbounded torques (and restoring it afterwards would move the
     neighbours' ṡ² far from what toppra bounded).
@@ -280,6 +283,10 @@ def _torque_constraint(coeff: PathCoefficients, tau_max: np.ndarray | None) -> T
         scale = max(abs(row["alpha"]), abs(row["beta"]), abs(row["gamma"]))
         a[k, n], b[k, n], c[k, n] = row["alpha"] / scale, row["beta"] / scale, row["gamma"] / scale
         lower[k, n], upper[k, n] = -CONDITION_BAND, CONDITION_BAND
+    if n:  # the torque rows within ±1 (where a bound is zero, as it is)
+        size = np.where(upper[:, :n] > 0, upper[:, :n], 1.0)
+        for values in (a, b, c, lower, upper):
+            values[:, :n] /= size
     return Tabulated(*_box(a, b, c, lower, upper), name="torque" if n else "condition")
 
 

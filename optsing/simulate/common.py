@@ -111,6 +111,9 @@ class SimulationResult:
     closure_gap : float or None
         An engine's own measure of how open its loop closures are (MuJoCo: the largest
         violation of its equality constraints, m); None where the closure is exact.
+    configurations : ndarray or None
+        All the joints at ``t`` for a plant read from MJCF (what its methods and its
+        drawing take), shape (K, n + k); None otherwise (they take ``q``).
     """
 
     t: np.ndarray
@@ -132,6 +135,12 @@ class SimulationResult:
     wall_time: float = field(default=0.0)
     engine: str = ""
     closure_gap: float | None = None
+    configurations: np.ndarray | None = None
+
+    @property
+    def joints(self) -> np.ndarray:
+        """What the plant's methods take for ``q`` at each sample."""
+        return self.q if self.configurations is None else self.configurations
 
     def metrics(self) -> dict:
         return {
@@ -341,5 +350,5 @@ def finish(case: "SimulationCase", reference: DriveReference, states: np.ndarray
         tau_planned=reference.tau_planned, max_deviation=float(deviation.max()),
         final_deviation=float(deviation[-1]), drift=drift, energy_error=energy_error,
         final_mode_planned=final_mode, success=success, wall_time=time.perf_counter() - started,
-        engine=engine, **engine_fields,
+        engine=engine, configurations=configurations, **engine_fields,
     )

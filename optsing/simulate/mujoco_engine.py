@@ -266,7 +266,9 @@ class MujocoEngine:
         started = time.perf_counter()
         plant = case.plant
         if plant.mjcf is None:
-            raise InputError(f"engine mujoco: {plant.name!r} has no MJCF description")
+            if plant.mjcf_missing is None:
+                raise InputError(f"engine mujoco: {plant.name!r} has no MJCF description")
+            raise InputError(f"engine mujoco: {plant.name!r} cannot be replayed: {plant.mjcf_missing}")
         load = plant.payload
         if load is not None and (load.mass != 0 or np.any(np.asarray(load.inertia, float) != 0)):
             # The MJCF is the declared robot's, without it.

@@ -25,7 +25,9 @@ def _orient(v: np.ndarray, scale: np.ndarray) -> np.ndarray:
     """Unit length in the metric diag(scale), largest scaled component positive."""
     scaled = scale * v
     v = v / np.linalg.norm(scaled)
-    return v if scaled[np.argmax(np.abs(scaled))] > 0 else -v
+    # (The first of the largest, to rounding: two equal components do not flip the sign.)
+    largest = np.flatnonzero(np.abs(scaled) >= (1.0 - 1e-9) * np.abs(scaled).max())[0]
+    return v if scaled[largest] > 0 else -v
 
 
 def null_direction(mechanism: Mechanism, x, q) -> tuple[np.ndarray, np.ndarray]:

@@ -161,6 +161,14 @@ def three_rpr_mjcf(p: ThreeRPRParameters = ThreeRPRParameters()) -> MjcfDescript
             f'diaginertia="1e-09 {f(p.I_rod)} {f(p.I_rod)}"/>'
             f'<site name="B{i}_of_rod"/></body></body>')
         closures.append(mjcf_closure(f"B{i}", f"B{i}_of_rod"))
+    return _planar_mjcf("three_rpr", p, legs, closures)
+
+
+def _planar_mjcf(model: str, p, legs: list[str], closures: list[str]) -> MjcfDescription:
+    """A planar 3-DOF robot's MJCF around its ``legs`` and their ``closures``: the platform a
+    body on two slides and a hinge (its pose x, y, φ; inertia ``(I, I, I)``, only the one
+    about z is used) with the site P and the joints B_i; motors on q1, q2, q3."""
+    f = mjcf_number
     joints = "".join(f'<site name="B{i}" pos="{f(p.R_p * np.cos(a))} {f(p.R_p * np.sin(a))} 0"/>'
                      for i, a in enumerate(ANGLES, start=1))
     platform = (f'<body name="platform"><joint name="x" type="slide" axis="1 0 0"/>'
@@ -169,8 +177,7 @@ def three_rpr_mjcf(p: ThreeRPRParameters = ThreeRPRParameters()) -> MjcfDescript
                 f'<inertial pos="0 0 0" mass="{f(p.m_platform)}" diaginertia="{f(p.I_platform)} '
                 f'{f(p.I_platform)} {f(p.I_platform)}"/><site name="P"/>{joints}</body>')
     motors = "".join(f'<motor name="q{i}" joint="q{i}"/>' for i in (1, 2, 3))
-    xml = mjcf_document("three_rpr", (0.0, 0.0, 0.0), platform + "".join(legs),
-                        "".join(closures), motors)
+    xml = mjcf_document(model, (0.0, 0.0, 0.0), platform + "".join(legs), "".join(closures), motors)
     return MjcfDescription(xml, ("q1", "q2", "q3"), (
         PlatformReading("position", "P", 0), PlatformReading("position", "P", 1),
         PlatformReading("angle", "platform", 2)))
@@ -256,16 +263,4 @@ def three_rrr_mjcf(p: ThreeRRRParameters = ThreeRRRParameters()) -> MjcfDescript
             f'<joint name="elbow{i}" type="hinge" axis="0 0 1"/>{inertial(p.m_distal, p.I_distal, p.l2 / 2)}'
             f'<site name="B{i}_of_distal" pos="{p.l2!r} 0 0"/></body></body>')
         closures.append(mjcf_closure(f"B{i}", f"B{i}_of_distal"))
-    joints = "".join(f'<site name="B{i}" pos="{mjcf_number(p.R_p * np.cos(a))} '
-                     f'{mjcf_number(p.R_p * np.sin(a))} 0"/>'
-                     for i, a in enumerate(ANGLES, start=1))
-    platform = (f'<body name="platform"><joint name="x" type="slide" axis="1 0 0"/>'
-                f'<joint name="y" type="slide" axis="0 1 0"/>'
-                f'<joint name="phi" type="hinge" axis="0 0 1"/>'
-                f'{inertial(p.m_platform, p.I_platform)}<site name="P"/>{joints}</body>')
-    motors = "".join(f'<motor name="q{i}" joint="q{i}"/>' for i in (1, 2, 3))
-    xml = mjcf_document("three_rrr", (0.0, 0.0, 0.0), platform + "".join(legs),
-                        "".join(closures), motors)
-    return MjcfDescription(xml, ("q1", "q2", "q3"), (
-        PlatformReading("position", "P", 0), PlatformReading("position", "P", 1),
-        PlatformReading("angle", "platform", 2)))
+    return _planar_mjcf("three_rrr", p, legs, closures)

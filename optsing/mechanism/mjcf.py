@@ -59,8 +59,12 @@ class MjcfDescription:
         The MJCF actuators of optsing's joints, in the order of ``joint_coordinates``.
     platform : tuple of PlatformReading
         How to read each platform coordinate, in the order of ``platform_coordinates``.
+    path : str, optional
+        The file the XML was read from, if any: MuJoCo compiles it from there, so that
+        its includes and assets resolve relative to it.
     """
 
     xml: str
     actuators: tuple[str, ...]
     platform: tuple[PlatformReading, ...]
+    path: str | None = None

@@ -16,6 +16,7 @@ dependency).
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
@@ -379,7 +380,9 @@ def mjcf_mechanism(source: str | Path, platform: str, actuated: Sequence[str],
         tree.gravity, start, skeleton=tree.skeleton(),
         angular_coordinates=[c for c in coordinates if c in ("roll", "pitch", "yaw")],
         characteristic_length=characteristic_length, closure_labels=tree.closure_labels,
-        parameters={"mjcf": str(Path(source).resolve()), "platform": platform,
+        parameters={"mjcf": str(Path(source).resolve()),
+                    "mjcf_sha256": hashlib.sha256(Path(source).read_bytes()).hexdigest(),
+                    "platform": platform,
                     "actuated": list(actuated), "coordinates": list(coordinates),
                     "reference": dict(zip(tree.names, (float(v) for v in start)))},
         where=where)
@@ -425,7 +428,8 @@ def _description(source: Path, tree: MjcfTree, platform: str, actuated, coordina
     readings = tuple(PlatformReading("rpy", body, angles[c]) if c in angles
                      else PlatformReading("position", platform, "xyz".index(c))
                      for c in coordinates)
-    return MjcfDescription(source.read_text(), tuple(motors[j] for j in actuated), readings), None
+    return MjcfDescription(source.read_text(), tuple(motors[j] for j in actuated), readings,
+                           str(source.resolve())), None
 
 
 def _closure_rows(mujoco, model, frames, sites, body_names, where):

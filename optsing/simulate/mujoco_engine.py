@@ -51,7 +51,8 @@ class MjcfModel:
 
     def __init__(self, description: MjcfDescription, mechanism: Mechanism) -> None:
         try:
-            self.model = mujoco.MjModel.from_xml_string(description.xml)
+            self.model = (mujoco.MjModel.from_xml_string(description.xml) if description.path is None
+                          else mujoco.MjModel.from_xml_path(description.path))
         except ValueError as exc:
             raise InputError(f"mjcf of {mechanism.name!r}: {str(exc).splitlines()[0]}") from None
         model = self.model

@@ -296,6 +296,14 @@ def _five_bar_variant(tmp_path, old: str, new: str, keyframe: bool = True) -> Pa
      "connect C/C_of_DC: z is -0.05 m whatever the joints: this loop can never close"),
     ('name="crossing"', 'name="crossing"', False,
      "the reference configuration does not close the loops (connect C/C_of_DC: x is"),
+    ('<body name="AB" pos="-0.2 0.0 0">', '<body name="AB" pos="-0.2 0.0 0" gravcomp="1">', True,
+     "body 'AB' has gravcomp 1"),
+    ('gravity="0 0 0">', 'gravity="0 0 0" density="1.2">', True,
+     "option density is not zero"),
+    # leg A-B-C stretched (q1 = 60°, elbow_B = 0), the other leg closing the loop at C
+    ('qpos="1.2718627590245664 -0.8336200437971 1.0836246790264061 1.5385907598224118"',
+     'qpos="1.0471975511965976 0.0 1.4927526529792403 0.8230336921349766"', True,
+     "the reference configuration is at a Type-1 singularity"),
 ])
 def test_a_file_optsing_would_misread_is_refused(tmp_path, old, new, keyframe, message):
     """What the tree's model would leave out (a spring, an armature), a loop that can never
@@ -305,6 +313,29 @@ def test_a_file_optsing_would_misread_is_refused(tmp_path, old, new, keyframe, m
         DescriptorMechanism.from_mjcf(_five_bar_variant(tmp_path, old, new, keyframe), "C",
                                       ["q1", "q2"], ["x", "y"])
     assert message in str(error.value) and "\n" not in str(error.value)
+
+
+def test_platform_coordinates_that_cannot_be_the_robots_are_refused():
+    """(x, z) of the 5R's tool point: z never moves, so the loops and the platform do not
+    determine the joints: one line, not CasADi's rootfinder error."""
+    with pytest.raises(MechanismDeclarationError, match="do not determine the joints"):
+        DescriptorMechanism.from_mjcf(FILES / "five_bar.xml", "C", ["q1", "q2"], ["x", "z"])
+    with pytest.raises(MechanismDeclarationError, match="reference configuration is not finite"):
+        DescriptorMechanism.from_mjcf(FILES / "five_bar.xml", "C", ["q1", "q2"], ["x", "y"],
+                                      reference={"q1": float("nan")})
+
+
+def test_the_workspace_map_of_an_mjcf_robot_is_the_declared_robots(robots):
+    """The flood fill reaches what the declared robot's inverse kinematics reaches, on a grid
+    whose steps differ by 3× between its axes, to a grid point or two at the boundary."""
+    from optsing.singularity import workspace_map
+
+    maps = [workspace_map(robot, [[-0.5, 0.5], [0.15, 0.45]], 60) for robot in robots["five_bar"][:2]]
+    ours, theirs = (int(m.reachable.sum()) for m in maps)
+    assert theirs > 1000 and abs(ours - theirs) <= 4
+    both = maps[0].reachable & maps[1].reachable
+    assert np.array_equal(np.sign(maps[0].det_A[both]), np.sign(maps[1].det_A[both]) * np.sign(
+        maps[0].det_A[both][0] * maps[1].det_A[both][0]))
 
 
 def test_a_partial_reference_is_closed_onto_the_loops():

@@ -45,9 +45,10 @@ from typing import Sequence
 import casadi as ca
 import numpy as np
 
-from ..errors import MechanismDeclarationError, Type1SingularityError, UnreachablePoseError
+from ..errors import MechanismDeclarationError
 from .bodies import Body, as_column
 from .derive import _lagrangian, _wrench, evaluate
+from .descriptor_kinematics import DescriptorKinematics
 
 __all__ = ["DescriptorMechanism", "DescriptorFunctions"]
 
@@ -116,7 +117,7 @@ class DescriptorFunctions:
     closed_form_ik: None = None
 
 
-class DescriptorMechanism:
+class DescriptorMechanism(DescriptorKinematics):
     """A parallel mechanism in descriptor form, derived once with CasADi.
 
     It answers what :class:`optsing.Mechanism` answers, with the same names, so that the
@@ -243,15 +244,21 @@ class DescriptorMechanism:
                                           else 1.0 for c in self.platform_coordinates])
         #: The metric of the null direction ``t_p`` (passive joints' rates): ones.
         self.direction_scale = np.ones(self.k)
-        self._derive(z, phi, fk, list(bodies), gravity, skeleton, potential)
+        if not np.all(np.isfinite(self.reference)):
+            raise MechanismDeclarationError(f"{where}: the reference configuration is not finite")
+        self._derive(z, phi, fk, list(bodies), gravity, skeleton, potential, where)
         self.reference = self._closed(self.reference, tuple(closure_labels), where)
         self._reference_pose = np.asarray(self.functions.platform(self.reference), float).ravel()
         #: The sign of ``det J`` in the reference's working mode: kept along every path.
         self.mode_sign = float(np.sign(self.det_B(self._reference_pose, self.reference)))
+        if self.mode_sign == 0 or self.type1_measure(self._reference_pose, self.reference) \
+                < self.type1_tolerance:
+            raise MechanismDeclarationError(f"{where}: the reference configuration is at a "
+                                            "Type-1 singularity (no working mode to keep)")
 
     # ---------------------------------------------------------------- derivation
 
-    def _derive(self, z, phi, fk, bodies, gravity, skeleton, potential) -> None:
+    def _derive(self, z, phi, fk, bodies, gravity, skeleton, potential, where) -> None:
         N, act, pas = self.n + self.k, self.actuated_index.tolist(), self.passive_index.tolist()
         zd, zdd = ca.SX.sym("zd", N), ca.SX.sym("zdd", N)
         x, xd, xdd = (ca.SX.sym(s, self.m) for s in ("x", "xd", "xdd"))
@@ -268,6 +275,10 @@ class DescriptorMechanism:
         A, B = G[:, pas], -G[:, act]
         psi = ca.vertcat(phi, fk - x)
         J = ca.jacobian(psi, z)
+        if ca.sprank(J) < N:  # (CasADi's rootfinder refuses it, with a traceback)
+            raise MechanismDeclarationError(
+                f"{where}: the platform coordinates and the loops do not determine the joints "
+                "(structurally): the platform or its coordinates cannot be this robot's")
         bias = ca.jtimes(ca.mtimes(J, zd), z, zd)  # d/dt (J ż) at z̈ = 0
         norms = ca.sqrt(ca.sum2(G * G))
         fn = ca.Function
@@ -323,9 +334,10 @@ class DescriptorMechanism:
         norm steps): a reference given in part, or rounded, is made exact."""
         G, closure = self.functions.G, self.functions.closure
         x = np.zeros(self.m)
+        tolerance = 1e-13 * max(1.0, float(np.abs(z).max()))
         for _ in range(50):
             residual = np.asarray(closure(x, z), float).ravel()[:self.k]
-            if np.max(np.abs(residual)) < 1e-13:
+            if np.max(np.abs(residual)) < tolerance:
                 return z
             step = np.linalg.lstsq(np.asarray(G(x, z), float), -residual, rcond=None)[0]
             z = z + step
@@ -423,7 +435,8 @@ class DescriptorMechanism:
         """The smallest singular value of ``J`` with its rows scaled to unit length: 0 at a
         Type-1 pose. A float or shape (N,)."""
         J = evaluate(self.functions.J, x, q, kind="matrix")
-        J = J / np.linalg.norm(J, axis=-1, keepdims=True)
+        norms = np.linalg.norm(J, axis=-1, keepdims=True)
+        J = J / np.where(norms > 0, norms, 1.0)  # (a row that vanishes is a singular row)
         measure = np.linalg.svd(J, compute_uv=False)[..., -1]
         return float(measure) if np.ndim(measure) == 0 else measure
 
@@ -488,121 +501,6 @@ class DescriptorMechanism:
         raise MechanismDeclarationError(
             f"mechanism {self.name!r} is read from MJCF: put the payload in the file, as a body")
 
-    # ---------------------------------------------------------------- inverse kinematics
-
-    def _newton(self, x: np.ndarray, seed: np.ndarray) -> np.ndarray | None:
-        z = np.asarray(self.newton(seed, x), float).ravel()
-        residual = np.abs(np.asarray(self.functions.closure(x, z), float)).max()
-        ok = self.newton.stats()["success"] and residual <= 1e-9 * max(1.0, np.abs(x).max())
-        return z if ok else None
-
-    def inverse_kinematics(self, x, seed=None) -> np.ndarray:
-        """All the joints at platform pose ``x``, shape (n+k,): Newton's method from
-        ``seed``, or by default continued along the straight line from the reference
-        configuration's pose (so that the working mode is the reference's).
-
-        Raises
-        ------
-        UnreachablePoseError
-            Newton's method does not close the loops at ``x``.
-        Type1SingularityError
-            The solution is on the Type-1 locus.
-        """
-        x = np.asarray(x, float).ravel()
-        if x.size != self.m or not np.all(np.isfinite(x)):
-            raise UnreachablePoseError(f"a pose of {self.name!r} has {self.m} finite coordinates, "
-                                       f"got {_fmt(x)}")
-        if seed is not None:
-            z = self._newton(x, np.asarray(seed, float).ravel())
-        else:
-            z = self.reference
-            for r in np.linspace(0.0, 1.0, 17)[1:]:
-                z = self._newton(self._reference_pose + r * (x - self._reference_pose), z)
-                if z is None:
-                    break
-        if z is None:
-            raise UnreachablePoseError(
-                f"pose {_fmt(x)} of {self.name!r} is out of reach from the reference configuration")
-        if np.sign(self.det_B(x, z)) != self.mode_sign:  # Newton found another working mode
-            raise UnreachablePoseError(
-                f"pose {_fmt(x)} of {self.name!r} is out of reach in the reference "
-                "configuration's working mode")
-        measure = self.type1_measure(x, z)
-        if measure < self.type1_tolerance:
-            raise Type1SingularityError(f"pose {_fmt(x)} of {self.name!r} is at a Type-1 "
-                                        f"singularity (Type-1 measure {measure:.1e})")
-        return z
-
-    def joint_path(self, xs, what: str = "path") -> np.ndarray:
-        """The joints along an ordered sequence of poses, Newton's method continued from
-        the previous one. Shape (N, n+k).
-
-        Raises
-        ------
-        UnreachablePoseError
-            The first pose is out of reach.
-        Type1SingularityError
-            ``det J`` changes sign between two poses, or Newton's method loses the loops
-            after the first pose (a leg at the end of its reach).
-        """
-        xs = np.atleast_2d(np.asarray(xs, float))
-        zs = np.empty((xs.shape[0], self.n + self.k))
-        zs[0] = self.inverse_kinematics(xs[0])
-        for i in range(1, xs.shape[0]):
-            z = self._newton(xs[i], zs[i - 1])
-            if z is None:
-                raise Type1SingularityError(
-                    f"the {what} of {self.name!r} leaves the reachable set between "
-                    f"{_fmt(xs[i - 1])} and {_fmt(xs[i])}: a Type-1 singularity")
-            zs[i] = z
-        det_J = np.atleast_1d(self.det_B(xs, zs))
-        flips = np.nonzero(np.sign(det_J[1:]) != np.sign(det_J[:-1]))[0]
-        if flips.size:
-            i = int(flips[0])
-            raise Type1SingularityError(
-                f"the {what} of {self.name!r} crosses a Type-1 singularity (det J = 0) between "
-                f"{_fmt(xs[i])} and {_fmt(xs[i + 1])}")
-        return zs
-
-    def reachable(self, xs) -> tuple[np.ndarray, np.ndarray]:
-        """Inverse kinematics of many poses, without raising (workspace maps): ``(z, ok)``,
-        NaN rows where out of reach. Shapes (N, n+k), (N,).
-
-        A flood fill: from the pose nearest the reference configuration's, each pose is
-        solved by Newton's method from a solved neighbour (within 1.5 of the smallest
-        spacing), so that what is reached is the reference's working mode, connected, on
-        the same side of the Type-1 locus (the sign of ``det J``).
-        """
-        from scipy.spatial import cKDTree
-
-        xs = np.atleast_2d(np.asarray(xs, float))
-        N = xs.shape[0]
-        zs, ok = np.full((N, self.n + self.k), np.nan), np.zeros(N, bool)
-        scaled = xs * self.coordinate_scale
-        tree = cKDTree(scaled)
-        spacing = tree.query(scaled, k=2)[0][:, 1] if N > 1 else np.ones(1)
-        radius = 1.5 * float(np.min(spacing[spacing > 0])) if np.any(spacing > 0) else 0.0
-        sign = self.mode_sign
-        first = int(tree.query(self._reference_pose * self.coordinate_scale)[1])
-        try:
-            zs[first] = self.inverse_kinematics(xs[first])
-        except (UnreachablePoseError, Type1SingularityError):
-            return zs, ok
-        ok[first], tried = True, np.zeros(N, bool)
-        queue, tried[first] = [first], True
-        while queue:
-            i = queue.pop()
-            for j in tree.query_ball_point(scaled[i], radius):
-                if tried[j]:
-                    continue
-                z = self._newton(xs[j], zs[i])
-                if z is None or np.sign(self.det_B(xs[j], z)) != sign \
-                        or self.type1_measure(xs[j], z) < self.type1_tolerance:
-                    continue  # (another neighbour may reach it yet)
-                tried[j], ok[j], zs[j] = True, True, z
-                queue.append(j)
-        return zs, ok
-
     # ---------------------------------------------------------------- along a trajectory
 
     def inverse_dynamics_along(self, trajectory, t):
@@ -623,6 +521,3 @@ class DescriptorMechanism:
             det_B=np.atleast_1d(self.det_B(x, z)), passive=self.passive_joint_values(x, z),
             configuration=z)
 
-
-def _fmt(x) -> str:
-    return "(" + ", ".join(f"{v:.6g}" for v in np.ravel(x)) + ")"

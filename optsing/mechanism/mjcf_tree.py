@@ -241,6 +241,7 @@ def read_mjcf(source: str | Path, where: str = "mjcf") -> MjcfTree:
         reference += [float(v) for v in values]
     if len(set(names)) != len(names):
         raise MechanismDeclarationError(f"{where}: two joints share a name")
+    _no_other_forces(mujoco, model, where)
     z = ca.SX.sym("z", len(names))
 
     frames: dict[int, tuple[ca.SX, ca.SX]] = {0: (ca.SX.zeros(3), ca.SX.eye(3))}
@@ -390,6 +391,29 @@ def mjcf_mechanism(source: str | Path, platform: str, actuated: Sequence[str],
     mechanism.mjcf, mechanism.mjcf_missing = _description(Path(source), tree, platform, actuated,
                                                           coordinates)
     return mechanism
+
+
+def _no_other_forces(mujoco, model, where: str) -> None:
+    """Refuse the forces beyond the bodies and gravity that the file may carry: tendons'
+    springs, dampers and friction, gravity compensation, a fluid (density, viscosity,
+    wind)."""
+    obj = mujoco.mjtObj
+    for t in range(model.ntendon):
+        for name in ("stiffness", "damping", "frictionloss"):
+            value = np.max(np.abs(np.atleast_1d(getattr(model, f"tendon_{name}")[t])))
+            if value:
+                raise MechanismDeclarationError(
+                    f"{where}: tendon {_name(mujoco, model, obj.mjOBJ_TENDON, t, str(t))!r} has "
+                    f"{name} {float(value):g}, which optsing's model of the tree leaves out")
+    for b in range(model.nbody):
+        if model.body_gravcomp[b]:
+            raise MechanismDeclarationError(
+                f"{where}: body {_name(mujoco, model, obj.mjOBJ_BODY, b, str(b))!r} has gravcomp "
+                f"{float(model.body_gravcomp[b]):g}, which optsing's model leaves out")
+    for name in ("density", "viscosity", "wind"):
+        if np.any(np.asarray(getattr(model.opt, name)) != 0):
+            raise MechanismDeclarationError(
+                f"{where}: option {name} is not zero: optsing's model has no fluid forces")
 
 
 def _plain(mujoco, model, j: int, joint: str, where: str) -> None:

@@ -266,8 +266,12 @@ class FreePathOcp:
                     return []
                 return [ca.horzcat(*[Z[:, j] for j in columns for _ in range(repeat)])]
 
-            if Z is not None:
-                nlp.constrain(self.mechanism.functions.closure.map(N + 1)(X, Z), 0, 0, f"loops{p}")
+            if Z is not None:  # (a later phase's first node is the last one's: its joints too)
+                first = 0 if p == 0 else 1
+                nlp.constrain(self.mechanism.functions.closure.map(N + 1 - first)(
+                    X[:, first:], Z[:, first:]), 0, 0, f"loops{p}")
+                if p < P - 1:
+                    nlp.constrain(nlp.get(f"joints{p + 1}")[:, 0] - Z[:, N], 0, 0, f"joints_stitch{p}")
             span = range(idx.start, idx.stop)
             # (rows, whether det A's sign is bounded there): the nodes off the locus, the
             # marked intervals' interior points, the crossing node ending the phase.

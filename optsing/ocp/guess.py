@@ -70,8 +70,12 @@ def multipliers(mechanism: Mechanism, trajectory: Trajectory, t) -> np.ndarray:
     its states at the times ``t``, shape (K,)). Shape (K, m) (a descriptor mechanism's:
     (K, k))."""
     t = np.atleast_1d(np.asarray(t, dtype=float))
-    return multipliers_at(mechanism, *(np.atleast_2d(trajectory(t, k)).reshape(t.size, mechanism.m)
-                                       for k in range(3)))
+    order = np.argsort(t, kind="stable")  # in time order: the joints are continued along them
+    lam = multipliers_at(mechanism, *(np.atleast_2d(trajectory(t[order], k)).reshape(t.size, mechanism.m)
+                                      for k in range(3)))
+    out = np.empty_like(lam)
+    out[order] = lam
+    return out
 
 
 def multipliers_at(mechanism: Mechanism, x, xd, xdd) -> np.ndarray:

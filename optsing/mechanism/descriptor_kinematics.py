@@ -114,7 +114,7 @@ class DescriptorKinematics:
 
         A flood fill: from the pose nearest the reference configuration's (or the nearest
         that can be solved), each pose is solved by Newton's method from a solved
-        neighbour — within 1.5 grid steps, each coordinate measured in its own step — so
+        neighbour — one grid step away along an axis, each coordinate in its own step — so
         that what is reached is the reference's working mode, connected, on its side of
         the Type-1 locus.
         """
@@ -141,7 +141,7 @@ class DescriptorKinematics:
             break
         while queue:
             i = queue.pop()
-            for j in tree.query_ball_point(scaled[i], 1.5):
+            for j in tree.query_ball_point(scaled[i], 1.05):  # (the neighbours along each axis)
                 if tried[j]:
                     continue
                 z = self._newton(xs[j], zs[i])

@@ -503,3 +503,24 @@ def test_every_shipped_robot_in_descriptor_form_is_itself(name):
         expected = declared.torque(x, dx, ddx + dx, declared.inverse_kinematics(x))
         got = mechanism.torque(x, dx, ddx + dx, mechanism.inverse_kinematics(x))
         assert np.allclose(got, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
+
+
+def test_the_built_in_engine_integrates_an_mjcf_robot_as_the_declared_one(robots):
+    """The built-in engine on the 5R read from MJCF (its DAE in all the joints, the loops as
+    the constraint) through the locus, the paper's method fed forward: it ends in the
+    planned mode, as close to the plan as the declared robot's run (0.04 µm, integration
+    error), with the loops closed to 1e-11; and a quintic clipped at the limit fails alike."""
+    from optsing import rest_to_rest_quintic
+    from optsing.simulate import Controller, simulate
+
+    mechanism, declared, path = robots["five_bar"]
+    law = paper_method_law(declared, path, 2.0, 1.0, 1.0).law
+    for plan, controller in (
+            (PathTrajectory(path, law), Controller()),
+            (PathTrajectory(path, rest_to_rest_quintic(2.0)), Controller(torque_limit=(0.3435,) * 2))):
+        ours, theirs = (simulate(robot, plan, controller=controller, tolerance=1e-3)
+                        for robot in (mechanism, declared))
+        assert ours.final_mode_planned == theirs.final_mode_planned
+        assert ours.success == theirs.success
+        assert ours.max_deviation == pytest.approx(theirs.max_deviation, rel=0.2, abs=1e-8)
+        assert ours.drift < 1e-11 and ours.configurations.shape[1] == 4

@@ -1,7 +1,8 @@
 """Forward simulation through Type-2 singularities: the check the paper made with ADAMS.
 
 The mechanism is integrated in its descriptor coordinates ``z = (x, q)`` with the
-closure as a constraint (DESIGN.md §5):
+closure as a constraint (DESIGN.md §5) — a mechanism read from MJCF in all its joints
+``z = (q, p)`` with its loops ``φ(z)`` as the constraint, the torques on the actuated rows:
 
 .. math::
 
@@ -41,8 +42,7 @@ import casadi as ca
 import numpy as np
 
 from ..compiled import compiled
-from ..errors import InputError
-from ..mechanism import Mechanism
+from ..mechanism import DescriptorMechanism, Mechanism
 from ..trajectory import Trajectory
 from .common import (Controller, Perturbation, SimulationCase, SimulationFailure, SimulationResult,
                      drive_reference, finish)
@@ -68,6 +68,9 @@ class _Plant:
         m, n = mechanism.m, mechanism.n
         F = mechanism.functions
         S = ca.SX
+        if isinstance(mechanism, DescriptorMechanism):  # every joint a coordinate
+            self._descriptor(mechanism, baumgarte, compile)
+            return
         z, zd, zdd = S.sym("z", m + n), S.sym("zd", m + n), S.sym("zdd", m + n)
         # Per period: τ_ff + noise, and the reference's q, q̇, q̈ and time at its start.
         u = S.sym("u", 4 * n + 1)
@@ -75,14 +78,7 @@ class _Plant:
         p = S.sym("p", 3 * n)  # kp, kd, τ_max
         t = S.sym("t")
         x, q, xd, qd = z[:m], z[m:], zd[:m], zd[m:]
-        kp, kd, limit = p[:n], p[n : 2 * n], p[2 * n :]
-        # The reference moves within the period (2nd order from its start), so that the
-        # PD acts on the tracking error, not on the time since the last sample.
-        elapsed = t - u[4 * n]
-        q_ref = u[n : 2 * n] + u[2 * n : 3 * n] * elapsed + 0.5 * u[3 * n : 4 * n] * elapsed**2
-        qd_ref = u[2 * n : 3 * n] + u[3 * n : 4 * n] * elapsed
-        tau = u[:n] + kp * (q_ref - q) + kd * (qd_ref - qd)
-        tau = ca.fmin(limit, ca.fmax(-limit, tau))
+        tau = _drive_law(u, p, t, q, qd, n)
         # W = M z̈ + h, linear in z̈ and in θ: M and h from the wrench with θ as an input.
         W = ca.vertcat(*F.inertial_wrench(x, xd, zdd[:m], q, qd, zdd[m:], theta))
         M = ca.jacobian(W, zdd)
@@ -90,13 +86,39 @@ class _Plant:
         G = F.constraint_jacobian(x, q)
         f = F.closure(x, q)
         c = F.closure_bias(x, xd, q, qd)
-        a = b = baumgarte
         # The index-1 system solved for (z̈, λ): a KKT matrix that stays regular on the
         # Type-2 locus (G keeps full rank there).
-        kkt = ca.blockcat([[M, -G.T], [G, S.zeros(m, m)]])
-        rhs = ca.vertcat(ca.vertcat(S.zeros(m), tau) - h,
-                         -c - 2 * a * ca.mtimes(G, zd) - b**2 * f)
-        ode = ca.vertcat(zd, ca.solve(kkt, rhs)[: m + n])
+        self._finish(mechanism, M, G, h, c, f, ca.vertcat(S.zeros(m), tau), z, zd, t, p, theta,
+                     u, baumgarte, compile)
+
+    def _descriptor(self, mechanism: DescriptorMechanism, baumgarte: float, compile: bool):
+        """The same DAE for a mechanism in descriptor form: ``z`` all its joints, the
+        constraint its loops ``φ(z)``, the torques on the actuated rows."""
+        F, S = mechanism.functions, ca.SX
+        n, k, N = mechanism.n, mechanism.k, mechanism.n + mechanism.k
+        act, pas = mechanism.actuated_index.tolist(), mechanism.passive_index.tolist()
+        z, zd, zdd = S.sym("z", N), S.sym("zd", N), S.sym("zdd", N)
+        u, p, t = S.sym("u", 4 * n + 1), S.sym("p", 3 * n), S.sym("t")
+        theta = S.sym("theta", len(mechanism.inertial_parameters))
+        tau = _drive_law(u, p, t, z[act], zd[act], n)
+        none = S.zeros(mechanism.m)  # (the platform coordinates are outputs here)
+        W_p, W_b = F.inertial_wrench(none, none, none, z, zd, zdd, theta)
+        W, force = S.zeros(N), S.zeros(N)
+        W[pas], W[act], force[act] = W_p, W_b, tau
+        M = ca.jacobian(W, zdd)
+        G = F.G(none, z)
+        self._finish(mechanism, M, G, ca.substitute(W, zdd, S.zeros(N)),
+                     ca.jtimes(ca.mtimes(G, zd), z, zd), F.closure(none, z)[:k], force, z, zd, t,
+                     p, theta, u, baumgarte, compile)
+
+    def _finish(self, mechanism, M, G, h, c, f, force, z, zd, t, p, theta, u, baumgarte, compile):
+        """The index-1 system ``(z̈, λ)`` with Baumgarte's terms, as the integrator's DAE."""
+        S, rows, a = ca.SX, G.size1(), baumgarte
+        # The index-1 system solved for (z̈, λ): a KKT matrix that stays regular on the
+        # Type-2 locus (G keeps full rank there).
+        kkt = ca.blockcat([[M, -G.T], [G, S.zeros(rows, rows)]])
+        rhs = ca.vertcat(force - h, -c - 2 * a * ca.mtimes(G, zd) - a**2 * f)
+        ode = ca.vertcat(zd, ca.solve(kkt, rhs)[: z.numel()])
         none = S(0, 1)
         dae = ca.Function("plant_ode", [t, ca.vertcat(z, zd), none, ca.vertcat(p, theta), u],
                           [ode] + [none] * (len(ca.dyn_out()) - 1), ca.dyn_in(), ca.dyn_out())
@@ -105,6 +127,18 @@ class _Plant:
             dae, self.compilation = compiled(dae, derivatives=False, finite_differences=True)
         self.dae = dae
         self.theta = np.array(list(mechanism.inertial_parameters.values()), dtype=float)
+
+    def states(self, mechanism, out: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """The integrated states as ``(x, q, ẋ, q̇)`` rows, and a descriptor plant's
+        configurations (None otherwise)."""
+        if not isinstance(mechanism, DescriptorMechanism):
+            return out, None
+        N, act = mechanism.n + mechanism.k, mechanism.actuated_index
+        z, zd = out[:, :N], out[:, N:]
+        x = np.atleast_2d(mechanism.platform(z))
+        J = np.asarray(mechanism.functions.J.map(len(z))(x.T, z.T), float)  # (N, N·K) blocks
+        xd = np.einsum("kij,kj->ki", J.reshape(N, len(z), N).transpose(1, 0, 2), zd)[:, mechanism.k:]
+        return np.hstack([x, z[:, act], xd, zd[:, act]]), z
 
     @classmethod
     def of(cls, mechanism: Mechanism, baumgarte: float, compile: bool) -> "_Plant":
@@ -126,6 +160,18 @@ class _Plant:
 
 #: Each mechanism's plant (a mechanism is immutable: its Functions are fixed at derivation).
 _PLANTS: "weakref.WeakKeyDictionary[Mechanism, dict]" = weakref.WeakKeyDictionary()
+
+
+def _drive_law(u, p, t, q, qd, n: int):
+    """The torque the drives apply: feed-forward plus PD on the reference moving within
+    the period (2nd order from its start, so that the PD acts on the tracking error, not
+    on the time since the last sample), saturated."""
+    kp, kd, limit = p[:n], p[n : 2 * n], p[2 * n :]
+    elapsed = t - u[4 * n]
+    q_ref = u[n : 2 * n] + u[2 * n : 3 * n] * elapsed + 0.5 * u[3 * n : 4 * n] * elapsed**2
+    qd_ref = u[2 * n : 3 * n] + u[3 * n : 4 * n] * elapsed
+    tau = u[:n] + kp * (q_ref - q) + kd * (qd_ref - qd)
+    return ca.fmin(limit, ca.fmax(-limit, tau))
 
 
 def simulate(
@@ -199,6 +245,12 @@ def _run(case: SimulationCase, baumgarte: float, integrator_tolerance: float,
                           reference.qdd[:-1], t[:-1, None]]).T  # (4n + 1, steps)
     parameters = np.concatenate([reference.kp, reference.kd, reference.limit])
     state = reference.state
+    if isinstance(plant, DescriptorMechanism):  # its state: all the joints and their rates
+        m, n = plant.m, plant.n
+        x0, xd0 = state[:m], state[m + n:2 * m + n]
+        seed = None if reference.configurations is None else reference.configurations[0]
+        z0 = plant.inverse_kinematics(x0, seed)
+        state = np.concatenate([z0, plant.joint_velocity(x0, xd0, z0)])
     # The torque jumps at period boundaries; should CVODES fail there (or the Adams
     # method on a stiff plant), retry with BDF, then looser (what was used is reported).
     # (BDF's rungs as before Adams became the default: down to 1e-6 whatever is asked.)
@@ -219,12 +271,13 @@ def _run(case: SimulationCase, baumgarte: float, integrator_tolerance: float,
             f"the integrator failed down to tolerance {used_tolerance:g} (a torque jump it "
             f"cannot step over, or a Type-1 singularity of the plant): {failure}"
         )
-    states = np.vstack([state, np.asarray(out["xf"], dtype=float).T])
+    states, configurations = dae.states(plant, np.vstack([state, np.asarray(out["xf"], dtype=float).T]))
     m, n = plant.m, plant.n  # state rows: x, q, ẋ, q̇; the torque at each period's start
     applied = reference.torque(np.arange(steps), t[:-1], states[:-1, m:m + n],
                                states[:-1, 2 * m + n:])
     result = finish(case, reference, states, applied, start, DescriptorEngine.name,
-                    integrator_tolerance=used_tolerance, integrator_method=method)
+                    configurations=configurations, integrator_tolerance=used_tolerance,
+                    integrator_method=method)
     logger.info("simulated %.3g s in %d steps: max deviation %.3g", t[-1] - t[0], steps,
                 result.max_deviation)
     return result
@@ -250,11 +303,6 @@ class DescriptorEngine:
     name: ClassVar[str] = "descriptor"
 
     def run(self, case: SimulationCase) -> SimulationResult:
-        for role, mechanism in (("plant", case.plant), ("model", case.model)):
-            if mechanism is not None and mechanism.tree is not None:
-                raise InputError(f"engine descriptor: the {role} {mechanism.name!r} is read from "
-                                 "MJCF, whose joints this engine does not integrate: replay it "
-                                 "with engine: mujoco")
         return _run(case, self.baumgarte, self.integrator_tolerance, self.compile)
 
 

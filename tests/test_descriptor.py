@@ -524,3 +524,20 @@ def test_the_built_in_engine_integrates_an_mjcf_robot_as_the_declared_one(robots
         assert ours.success == theirs.success
         assert ours.max_deviation == pytest.approx(theirs.max_deviation, rel=0.2, abs=1e-8)
         assert ours.drift < 1e-11 and ours.configurations.shape[1] == 4
+
+
+def test_a_plan_of_another_model_starts_the_plant_from_its_own_joints(robots):
+    """The plan's model another mechanism (the declared 5R written in descriptor form: the
+    same size of joint vector, another order; or the declared 5R itself): the plant starts
+    from its own inverse kinematics, not from the model's joints, runs as with itself as
+    the model, and its final mode is judged in its own form."""
+    from optsing.simulate import simulate
+
+    mechanism, declared, path = robots["five_bar"]
+    model = DescriptorMechanism.of_mechanism(declared, path(0.0))
+    plan = PathTrajectory(path, paper_method_law(declared, path, 2.0, 1.0, 1.0).law)
+    alone = simulate(mechanism, plan)
+    for other in (model, declared):  # (the declared robot itself: the (x, q) form's det A)
+        ours = simulate(mechanism, plan, model=other)
+        assert ours.final_mode_planned  # judged on the plant's det A, whatever the model's form
+        assert ours.max_deviation == pytest.approx(alone.max_deviation, rel=0.05, abs=1e-9)

@@ -12,7 +12,7 @@ from typing import Protocol
 import numpy as np
 
 from ..errors import InputError, OptsingError
-from ..mechanism import Mechanism
+from ..mechanism import DescriptorMechanism, Mechanism
 from ..trajectory import Trajectory
 
 __all__ = ["Controller", "Perturbation", "SimulationResult", "SimulationFailure",
@@ -341,7 +341,11 @@ def finish(case: "SimulationCase", reference: DriveReference, states: np.ndarray
         kinetic = 0.5 * np.einsum("ni,nij,nj->n", zd, np.asarray(plant.mass_matrix(x, q)), zd)
         energy_error = float(np.max(np.abs(E - E[0])) / max(kinetic.max(), 1e-300))
     planned = reference.q if reference.configurations is None else reference.configurations
-    planned_sign = np.sign(model.det_A(reference.x[-1], planned[-1]))
+    if model is plant or not (isinstance(plant, DescriptorMechanism)
+                              or isinstance(model, DescriptorMechanism)):
+        planned_sign = np.sign(model.det_A(reference.x[-1], planned[-1]))
+    else:  # det A's sign is its form's: the planned end judged on the plant's own joints
+        planned_sign = np.sign(plant.det_A(reference.x[-1], plant.joint_path(reference.x)[-1]))
     final_mode = bool(planned_sign == np.sign(plant.det_A(x[-1], joints[-1])))
     tolerance = case.tolerance
     success = None if tolerance is None else bool(final_mode and deviation.max() <= tolerance)

@@ -2,7 +2,8 @@
 
 The mechanism is integrated in its descriptor coordinates ``z = (x, q)`` with the
 closure as a constraint (DESIGN.md §5) — a mechanism read from MJCF in all its joints
-``z = (q, p)`` with its loops ``φ(z)`` as the constraint, the torques on the actuated rows:
+``z`` (the file's order), with its loops ``φ(z)`` as the constraint (``G = ∂φ/∂z``), the
+torques on the actuated rows; here ``a = b``:
 
 .. math::
 
@@ -248,7 +249,8 @@ def _run(case: SimulationCase, baumgarte: float, integrator_tolerance: float,
     if isinstance(plant, DescriptorMechanism):  # its state: all the joints and their rates
         m, n = plant.m, plant.n
         x0, xd0 = state[:m], state[m + n:2 * m + n]
-        seed = None if reference.configurations is None else reference.configurations[0]
+        same = case.model is None or case.model is plant  # (another model's joints are its own)
+        seed = reference.configurations[0] if same and reference.configurations is not None else None
         z0 = plant.inverse_kinematics(x0, seed)
         state = np.concatenate([z0, plant.joint_velocity(x0, xd0, z0)])
     # The torque jumps at period boundaries; should CVODES fail there (or the Adams

@@ -541,3 +541,17 @@ def test_a_plan_of_another_model_starts_the_plant_from_its_own_joints(robots):
         ours = simulate(mechanism, plan, model=other)
         assert ours.final_mode_planned  # judged on the plant's det A, whatever the model's form
         assert ours.max_deviation == pytest.approx(alone.max_deviation, rel=0.05, abs=1e-9)
+
+
+def test_a_passive_run_of_an_mjcf_robot_keeps_its_energy(robots):
+    """No torque from t = 0.5 s of the paper's method, through the locus, in both engines:
+    the energy of the tree (its joints' rates from the platform's) stays within 1e-6 of the
+    largest kinetic energy, the same check as the declared robot's passive runs."""
+    from optsing.simulate import ENGINES, SimulationCase
+
+    mechanism, declared, path = robots["five_bar"]
+    plan = PathTrajectory(path, paper_method_law(declared, path, 2.0, 1.0, 1.0).law)
+    for engine in ("descriptor", "mujoco"):
+        result = ENGINES[engine]().run(SimulationCase(plan, mechanism, passive=True,
+                                                      start_time=0.5, duration=0.5))
+        assert result.energy_error is not None and result.energy_error < 1e-6, engine

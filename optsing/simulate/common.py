@@ -325,8 +325,8 @@ def finish(case: "SimulationCase", reference: DriveReference, states: np.ndarray
            **engine_fields) -> SimulationResult:
     """The result of a run: the states ``(x, q, ẋ, q̇)`` at ``reference.t`` (shape
     (K, 2(m+n))) against the plan — deviation, drift, energy (passive), final mode. A
-    descriptor plant's run gives its ``configurations`` (K, n+k) too: the drift and the
-    final mode are judged on them (no energy check)."""
+    descriptor plant's run gives its ``configurations`` (K, n+k) too: the drift, the
+    energy and the final mode are judged on them."""
     plant, model = case.plant, case.model or case.plant
     m, n = plant.m, plant.n
     x, q = states[:, :m], states[:, m : m + n]
@@ -339,6 +339,11 @@ def finish(case: "SimulationCase", reference: DriveReference, states: np.ndarray
         E = np.atleast_1d(plant.energy(x, xd, q, qd))
         zd = np.hstack([xd, qd])
         kinetic = 0.5 * np.einsum("ni,nij,nj->n", zd, np.asarray(plant.mass_matrix(x, q)), zd)
+        energy_error = float(np.max(np.abs(E - E[0])) / max(kinetic.max(), 1e-300))
+    elif case.passive:  # all the joints' rates from the platform's, T = E − E(ż = 0)
+        zd = np.atleast_2d(plant.joint_velocity(x, xd, configurations))
+        E = np.atleast_1d(plant.energy(x, xd, configurations, zd))
+        kinetic = E - np.atleast_1d(plant.energy(x, xd, configurations, np.zeros_like(zd)))
         energy_error = float(np.max(np.abs(E - E[0])) / max(kinetic.max(), 1e-300))
     planned = reference.q if reference.configurations is None else reference.configurations
     if model is plant or not (isinstance(plant, DescriptorMechanism)

@@ -465,7 +465,8 @@ def test_a_free_path_without_a_closed_form_is_the_declared_robots(robots):
     guess = PathTrajectory(line, rest_to_rest_quintic(2.0))
     ours, theirs = (FreePathOcp(robot, line.start, line.goal, torque_limit=0.3435, nodes=40)
                     for robot in (mechanism, declared))
-    assert (ours.kinematics, theirs.kinematics) == ("implicit (Newton)", "closed form")
+    assert (ours.mechanism.kinematics, theirs.mechanism.kinematics) == ("implicit (Newton)",
+                                                                         "closed form")
     a, b = ours.solve(guess), theirs.solve(guess)
     assert a.success and b.success
     assert a.duration == pytest.approx(b.duration, rel=1e-9)

@@ -270,9 +270,6 @@ def _ocp_summary(outcome: Refinement, problem) -> dict[str, Any]:
         summary["condition_form"] = problem.condition_form.value
     if problem is not None:
         summary["compilation"] = [record.to_dict() for record in problem.compilation]
-        #: How the joints follow the platform in the problem: a closed form, or an
-        #: implicit function (Newton's method on the loops inside the NLP).
-        summary["kinematics"] = problem.kinematics
     return summary
 
 

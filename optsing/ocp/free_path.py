@@ -48,7 +48,7 @@ class FreePathOcp:
     mechanism : Mechanism or DescriptorMechanism
         Without a closed-form inverse kinematics the joints of every node are decision
         variables held on the loops, and the node functions solve them by Newton's
-        method from there (:attr:`kinematics`); not with ``robust``.
+        method from there (:attr:`Mechanism.kinematics`); not with ``robust``.
     start, goal : sequence of float
         Poses, shape (m,).
     limits : DriveLimits, optional
@@ -99,8 +99,6 @@ class FreePathOcp:
         #: on the loops started from them: an implicit function of ``x``, exact whatever
         #: the variables' values (their derivatives do not enter).
         self.implicit = mechanism.functions.closed_form_ik is None
-        #: How the joints follow the platform.
-        self.kinematics = "implicit (Newton)" if self.implicit else "closed form"
         if self.implicit and robust is not None:
             raise InputError("a robust free path needs a closed-form inverse kinematics; "
                              f"{mechanism.name!r} declares none")

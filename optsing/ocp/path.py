@@ -210,8 +210,6 @@ class PathOcp:
         and on PAMINSA each pass took 0.16 s for 0.2 % fewer nodes."""
         mech = self.mechanism
         path_model = PathModel(mech, self.path)
-        #: How the joints follow the path (:attr:`PathModel.kinematics`).
-        self.kinematics = path_model.kinematics
         s, sd, sdd, theta = path_model.s, path_model.sd, path_model.sdd, path_model.theta
         #: The inertial parameters' values, passed to every node Function.
         self._theta = ca.DM(path_model.theta_values)

@@ -323,9 +323,8 @@ class PathModel:
         F = mechanism.functions
         if not hasattr(path, "symbolic"):
             raise InputError("the path needs a symbolic(s) method (a CasADi expression of s)")
-        #: How the joints follow the path: a closed form, or Newton's method inside the
-        #: model (an implicit function: MX expressions).
-        self.kinematics = "closed form" if F.closed_form_ik is not None else "implicit (Newton)"
+        # Without a closed form the joints are Newton's method inside the model (an implicit
+        # function: MX expressions; :attr:`Mechanism.kinematics` says which).
         kind = ca.SX if F.closed_form_ik is not None else ca.MX
         s, sd, sdd = (kind.sym(name) for name in ("s", "sd", "sdd"))
         x = kind(ca.vertcat(path.symbolic(s)))

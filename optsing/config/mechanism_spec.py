@@ -18,6 +18,7 @@ from pydantic import Field, model_validator
 
 from ..errors import ConfigError, InputError
 from ..mechanism import DescriptorMechanism, Mechanism, Payload
+from ..mechanism.mjcf_tree import PLATFORM_READINGS
 from .fields import Number, _Spec
 
 __all__ = ["MECHANISM_ENTRY_POINT_GROUP", "registered_mechanisms", "mechanism_cache",
@@ -96,7 +97,7 @@ class MechanismSpec(_Spec):
     mjcf: str | None = None
     platform: str | None = None
     actuated: list[str] | None = None
-    coordinates: list[Literal["x", "y", "z", "roll", "pitch", "yaw"]] | None = None
+    coordinates: list[Literal[PLATFORM_READINGS]] | None = None
     reference: dict[str, Number] | None = None
     characteristic_length: Annotated[Number, Field(gt=0.0)] | None = None
 

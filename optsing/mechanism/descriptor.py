@@ -250,9 +250,9 @@ class DescriptorMechanism(DescriptorKinematics):
         self.reference = self._closed(self.reference, tuple(closure_labels), where)
         self._reference_pose = np.asarray(self.functions.platform(self.reference), float).ravel()
         #: The sign of ``det J`` in the reference's working mode: kept along every path.
-        self.mode_sign = float(np.sign(self.det_B(self._reference_pose, self.reference)))
-        if self.mode_sign == 0 or self.type1_measure(self._reference_pose, self.reference) \
-                < self.type1_tolerance:
+        det, measure = self._type1(self._reference_pose, self.reference)
+        self.mode_sign = float(np.sign(det))
+        if self.mode_sign == 0 or measure < self.type1_tolerance:
             raise MechanismDeclarationError(f"{where}: the reference configuration is at a "
                                             "Type-1 singularity (no working mode to keep)")
 
@@ -428,17 +428,21 @@ class DescriptorMechanism(DescriptorKinematics):
 
     def det_B(self, x, q):
         """``det J``: zero on the Type-1 locus (the (x, q) form's ``det B``). A float or (N,)."""
-        det = np.linalg.det(evaluate(self.functions.J, x, q, kind="matrix"))
-        return float(det) if np.ndim(det) == 0 else det
+        return self._type1(x, q)[0]
 
     def type1_measure(self, x, q):
         """The smallest singular value of ``J`` with its rows scaled to unit length: 0 at a
         Type-1 pose. A float or shape (N,)."""
+        return self._type1(x, q)[1]
+
+    def _type1(self, x, q):
+        """``(det J, Type-1 measure)`` from one evaluation of ``J``."""
         J = evaluate(self.functions.J, x, q, kind="matrix")
+        det = np.linalg.det(J)
         norms = np.linalg.norm(J, axis=-1, keepdims=True)
         J = J / np.where(norms > 0, norms, 1.0)  # (a row that vanishes is a singular row)
         measure = np.linalg.svd(J, compute_uv=False)[..., -1]
-        return float(measure) if np.ndim(measure) == 0 else measure
+        return (float(det), float(measure)) if np.ndim(det) == 0 else (det, measure)
 
     def in_working_mode(self, x, q):
         """True: the working mode is the reference configuration's, kept by continuation."""

@@ -25,7 +25,8 @@ class DescriptorKinematics:
 
     The host class provides ``name``, ``m``, ``n``, ``k``, ``newton``, ``functions``,
     ``reference``, ``_reference_pose``, ``mode_sign``, ``coordinate_scale``,
-    ``type1_tolerance`` and the wrappers ``det_B`` and ``type1_measure``.
+    ``type1_tolerance``, the wrapper ``det_B`` and ``_type1`` (``det J`` and the Type-1
+    measure from one evaluation of ``J``).
     """
 
     def _newton(self, x: np.ndarray, seed: np.ndarray) -> np.ndarray | None:
@@ -36,8 +37,8 @@ class DescriptorKinematics:
 
     def _in_mode(self, x, z) -> bool:
         """On the reference's side of the Type-1 locus, and away from it."""
-        return (np.sign(self.det_B(x, z)) == self.mode_sign
-                and self.type1_measure(x, z) >= self.type1_tolerance)
+        det, measure = self._type1(x, z)
+        return np.sign(det) == self.mode_sign and measure >= self.type1_tolerance
 
     def inverse_kinematics(self, x, seed=None) -> np.ndarray:
         """All the joints at platform pose ``x``, shape (n+k,): Newton's method from
@@ -67,11 +68,11 @@ class DescriptorKinematics:
         if z is None:
             raise UnreachablePoseError(
                 f"pose {_fmt(x)} of {self.name!r} is out of reach from the reference configuration")
-        if np.sign(self.det_B(x, z)) != self.mode_sign:  # Newton found another working mode
+        det, measure = self._type1(x, z)
+        if np.sign(det) != self.mode_sign:  # Newton found another working mode
             raise UnreachablePoseError(
                 f"pose {_fmt(x)} of {self.name!r} is out of reach in the reference "
                 "configuration's working mode")
-        measure = self.type1_measure(x, z)
         if measure < self.type1_tolerance:
             raise Type1SingularityError(f"pose {_fmt(x)} of {self.name!r} is at a Type-1 "
                                         f"singularity (Type-1 measure {measure:.1e})")

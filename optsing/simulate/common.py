@@ -244,6 +244,9 @@ class DriveReference:
     configurations : ndarray or None
         The plan's configurations at ``t`` where the model's methods take more than ``q``
         (all the joints of a descriptor mechanism); None otherwise.
+    start_configuration : ndarray or None
+        The plant's initial configuration and its rate, ``(z, ż)``, where its methods take
+        more than ``q``; None otherwise. Shape (2(n+k),).
     """
 
     t: np.ndarray
@@ -258,6 +261,7 @@ class DriveReference:
     limit: np.ndarray
     state: np.ndarray
     configurations: np.ndarray | None = None
+    start_configuration: np.ndarray | None = None
 
     def torque(self, k, t, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """The torque applied at time ``t`` in period ``k`` with the joints at ``(q, q̇)``:
@@ -302,9 +306,11 @@ def drive_reference(case: "SimulationCase") -> DriveReference:
     x0 = np.asarray(trajectory(t0), dtype=float)
     if perturbation.initial_pose_error is not None:
         x0 = x0 + np.asarray(perturbation.initial_pose_error, dtype=float)
-    config0 = plant.inverse_kinematics(x0)
+    planned = config_plan is not q_plan and model is plant  # (another model's joints are its own)
+    config0 = plant.inverse_kinematics(x0, config_plan[0] if planned else None)
     xd0 = np.asarray(trajectory(t0, 1), dtype=float)
-    q0, qd0 = plant.actuated_joints(config0), plant.actuated_joints(plant.joint_velocity(x0, xd0, config0))
+    config_d0 = plant.joint_velocity(x0, xd0, config0)
+    q0, qd0 = plant.actuated_joints(config0), plant.actuated_joints(config_d0)
     limit = np.full(n, 1e12) if controller.torque_limit is None else np.broadcast_to(
         np.asarray(controller.torque_limit, float), (n,)).copy()
     kp, kd = (np.zeros(n), np.zeros(n)) if controller.kp is None else (
@@ -317,7 +323,8 @@ def drive_reference(case: "SimulationCase") -> DriveReference:
         kp, kd, limit = np.zeros(n), np.zeros(n), np.zeros(n)
     return DriveReference(t, x_plan, q_plan, qd_plan, qdd_plan, tau_plan, feedforward, kp, kd,
                           limit, np.concatenate([x0, q0, xd0, qd0]),
-                          None if config_plan is q_plan else config_plan)
+                          None if config_plan is q_plan else config_plan,
+                          None if config0 is q0 else np.concatenate([config0, config_d0]))
 
 
 def finish(case: "SimulationCase", reference: DriveReference, states: np.ndarray,

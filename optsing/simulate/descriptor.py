@@ -245,14 +245,8 @@ def _run(case: SimulationCase, baumgarte: float, integrator_tolerance: float,
     controls = np.hstack([reference.feedforward, reference.q[:-1], reference.qd[:-1],
                           reference.qdd[:-1], t[:-1, None]]).T  # (4n + 1, steps)
     parameters = np.concatenate([reference.kp, reference.kd, reference.limit])
-    state = reference.state
-    if isinstance(plant, DescriptorMechanism):  # its state: all the joints and their rates
-        m, n = plant.m, plant.n
-        x0, xd0 = state[:m], state[m + n:2 * m + n]
-        same = case.model is None or case.model is plant  # (another model's joints are its own)
-        seed = reference.configurations[0] if same and reference.configurations is not None else None
-        z0 = plant.inverse_kinematics(x0, seed)
-        state = np.concatenate([z0, plant.joint_velocity(x0, xd0, z0)])
+    # A descriptor plant's state: all its joints and their rates.
+    state = reference.state if reference.start_configuration is None else reference.start_configuration
     # The torque jumps at period boundaries; should CVODES fail there (or the Adams
     # method on a stiff plant), retry with BDF, then looser (what was used is reported).
     # (BDF's rungs as before Adams became the default: down to 1e-6 whatever is asked.)

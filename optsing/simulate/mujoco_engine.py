@@ -192,18 +192,21 @@ class MjcfModel:
                 platform.append((self._rate_map(data, kind, index) @ rotation)[axis])
         return np.vstack([efc_J[rows], *platform])
 
-    def start(self, data, mechanism: Mechanism, state: np.ndarray) -> float:
+    def start(self, data, mechanism: Mechanism, state: np.ndarray, configuration=None) -> float:
         """Put ``data`` at optsing's state ``(x, q, ẋ, q̇)``; return the closure gap.
 
-        The actuated joints take ``q``; MJCF joints named as the mechanism's passive joints
-        start at their values; the other coordinates are solved so that every loop closes
-        with the platform at ``x`` (Gauss–Newton), and the velocities likewise.
+        The actuated joints take ``q``; a mechanism read from this MJCF starts at its
+        ``configuration`` (all its joints; by default solved at ``x``), another one's joints
+        named as its passive joints at their values; the other coordinates are solved so
+        that every loop closes with the platform at ``x`` (Gauss–Newton), and the
+        velocities likewise.
         """
         m, n = mechanism.m, mechanism.n
         x, q, xd, qd = state[:m], state[m:m + n], state[m + n:2 * m + n], state[2 * m + n:]
         qpos = self.model.qpos0.copy()
         if mechanism.tree is not None:  # read from this MJCF: every joint known at x
-            qpos = mechanism.tree.qpos(mechanism.inverse_kinematics(x))
+            qpos = mechanism.tree.qpos(mechanism.inverse_kinematics(x) if configuration is None
+                                       else configuration)
         elif mechanism.passive_joint_names:
             passive = np.ravel(mechanism.passive_joint_values(x, q))
             for name, value in zip(mechanism.passive_joint_names, passive):
@@ -284,7 +287,9 @@ class MujocoEngine:
         model.opt.timestep = period / substeps
         model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
         data.time = float(t[0])
-        gap = mjcf.start(data, plant, reference.state)
+        start = reference.start_configuration
+        gap = mjcf.start(data, plant, reference.state,
+                         None if start is None else start[:start.size // 2])
         m = plant.m
         angles = mjcf.angular
         states = [reference.state]

@@ -371,9 +371,9 @@ def save_animation(mechanism: Mechanism, run: SimulationResult, path: str | Path
     ax.plot(run.x_planned[:, 0], run.x_planned[:, 1], "k--", lw=1.0)
     index = np.linspace(0, run.t.size - 1, frames).astype(int)
     lines = [ax.plot([], [], "-o", color="tab:blue", lw=2, ms=4, animated=True)[0]
-             for _ in mechanism.skeleton(run.x[0], run.joints[0])]
+             for _ in mechanism.skeleton(run.x[0], run.configurations[0])]
     trace, = ax.plot([], [], color="tab:orange", lw=1.2, animated=True)
-    points = np.vstack([np.vstack(mechanism.skeleton(run.x[k], run.joints[k])) for k in index[::6]])
+    points = np.vstack([np.vstack(mechanism.skeleton(run.x[k], run.configurations[k])) for k in index[::6]])
     ax.set_xlim(points[:, 0].min() - 0.05, points[:, 0].max() + 0.05)
     ax.set_ylim(points[:, 1].min() - 0.05, points[:, 1].max() + 0.05)
     ax.set_aspect("equal")
@@ -386,7 +386,7 @@ def save_animation(mechanism: Mechanism, run: SimulationResult, path: str | Path
     with progress.task(f"animation {Path(path).name}", total=frames, unit="frame") as task:
         for k in index:
             canvas.restore_region(background)
-            for line, polyline in zip(lines, mechanism.skeleton(run.x[k], run.joints[k])):
+            for line, polyline in zip(lines, mechanism.skeleton(run.x[k], run.configurations[k])):
                 line.set_data(polyline[:, 0], polyline[:, 1])
             trace.set_data(run.x[: k + 1, 0], run.x[: k + 1, 1])
             title.set_text(f"t = {run.t[k]:.2f} s")

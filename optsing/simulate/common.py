@@ -111,9 +111,10 @@ class SimulationResult:
     closure_gap : float or None
         An engine's own measure of how open its loop closures are (MuJoCo: the largest
         violation of its equality constraints, m); None where the closure is exact.
-    configurations : ndarray or None
+    configuration : ndarray or None
         All the joints at ``t`` for a plant read from MJCF (what its methods and its
-        drawing take), shape (K, n + k); None otherwise (they take ``q``).
+        drawing take), shape (K, n + k); None otherwise (they take ``q``), as
+        :class:`~optsing.mechanism.MotionSamples`.
     """
 
     t: np.ndarray
@@ -135,12 +136,13 @@ class SimulationResult:
     wall_time: float = field(default=0.0)
     engine: str = ""
     closure_gap: float | None = None
-    configurations: np.ndarray | None = None
+    configuration: np.ndarray | None = None
 
     @property
-    def joints(self) -> np.ndarray:
-        """What the plant's methods take for ``q`` at each sample."""
-        return self.q if self.configurations is None else self.configurations
+    def configurations(self) -> np.ndarray:
+        """What the plant's methods take for ``q`` at each sample: ``configuration``, or
+        else ``q``."""
+        return self.q if self.configuration is None else self.configuration
 
     def metrics(self) -> dict:
         return {
@@ -366,5 +368,5 @@ def finish(case: "SimulationCase", reference: DriveReference, states: np.ndarray
         tau_planned=reference.tau_planned, max_deviation=float(deviation.max()),
         final_deviation=float(deviation[-1]), drift=drift, energy_error=energy_error,
         final_mode_planned=final_mode, success=success, wall_time=time.perf_counter() - started,
-        engine=engine, configurations=configurations, **engine_fields,
+        engine=engine, configuration=configurations, **engine_fields,
     )

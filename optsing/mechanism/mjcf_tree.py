@@ -210,8 +210,10 @@ def read_mjcf(source: str | Path, where: str = "mjcf") -> MjcfTree:
     Raises
     ------
     MechanismDeclarationError
-        One line naming the element: a file MuJoCo refuses, an equality other than
-        ``connect``, a body whose inertia MuJoCo made up, a joint kind with no chart.
+        One line naming the element: a file MuJoCo refuses, two joints of one name, an
+        equality other than ``connect``, a loop that can never close, a force the tree's
+        model leaves out (a joint's spring, damping, armature or friction loss; a tendon's;
+        gravity compensation; a fluid).
     """
     mujoco, model = _model(source, where)
     obj = mujoco.mjtObj
@@ -222,7 +224,7 @@ def read_mjcf(source: str | Path, where: str = "mjcf") -> MjcfTree:
     qpos0 = np.array(model.qpos0, float)
     start = np.array(model.key_qpos[0] if model.nkey else model.qpos0, float)
 
-    names, joint_of, reference, coordinate, joint_table = [], [], [], {}, []
+    names, joint_of, reference, joint_table = [], [], [], []
     for j in range(model.njnt):
         joint = _name(mujoco, model, obj.mjOBJ_JOINT, j, f"joint{j}")
         kind, adr = kinds[int(model.jnt_type[j])], int(model.jnt_qposadr[j])
@@ -234,7 +236,6 @@ def read_mjcf(source: str | Path, where: str = "mjcf") -> MjcfTree:
         else:
             parts, values = ("",), [start[adr]]
         _plain(mujoco, model, j, joint, where)
-        coordinate[joint] = len(names)
         joint_table.append((kind, adr, len(names)))
         names += [f"{joint}.{part}" if part else joint for part in parts]
         joint_of += [joint] * len(parts)
@@ -247,14 +248,11 @@ def read_mjcf(source: str | Path, where: str = "mjcf") -> MjcfTree:
     frames: dict[int, tuple[ca.SX, ca.SX]] = {0: (ca.SX.zeros(3), ca.SX.eye(3))}
     for b in range(1, model.nbody):
         P, R = frames[int(model.body_parentid[b])]
-        first, count = int(model.body_jntadr[b]), int(model.body_jntnum[b])
-        joints = range(first, first + count) if count > 0 else range(0)
+        first = int(model.body_jntadr[b])
         position = P + ca.mtimes(R, ca.DM(model.body_pos[b]))
         rotation = ca.mtimes(R, ca.DM(_quaternion_matrix(model.body_quat[b])))
-        for j in joints:
-            joint = _name(mujoco, model, obj.mjOBJ_JOINT, j, f"joint{j}")
-            kind, k = kinds[int(model.jnt_type[j])], coordinate[joint]
-            adr = int(model.jnt_qposadr[j])
+        for j in range(first, first + int(model.body_jntnum[b])):  # (none: jntadr is -1)
+            kind, adr, k = joint_table[j]
             if kind == "free":
                 position, rotation = z[k:k + 3], rpy_rotation(z[k + 3:k + 6])
                 continue

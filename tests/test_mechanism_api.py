@@ -166,3 +166,35 @@ def test_the_inertial_parameters_are_read_only(five_bar_rigid):
     with pytest.raises(TypeError):
         five_bar_rigid.inertial_parameters["AB.mass"] = 3.0
     assert five_bar_rigid.inertial_parameters["AB.mass"] == pytest.approx(2.81)
+
+
+def test_evaluate_through_numpy_buffers_gives_casadis_own_call():
+    """``evaluate`` moves values through numpy's memory (a mapped Function's buffer), not
+    through DM: against CasADi's own call, on a sparse matrix output, a vector output, a
+    shared (1-D) input beside a batch, one point and a batch of one row."""
+    from optsing.mechanism.derive import evaluate
+
+    x, p = ca.SX.sym("x", 3), ca.SX.sym("p", 2)
+    sparse = ca.SX(3, 2)
+    sparse[0, 0], sparse[2, 1], sparse[1, 0] = x[0] * p[1], ca.sin(x[2]), x[1] ** 2 + p[0]
+    f = ca.Function("f", [x, p], [sparse, ca.vertcat(x[0] * x[1], ca.cos(p[0]) * x[2])])
+    assert not f.sparsity_out(0).is_dense()
+    rng = np.random.default_rng(3)
+    xs, ps = rng.normal(size=(7, 3)), rng.normal(size=(7, 2))
+    matrices, vectors = evaluate(f, xs, ps, kind="matrix", all_outputs=True)
+    for k in range(7):
+        M, v = f(xs[k], ps[k])
+        np.testing.assert_array_equal(matrices[k], M.full())
+        np.testing.assert_array_equal(vectors[k], v.full())  # every output as a matrix
+    shared = evaluate(f, xs, ps[2], kind="vector", all_outputs=True)[1]
+    np.testing.assert_array_equal(shared, np.array([f(x_, ps[2])[1].full()[:, 0] for x_ in xs]))
+    one = evaluate(f, xs[4], ps[4], kind="matrix")
+    assert one.shape == (3, 2)
+    np.testing.assert_array_equal(one, f(xs[4], ps[4])[0].full())
+    row = evaluate(f, xs[:1], ps[:1], kind="vector", all_outputs=True)[1]
+    assert row.shape == (1, 2)
+    np.testing.assert_array_equal(row[0], f(xs[0], ps[0])[1].full()[:, 0])
+    scalar = ca.Function("g", [x], [x[0] * x[2]])
+    assert evaluate(scalar, xs[1], kind="scalar") == float(scalar(xs[1]))
+    np.testing.assert_array_equal(evaluate(scalar, xs, kind="scalar"),
+                                  [float(scalar(x_)) for x_ in xs])

@@ -12,6 +12,8 @@ returns a :class:`MechanismFunctions` of named :class:`casadi.Function`;
 
 from __future__ import annotations
 
+import threading
+from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Callable, Sequence
@@ -432,19 +434,85 @@ def evaluate(function: ca.Function, *args, kind: str = "vector", all_outputs: bo
 
     ``kind`` says what every output is: ``"scalar"`` (a float, or shape (N,)),
     ``"vector"`` (shape (k,) or (N, k)) or ``"matrix"`` (shape (r, c) or (N, r, c)).
+    A 1-D input beside 2-D ones is the same for every row. The values go to and from
+    CasADi through numpy's memory (:func:`_batch`), not through ``DM``.
     """
-    arrays = [np.asarray(a, dtype=float) for a in args]
+    arrays = [np.ascontiguousarray(a, dtype=float) for a in args]
     batch = [a.shape[0] for a in arrays if a.ndim == 2]
     N = max(batch) if batch else None
-    columns = [a.T if a.ndim == 2 else a.reshape(-1, 1) for a in arrays]
-    raw = function.call(columns)
+    shared = tuple(k for k, a in enumerate(arrays) if a.ndim < 2 or (a.shape[0] == 1 and N > 1))
+    raw = _batch(function, N or 1, shared if N is not None else ())(arrays)
     shaped = []
     for k, value in enumerate(raw):
         rows, cols = function.size_out(k)
-        value = np.asarray(value, dtype=float).reshape(rows, N or 1, cols).transpose(1, 0, 2)
+        value = value.reshape(N or 1, cols, rows).transpose(0, 2, 1)
         if kind == "scalar":
             value = value.reshape(-1)
         elif kind == "vector":
             value = value.reshape(value.shape[0], -1)
         shaped.append(value if N is not None else (float(value[0]) if kind == "scalar" else value[0]))
     return shaped if all_outputs else shaped[0]
+
+
+#: Per thread (a buffer is one call's memory): ``(function, n, shared) -> _Batch``, the
+#: most recently used last.
+_BATCHES = threading.local()
+#: How many mapped Functions each thread keeps.
+_BATCHES_KEPT = 64
+
+
+def _batch(function: ca.Function, n: int, shared: tuple[int, ...]) -> "_Batch":
+    """``function`` mapped over ``n`` columns (the ``shared`` inputs not repeated), with its
+    buffer: made once per thread for each such triple, then reused."""
+    cache = getattr(_BATCHES, "entries", None)
+    if cache is None:
+        cache = _BATCHES.entries = OrderedDict()
+    key = (id(function), n, shared)
+    entry = cache.get(key)
+    if entry is None or entry.function is not function:  # an id reused by another Function
+        entry = cache[key] = _Batch(function, n, shared)
+        while len(cache) > _BATCHES_KEPT:
+            cache.popitem(last=False)
+    cache.move_to_end(key)
+    return entry
+
+
+class _Batch:
+    """One Function mapped over ``n`` columns, called on numpy arrays through a CasADi
+    ``FunctionBuffer``: rows of a C-ordered ``(n, k)`` array are the columns CasADi reads,
+    and each output is written straight into a numpy array (its nonzeros, scattered into a
+    dense one when the output is sparse)."""
+
+    def __init__(self, function: ca.Function, n: int, shared: tuple[int, ...]):
+        self.function, self.n, self.shared = function, n, shared
+        mapped = function if n == 1 else function.map(f"{function.name()}_batch", "serial", n,
+                                                      list(shared), [])
+        self.buffer, self.run = mapped.buffer()
+        self.sizes = [function.numel_out(k) for k in range(function.n_out())]
+        self.nonzeros = [None if function.sparsity_out(k).is_dense()
+                         else np.asarray(function.sparsity_out(k).find(), dtype=np.intp)
+                         for k in range(function.n_out())]
+        self.inputs = [function.nnz_in(k) for k in range(function.n_in())]
+        if any(not function.sparsity_in(k).is_dense() for k in range(function.n_in())):
+            raise ValueError(f"{function.name()}: sparse inputs are not supported")
+
+    def __call__(self, arrays: Sequence[np.ndarray]) -> list[np.ndarray]:
+        for k, a in enumerate(arrays):
+            expected = self.inputs[k] * (1 if k in self.shared else self.n)
+            if a.size != expected:
+                raise ValueError(f"{self.function.name()}: input {k} has {a.size} values, "
+                                 f"expected {expected}")
+            self.buffer.set_arg(k, memoryview(a.reshape(-1)))
+        outputs = []
+        for k, size in enumerate(self.sizes):
+            nnz = size if self.nonzeros[k] is None else self.nonzeros[k].size
+            out = np.empty(self.n * nnz)
+            self.buffer.set_res(k, memoryview(out))
+            outputs.append(out)
+        self.run()
+        for k, rows in enumerate(self.nonzeros):
+            if rows is not None:
+                dense = np.zeros((self.n, self.sizes[k]))
+                dense[:, rows] = outputs[k].reshape(self.n, -1)
+                outputs[k] = dense
+        return outputs

@@ -171,7 +171,8 @@ def test_the_inertial_parameters_are_read_only(five_bar_rigid):
 def test_evaluate_through_numpy_buffers_gives_casadis_own_call():
     """``evaluate`` moves values through numpy's memory (a mapped Function's buffer), not
     through DM: against CasADi's own call, on a sparse matrix output, a vector output, a
-    shared (1-D) input beside a batch, one point and a batch of one row."""
+    shared (1-D) input beside a batch, one point, a batch of one row and a batch of
+    several chunks."""
     from optsing.mechanism.derive import evaluate
 
     x, p = ca.SX.sym("x", 3), ca.SX.sym("p", 2)
@@ -198,3 +199,7 @@ def test_evaluate_through_numpy_buffers_gives_casadis_own_call():
     assert evaluate(scalar, xs[1], kind="scalar") == float(scalar(xs[1]))
     np.testing.assert_array_equal(evaluate(scalar, xs, kind="scalar"),
                                   [float(scalar(x_)) for x_ in xs])
+    many = rng.normal(size=(9001, 3))  # 4096 rows at a time, the last chunk padded
+    np.testing.assert_array_equal(evaluate(f, many, ps[0], kind="matrix"),
+                                  np.stack(np.split(f.map(9001, [False, True], [False, False])(
+                                      many.T, ps[0])[0].full(), 9001, axis=1)))

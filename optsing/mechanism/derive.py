@@ -441,7 +441,7 @@ def evaluate(function: ca.Function, *args, kind: str = "vector", all_outputs: bo
     batch = [a.shape[0] for a in arrays if a.ndim == 2]
     N = max(batch) if batch else None
     shared = tuple(k for k, a in enumerate(arrays) if a.ndim < 2 or (a.shape[0] == 1 and N > 1))
-    raw = _batch(function, N or 1, shared if N is not None else ())(arrays)
+    raw = _batch(function, _chunk(N or 1), shared if N is not None else ())(arrays, N or 1)
     shaped = []
     for k, value in enumerate(raw):
         rows, cols = function.size_out(k)
@@ -454,23 +454,32 @@ def evaluate(function: ca.Function, *args, kind: str = "vector", all_outputs: bo
     return shaped if all_outputs else shaped[0]
 
 
-#: Per thread (a buffer is one call's memory): ``(function, n, shared) -> _Batch``, the
-#: most recently used last.
+#: Per thread (a buffer is one call's memory): ``(function, chunk, shared) -> _Batch``,
+#: the most recently used last.
 _BATCHES = threading.local()
 #: How many mapped Functions each thread keeps.
 _BATCHES_KEPT = 64
+#: The largest mapped width: a map's construction costs about 0.3 µs per column, so a
+#: batch of 62 500 poses goes through one 4096-wide map 16 times, not a map of its own.
+_CHUNK = 4096
 
 
-def _batch(function: ca.Function, n: int, shared: tuple[int, ...]) -> "_Batch":
-    """``function`` mapped over ``n`` columns (the ``shared`` inputs not repeated), with its
-    buffer: made once per thread for each such triple, then reused."""
+def _chunk(n: int) -> int:
+    """The mapped width for ``n`` rows: the next power of two, at most :data:`_CHUNK`
+    (a few widths serve every batch size)."""
+    return min(_CHUNK, 1 << max(n - 1, 0).bit_length())
+
+
+def _batch(function: ca.Function, width: int, shared: tuple[int, ...]) -> "_Batch":
+    """``function`` mapped over ``width`` columns (the ``shared`` inputs not repeated), with
+    its buffer: made once per thread for each such triple, then reused."""
     cache = getattr(_BATCHES, "entries", None)
     if cache is None:
         cache = _BATCHES.entries = OrderedDict()
-    key = (id(function), n, shared)
+    key = (id(function), width, shared)
     entry = cache.get(key)
     if entry is None or entry.function is not function:  # an id reused by another Function
-        entry = cache[key] = _Batch(function, n, shared)
+        entry = cache[key] = _Batch(function, width, shared)
         while len(cache) > _BATCHES_KEPT:
             cache.popitem(last=False)
     cache.move_to_end(key)
@@ -478,15 +487,16 @@ def _batch(function: ca.Function, n: int, shared: tuple[int, ...]) -> "_Batch":
 
 
 class _Batch:
-    """One Function mapped over ``n`` columns, called on numpy arrays through a CasADi
+    """One Function mapped over ``width`` columns, called on numpy arrays through a CasADi
     ``FunctionBuffer``: rows of a C-ordered ``(n, k)`` array are the columns CasADi reads,
-    and each output is written straight into a numpy array (its nonzeros, scattered into a
-    dense one when the output is sparse)."""
+    ``width`` rows at a time (the last chunk padded with the last row), and each output is
+    written straight into a numpy array (its nonzeros, scattered into a dense one when the
+    output is sparse)."""
 
-    def __init__(self, function: ca.Function, n: int, shared: tuple[int, ...]):
-        self.function, self.n, self.shared = function, n, shared
-        mapped = function if n == 1 else function.map(f"{function.name()}_batch", "serial", n,
-                                                      list(shared), [])
+    def __init__(self, function: ca.Function, width: int, shared: tuple[int, ...]):
+        self.function, self.width, self.shared = function, width, shared
+        mapped = function if width == 1 else function.map(
+            f"{function.name()}_batch", "serial", width, list(shared), [])
         self.buffer, self.run = mapped.buffer()
         self.sizes = [function.numel_out(k) for k in range(function.n_out())]
         self.nonzeros = [None if function.sparsity_out(k).is_dense()
@@ -496,23 +506,38 @@ class _Batch:
         if any(not function.sparsity_in(k).is_dense() for k in range(function.n_in())):
             raise ValueError(f"{function.name()}: sparse inputs are not supported")
 
-    def __call__(self, arrays: Sequence[np.ndarray]) -> list[np.ndarray]:
+    def __call__(self, arrays: Sequence[np.ndarray], n: int) -> list[np.ndarray]:
+        chunks = -(-n // self.width)
+        padded = chunks * self.width
+        inputs = []
         for k, a in enumerate(arrays):
-            expected = self.inputs[k] * (1 if k in self.shared else self.n)
-            if a.size != expected:
+            values = a.reshape(-1)
+            if k not in self.shared:
+                if a.size != self.inputs[k] * n:
+                    raise ValueError(f"{self.function.name()}: input {k} has {a.size} values, "
+                                     f"expected {self.inputs[k] * n}")
+                if padded > n:
+                    values = np.concatenate([values, np.tile(values[-self.inputs[k]:], padded - n)])
+            elif a.size != self.inputs[k]:
                 raise ValueError(f"{self.function.name()}: input {k} has {a.size} values, "
-                                 f"expected {expected}")
-            self.buffer.set_arg(k, memoryview(a.reshape(-1)))
-        outputs = []
-        for k, size in enumerate(self.sizes):
-            nnz = size if self.nonzeros[k] is None else self.nonzeros[k].size
-            out = np.empty(self.n * nnz)
-            self.buffer.set_res(k, memoryview(out))
-            outputs.append(out)
-        self.run()
+                                 f"expected {self.inputs[k]}")
+            inputs.append(values)
+        nnz = [size if rows is None else rows.size for size, rows in zip(self.sizes, self.nonzeros)]
+        outputs = [np.empty(padded * count) for count in nnz]
+        for c in range(chunks):
+            for k, values in enumerate(inputs):
+                step = 0 if k in self.shared else self.inputs[k] * self.width
+                self.buffer.set_arg(k, memoryview(values[c * step:(c + 1) * step or None]))
+            for k, out in enumerate(outputs):
+                step = nnz[k] * self.width
+                self.buffer.set_res(k, memoryview(out[c * step:(c + 1) * step]))
+            self.run()
+        result = []
         for k, rows in enumerate(self.nonzeros):
+            out = outputs[k][: n * nnz[k]]
             if rows is not None:
-                dense = np.zeros((self.n, self.sizes[k]))
-                dense[:, rows] = outputs[k].reshape(self.n, -1)
-                outputs[k] = dense
-        return outputs
+                dense = np.zeros((n, self.sizes[k]))
+                dense[:, rows] = out.reshape(n, -1)
+                out = dense
+            result.append(out)
+        return result

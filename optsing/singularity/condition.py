@@ -360,7 +360,7 @@ class PathModel:
         self.coefficients = ca.Function("path_coefficients", [s, self.theta], outputs,
                                         ["s", "theta"], names)
         self._m, self._n = self.A.size1(), mechanism.n
-        self._mapped: dict[int, ca.Function] = {}
+        self._mapped: dict[tuple[int, int], ca.Function] = {}  # by Function (its id) and size
         self._A = ca.Function("A_of_s", [s], [ca.vec(self.A), x])
         #: What :mod:`optsing.compiled` did with the evaluated Functions (empty if not asked).
         self.compilation: list[CompileRecord] = []
@@ -372,15 +372,50 @@ class PathModel:
         self._E = None if mechanism.rates_are_twist else F.rate_to_twist
         self._scale = mechanism.direction_scale
 
+    def _call(self, function: ca.Function, s: np.ndarray, *inputs: np.ndarray) -> list[np.ndarray]:
+        """``function`` mapped over the points ``s`` (shape (K,)): per output, shape (K, rows).
+
+        Through CasADi's :class:`~casadi.FunctionBuffer` on numpy arrays (no conversion to
+        and from DM: that was a third of an evaluation on 400 points); the values are the
+        call's. The other inputs are the same at every point.
+        """
+        K = s.size
+        if (id(function), K) not in self._mapped:
+            self._mapped[id(function), K] = function.map(K)
+        mapped = self._mapped[id(function), K]
+        buffer, evaluate = mapped.buffer()  # its own work vectors: a call per buffer
+        args = [np.ascontiguousarray(s, dtype=float)]
+        args += [np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float).ravel(), (K, np.size(v))))
+                 for v in inputs]
+        for i, arg in enumerate(args):
+            buffer.set_arg(i, memoryview(arg))
+        nonzeros = [np.empty((K, function.nnz_out(i))) for i in range(function.n_out())]
+        for i, values in enumerate(nonzeros):
+            if values.size:
+                buffer.set_res(i, memoryview(values))
+        evaluate()
+        if buffer.ret() != 0:
+            raise RuntimeError(f"{function.name()}: evaluation failed (return code {buffer.ret()})")
+        out = []
+        for i, values in enumerate(nonzeros):
+            # Laid out as a DM converted to numpy and transposed was, (rows, K) in C order
+            # seen as (K, rows): numpy's reductions over the rows (einsum's) then add in the
+            # same order, and the results are the same to the last bit.
+            sparsity = function.sparsity_out(i)
+            if sparsity.is_dense():
+                out.append(values.T.copy().T)
+            else:  # the structural zeros back in (column-major positions of the nonzeros)
+                dense = np.zeros((sparsity.numel(), K))
+                dense[sparsity.find()] = values.T
+                out.append(dense.T)
+        return out
+
     def evaluate(self, s) -> dict[str, np.ndarray]:
         """The coefficients on a grid ``s`` (shape (K,)): arrays with a leading axis K."""
         s = np.atleast_1d(np.asarray(s, dtype=float))
-        if s.size not in self._mapped:
-            self._mapped[s.size] = self._evaluated.map(s.size)
-        raw = self._mapped[s.size].call([s.reshape(1, -1), self.theta_values])
+        raw = self._call(self._evaluated, s, self.theta_values)
         out = {}
         for name, value in zip(self.coefficients.name_out(), raw):
-            value = np.asarray(value, dtype=float).T
             if name == "A":
                 value = value.reshape(-1, self._m, self._m).transpose(0, 2, 1)
             elif name == "B":
@@ -392,11 +427,11 @@ class PathModel:
         """``A_t = A E⁻¹`` along the path, for :func:`~optsing.singularity.find_crossings`.
         Shape (K, m, m)."""
         s = np.atleast_1d(np.asarray(s, dtype=float))
-        A_vec, x = self._A.call([s.reshape(1, -1)])
-        A = np.asarray(A_vec, dtype=float).T.reshape(-1, self._m, self._m).transpose(0, 2, 1)
+        A_vec, x = self._call(self._A, s)
+        A = A_vec.reshape(-1, self._m, self._m).transpose(0, 2, 1)
         if self._E is None:
             return A
-        E = np.stack([np.asarray(self._E(xk), dtype=float) for xk in np.asarray(x, float).T])
+        E = np.stack([np.asarray(self._E(xk), dtype=float) for xk in x])
         return np.linalg.solve(E.transpose(0, 2, 1), A.transpose(0, 2, 1)).transpose(0, 2, 1)
 
     def condition(self, s: float, t_s=None) -> "PathCondition":

@@ -469,4 +469,6 @@ def _constant_acceleration_law(s: np.ndarray, sd: np.ndarray) -> PiecewisePolyno
     u = (sd[1:] ** 2 - sd[:-1] ** 2) / (2 * ds)
     breaks = np.concatenate([[0.0], np.cumsum(dt)])
     coefficients = np.column_stack([s[:-1], sd[:-1], u / 2])
-    return PiecewisePolynomialLaw(tuple(breaks), tuple(map(tuple, coefficients)), "retimed")
+    # The arrays as they are (the law makes its tuples once): a tuple of each numpy row
+    # first was 0.4 ms of a re-timing on 400 points.
+    return PiecewisePolynomialLaw(breaks, coefficients, "retimed")

@@ -334,8 +334,11 @@ class PathModel:
             config = implicit_joints(mechanism, path, s, x)
         dx, dconfig = ca.jacobian(x, s), ca.jacobian(config, s)
         ddx, ddconfig = ca.jacobian(dx, s), ca.jacobian(dconfig, s)
-        xd, xdd = dx * sd, ddx * sd**2 + dx * sdd
-        config_d, config_dd = dconfig * sd, ddconfig * sd**2 + dconfig * sdd
+
+        def motion(sd, sdd):  # (ẋ, ẍ, and the joints') along the path at (ṡ, s̈)
+            return dx * sd, ddx * sd**2 + dx * sdd, dconfig * sd, ddconfig * sd**2 + dconfig * sdd
+
+        xd, xdd, config_d, config_dd = motion(sd, sdd)
         q, dq, ddq, qd, qdd = (mechanism.actuated_joints(v) for v in
                                (config, dconfig, ddconfig, config_d, config_dd))
         self.s, self.sd, self.sdd = s, sd, sdd
@@ -346,13 +349,14 @@ class PathModel:
         self.W_p, self.W_b = F.inertial_wrench(x, xd, xdd, config, config_d, config_dd, self.theta)
         self.A, self.B = F.A(x, config), F.B(x, config)
 
-        def at(expr, sd_value, sdd_value):
-            return ca.substitute([expr], [sd, sdd], [kind(sd_value), kind(sdd_value)])[0]
-
-        outputs = []
-        for W in (self.W_p, self.W_b):
-            c = at(W, 0, 0)
-            outputs += [at(W, 0, 1) - c, at(W, 1, 0) - c, c]
+        # The wrenches at (ṡ, s̈) = (0, 0), (0, 1), (1, 0) built on the same kinematics
+        # (substituting into W_p, W_b instead copied all of it: 1065 instructions per
+        # point for the 5R against 729; the same values).
+        (c_p, c_b), (p01, b01), (p10, b10) = (
+            F.inertial_wrench(x, xd0, xdd0, config, config_d0, config_dd0, self.theta)
+            for xd0, xdd0, config_d0, config_dd0 in
+            (motion(kind(a), kind(b)) for a, b in ((0, 0), (0, 1), (1, 0))))
+        outputs = [p01 - c_p, p10 - c_p, c_p, b01 - c_b, b10 - c_b, c_b]
         outputs += [ca.vec(self.A), ca.vec(self.B), x, q, dq, ddq]
         names = ["a_p", "b_p", "c_p", "a_b", "b_b", "c_b", "A", "B", "x", "q", "dq", "ddq"]
         # No ca.cse per output: it copies what the outputs share (PAMINSA: 52 768 SX

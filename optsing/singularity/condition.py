@@ -364,7 +364,7 @@ class PathModel:
         self.coefficients = ca.Function("path_coefficients", [s, self.theta], outputs,
                                         ["s", "theta"], names)
         self._m, self._n = self.A.size1(), mechanism.n
-        self._mapped: dict[tuple[int, int], ca.Function] = {}  # by Function (its id) and size
+        self._mapped: dict[tuple[int, int], tuple] = {}  # by Function (its id) and size
         self._A = ca.Function("A_of_s", [s], [ca.vec(self.A), x])
         #: What :mod:`optsing.compiled` did with the evaluated Functions (empty if not asked).
         self.compilation: list[CompileRecord] = []
@@ -385,15 +385,18 @@ class PathModel:
         """
         K = s.size
         if (id(function), K) not in self._mapped:
-            self._mapped[id(function), K] = function.map(K)
-        mapped = self._mapped[id(function), K]
+            # Per output: its nonzeros per point, and where they go (None: dense).
+            layout = [(function.nnz_out(i), None if sp.is_dense() else (sp.numel(), sp.find()))
+                      for i, sp in enumerate(function.sparsity_out(i) for i in range(function.n_out()))]
+            self._mapped[id(function), K] = function.map(K), layout
+        mapped, layout = self._mapped[id(function), K]
         buffer, evaluate = mapped.buffer()  # its own work vectors: a call per buffer
         args = [np.ascontiguousarray(s, dtype=float)]
-        args += [np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float).ravel(), (K, np.size(v))))
-                 for v in inputs]
+        args += [np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float).ravel(),
+                                                      (K, np.size(v)))) for v in inputs]
         for i, arg in enumerate(args):
             buffer.set_arg(i, memoryview(arg))
-        nonzeros = [np.empty((K, function.nnz_out(i))) for i in range(function.n_out())]
+        nonzeros = [np.empty((K, nnz)) for nnz, _ in layout]
         for i, values in enumerate(nonzeros):
             if values.size:
                 buffer.set_res(i, memoryview(values))
@@ -401,16 +404,16 @@ class PathModel:
         if buffer.ret() != 0:
             raise RuntimeError(f"{function.name()}: evaluation failed (return code {buffer.ret()})")
         out = []
-        for i, values in enumerate(nonzeros):
+        for values, (_, sparse) in zip(nonzeros, layout):
             # Laid out as a DM converted to numpy and transposed was, (rows, K) in C order
             # seen as (K, rows): numpy's reductions over the rows (einsum's) then add in the
             # same order, and the results are the same to the last bit.
-            sparsity = function.sparsity_out(i)
-            if sparsity.is_dense():
+            if sparse is None:
                 out.append(values.T.copy().T)
             else:  # the structural zeros back in (column-major positions of the nonzeros)
-                dense = np.zeros((sparsity.numel(), K))
-                dense[sparsity.find()] = values.T
+                numel, positions = sparse
+                dense = np.zeros((numel, K))
+                dense[positions] = values.T
                 out.append(dense.T)
         return out
 

@@ -101,12 +101,13 @@ class PathCoefficients:
     crossing_rows: list[dict]
 
 
-def _adjugate(A: np.ndarray) -> np.ndarray:
-    """Adjugates of a stack of square matrices (N, m, m), valid for singular ones too.
+def _adjugate(A: np.ndarray, det: np.ndarray | None = None) -> np.ndarray:
+    """Adjugates of a stack of square matrices (N, m, m), valid for singular ones too
+    (``det``: their determinants, if known).
 
     With ``A = U Σ Vᵀ``: ``adj(A) = det(U) det(V) V adj(Σ) Uᵀ``, ``adj(Σ)_ii = Π_{j≠i} σ_j``.
     """
-    det = np.linalg.det(A)
+    det = np.linalg.det(A) if det is None else det
     size = np.linalg.norm(A, axis=(1, 2)) ** A.shape[1]
     regular = np.abs(det) > 1e-6 * size  # well conditioned: det · A⁻¹ is exact enough
     adj = np.empty_like(A)
@@ -127,7 +128,7 @@ def _N_coefficients(model: PathModel, s: np.ndarray):
     A, B = v["A"], v["B"]
     D = np.linalg.det(A)
     # N = D W_b + Bᵀ adj(A)ᵀ W_p: the matrix Bᵀ adj(A)ᵀ, once per grid point.
-    M = np.einsum("nji,nkj->nik", B, _adjugate(A))
+    M = np.einsum("nji,nkj->nik", B, _adjugate(A, D))
 
     def N(wp, wb):
         return D[:, None] * wb + np.einsum("nij,nj->ni", M, wp)

@@ -154,7 +154,8 @@ def find_crossings(
     from scipy.optimize import brentq, minimize_scalar  # 0.4 s to import: here, not with optsing
 
     for k in changes:
-        root = brentq(lambda v: measures_at(v)[0], u[k], u[k + 1], xtol=1e-15 * span, rtol=1e-15)
+        root = brentq(lambda v: float(np.linalg.det(twist_jacobian(np.array([v]))[0])), u[k], u[k + 1],
+                      xtol=1e-15 * span, rtol=1e-15)  # det A_t alone: its σ only at the root
         _, s_min, sigma = measures_at(root)
         found.append(_crossing(root, CrossingKind.TRANSVERSAL, s_min, sigma, scale))
     for k in exact:  # a grid point exactly on the locus: the neighbours tell the kind

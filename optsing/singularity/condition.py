@@ -350,8 +350,8 @@ class PathModel:
         self.A, self.B = F.A(x, config), F.B(x, config)
 
         # The wrenches at (ṡ, s̈) = (0, 0), (0, 1), (1, 0) built on the same kinematics
-        # (substituting into W_p, W_b instead copied all of it: 1065 instructions per
-        # point for the 5R against 729; the same values).
+        # (substituting into W_p, W_b instead copied all of it: the 5R's coefficients took
+        # 1065 instructions per point, now 887; the same values).
         (c_p, c_b), (p01, b01), (p10, b10) = (
             F.inertial_wrench(x, xd0, xdd0, config, config_d0, config_dd0, self.theta)
             for xd0, xdd0, config_d0, config_dd0 in
@@ -386,8 +386,9 @@ class PathModel:
         K = s.size
         if (id(function), K) not in self._mapped:
             # Per output: its nonzeros per point, and where they go (None: dense).
-            layout = [(function.nnz_out(i), None if sp.is_dense() else (sp.numel(), sp.find()))
-                      for i, sp in enumerate(function.sparsity_out(i) for i in range(function.n_out()))]
+            sparsities = [function.sparsity_out(i) for i in range(function.n_out())]
+            layout = [(sp.nnz(), None if sp.is_dense() else (sp.numel(), sp.find()))
+                      for sp in sparsities]
             self._mapped[id(function), K] = function.map(K), layout
         mapped, layout = self._mapped[id(function), K]
         buffer, evaluate = mapped.buffer()  # its own work vectors: a call per buffer

@@ -154,8 +154,9 @@ def find_crossings(
     from scipy.optimize import brentq, minimize_scalar  # 0.4 s to import: here, not with optsing
 
     for k in changes:
-        root = brentq(lambda v: float(np.linalg.det(twist_jacobian(np.array([v]))[0])), u[k], u[k + 1],
-                      xtol=1e-15 * span, rtol=1e-15)  # det A_t alone: its σ only at the root
+        # det A_t alone in the steps (its singular values only at the root).
+        root = brentq(lambda v: float(np.linalg.det(twist_jacobian(np.array([v]))[0])),
+                      u[k], u[k + 1], xtol=1e-15 * span, rtol=1e-15)
         _, s_min, sigma = measures_at(root)
         found.append(_crossing(root, CrossingKind.TRANSVERSAL, s_min, sigma, scale))
     for k in exact:  # a grid point exactly on the locus: the neighbours tell the kind

@@ -334,8 +334,11 @@ class PathModel:
             config = implicit_joints(mechanism, path, s, x)
         dx, dconfig = ca.jacobian(x, s), ca.jacobian(config, s)
         ddx, ddconfig = ca.jacobian(dx, s), ca.jacobian(dconfig, s)
-        xd, xdd = dx * sd, ddx * sd**2 + dx * sdd
-        config_d, config_dd = dconfig * sd, ddconfig * sd**2 + dconfig * sdd
+
+        def motion(sd, sdd):  # (ẋ, ẍ, and the joints') along the path at (ṡ, s̈)
+            return dx * sd, ddx * sd**2 + dx * sdd, dconfig * sd, ddconfig * sd**2 + dconfig * sdd
+
+        xd, xdd, config_d, config_dd = motion(sd, sdd)
         q, dq, ddq, qd, qdd = (mechanism.actuated_joints(v) for v in
                                (config, dconfig, ddconfig, config_d, config_dd))
         self.s, self.sd, self.sdd = s, sd, sdd
@@ -346,13 +349,14 @@ class PathModel:
         self.W_p, self.W_b = F.inertial_wrench(x, xd, xdd, config, config_d, config_dd, self.theta)
         self.A, self.B = F.A(x, config), F.B(x, config)
 
-        def at(expr, sd_value, sdd_value):
-            return ca.substitute([expr], [sd, sdd], [kind(sd_value), kind(sdd_value)])[0]
-
-        outputs = []
-        for W in (self.W_p, self.W_b):
-            c = at(W, 0, 0)
-            outputs += [at(W, 0, 1) - c, at(W, 1, 0) - c, c]
+        # The wrenches at (ṡ, s̈) = (0, 0), (0, 1), (1, 0) built on the same kinematics
+        # (substituting into W_p, W_b instead copied all of it: the 5R's coefficients took
+        # 1065 instructions per point, now 887; the same values).
+        (c_p, c_b), (p01, b01), (p10, b10) = (
+            F.inertial_wrench(x, xd0, xdd0, config, config_d0, config_dd0, self.theta)
+            for xd0, xdd0, config_d0, config_dd0 in
+            (motion(kind(a), kind(b)) for a, b in ((0, 0), (0, 1), (1, 0))))
+        outputs = [p01 - c_p, p10 - c_p, c_p, b01 - c_b, b10 - c_b, c_b]
         outputs += [ca.vec(self.A), ca.vec(self.B), x, q, dq, ddq]
         names = ["a_p", "b_p", "c_p", "a_b", "b_b", "c_b", "A", "B", "x", "q", "dq", "ddq"]
         # No ca.cse per output: it copies what the outputs share (PAMINSA: 52 768 SX
@@ -360,7 +364,7 @@ class PathModel:
         self.coefficients = ca.Function("path_coefficients", [s, self.theta], outputs,
                                         ["s", "theta"], names)
         self._m, self._n = self.A.size1(), mechanism.n
-        self._mapped: dict[int, ca.Function] = {}
+        self._mapped: dict[tuple[int, int], tuple] = {}  # by Function (its id) and size
         self._A = ca.Function("A_of_s", [s], [ca.vec(self.A), x])
         #: What :mod:`optsing.compiled` did with the evaluated Functions (empty if not asked).
         self.compilation: list[CompileRecord] = []
@@ -372,15 +376,54 @@ class PathModel:
         self._E = None if mechanism.rates_are_twist else F.rate_to_twist
         self._scale = mechanism.direction_scale
 
+    def _call(self, function: ca.Function, s: np.ndarray, *inputs: np.ndarray) -> list[np.ndarray]:
+        """``function`` mapped over the points ``s`` (shape (K,)): per output, shape (K, rows).
+
+        Through CasADi's :class:`~casadi.FunctionBuffer` on numpy arrays (no conversion to
+        and from DM: that was a third of an evaluation on 400 points); the values are the
+        call's. The other inputs are the same at every point.
+        """
+        K = s.size
+        if (id(function), K) not in self._mapped:
+            # Per output: its nonzeros per point, and where they go (None: dense).
+            sparsities = [function.sparsity_out(i) for i in range(function.n_out())]
+            layout = [(sp.nnz(), None if sp.is_dense() else (sp.numel(), sp.find()))
+                      for sp in sparsities]
+            self._mapped[id(function), K] = function.map(K), layout
+        mapped, layout = self._mapped[id(function), K]
+        buffer, evaluate = mapped.buffer()  # its own work vectors: a call per buffer
+        args = [np.ascontiguousarray(s, dtype=float)]
+        args += [np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float).ravel(),
+                                                      (K, np.size(v)))) for v in inputs]
+        for i, arg in enumerate(args):
+            buffer.set_arg(i, memoryview(arg))
+        nonzeros = [np.empty((K, nnz)) for nnz, _ in layout]
+        for i, values in enumerate(nonzeros):
+            if values.size:
+                buffer.set_res(i, memoryview(values))
+        evaluate()
+        if buffer.ret() != 0:
+            raise RuntimeError(f"{function.name()}: evaluation failed (return code {buffer.ret()})")
+        out = []
+        for values, (_, sparse) in zip(nonzeros, layout):
+            # Laid out as a DM converted to numpy and transposed was, (rows, K) in C order
+            # seen as (K, rows): numpy's reductions over the rows (einsum's) then add in the
+            # same order, and the results are the same to the last bit.
+            if sparse is None:
+                out.append(values.T.copy().T)
+            else:  # the structural zeros back in (column-major positions of the nonzeros)
+                numel, positions = sparse
+                dense = np.zeros((numel, K))
+                dense[positions] = values.T
+                out.append(dense.T)
+        return out
+
     def evaluate(self, s) -> dict[str, np.ndarray]:
         """The coefficients on a grid ``s`` (shape (K,)): arrays with a leading axis K."""
         s = np.atleast_1d(np.asarray(s, dtype=float))
-        if s.size not in self._mapped:
-            self._mapped[s.size] = self._evaluated.map(s.size)
-        raw = self._mapped[s.size].call([s.reshape(1, -1), self.theta_values])
+        raw = self._call(self._evaluated, s, self.theta_values)
         out = {}
         for name, value in zip(self.coefficients.name_out(), raw):
-            value = np.asarray(value, dtype=float).T
             if name == "A":
                 value = value.reshape(-1, self._m, self._m).transpose(0, 2, 1)
             elif name == "B":
@@ -392,11 +435,11 @@ class PathModel:
         """``A_t = A E⁻¹`` along the path, for :func:`~optsing.singularity.find_crossings`.
         Shape (K, m, m)."""
         s = np.atleast_1d(np.asarray(s, dtype=float))
-        A_vec, x = self._A.call([s.reshape(1, -1)])
-        A = np.asarray(A_vec, dtype=float).T.reshape(-1, self._m, self._m).transpose(0, 2, 1)
+        A_vec, x = self._call(self._A, s)
+        A = A_vec.reshape(-1, self._m, self._m).transpose(0, 2, 1)
         if self._E is None:
             return A
-        E = np.stack([np.asarray(self._E(xk), dtype=float) for xk in np.asarray(x, float).T])
+        E = np.stack([np.asarray(self._E(xk), dtype=float) for xk in x])
         return np.linalg.solve(E.transpose(0, 2, 1), A.transpose(0, 2, 1)).transpose(0, 2, 1)
 
     def condition(self, s: float, t_s=None) -> "PathCondition":

@@ -460,14 +460,15 @@ _BATCHES = threading.local()
 #: How many mapped Functions each thread keeps.
 _BATCHES_KEPT = 64
 #: The largest mapped width: a map's construction costs about 0.3 µs per column, so a
-#: batch of 62 500 poses goes through one 4096-wide map 16 times, not a map of its own.
+#: batch of 62 500 poses goes through one 4096-wide map 16 times (the last chunk padded),
+#: not a map of its own.
 _CHUNK = 4096
 
 
 def _chunk(n: int) -> int:
-    """The mapped width for ``n`` rows: the next power of two, at most :data:`_CHUNK`
-    (a few widths serve every batch size)."""
-    return min(_CHUNK, 1 << max(n - 1, 0).bit_length())
+    """The mapped width for ``n`` rows: ``n`` itself up to :data:`_CHUNK` (padding to a
+    few widths instead would evaluate up to twice the points), then :data:`_CHUNK`."""
+    return min(n, _CHUNK)
 
 
 def _batch(function: ca.Function, width: int, shared: tuple[int, ...]) -> "_Batch":
@@ -532,6 +533,9 @@ class _Batch:
                 step = nnz[k] * self.width
                 self.buffer.set_res(k, memoryview(out[c * step:(c + 1) * step]))
             self.run()
+            if self.buffer.ret() != 0:
+                raise RuntimeError(f"{self.function.name()}: evaluation failed "
+                                   f"(return code {self.buffer.ret()})")
         result = []
         for k, rows in enumerate(self.nonzeros):
             out = outputs[k][: n * nnz[k]]

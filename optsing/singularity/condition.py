@@ -13,6 +13,7 @@ import numpy as np
 from ..compiled import CompileRecord, compiled
 from ..errors import InputError
 from ..mechanism import Mechanism
+from ..mechanism.derive import evaluate
 from ..trajectory import GeometricPath
 from .locus import _orient, null_direction
 
@@ -364,7 +365,6 @@ class PathModel:
         self.coefficients = ca.Function("path_coefficients", [s, self.theta], outputs,
                                         ["s", "theta"], names)
         self._m, self._n = self.A.size1(), mechanism.n
-        self._mapped: dict[tuple[int, int], tuple] = {}  # by Function (its id) and size
         self._A = ca.Function("A_of_s", [s], [ca.vec(self.A), x])
         #: What :mod:`optsing.compiled` did with the evaluated Functions (empty if not asked).
         self.compilation: list[CompileRecord] = []
@@ -377,46 +377,14 @@ class PathModel:
         self._scale = mechanism.direction_scale
 
     def _call(self, function: ca.Function, s: np.ndarray, *inputs: np.ndarray) -> list[np.ndarray]:
-        """``function`` mapped over the points ``s`` (shape (K,)): per output, shape (K, rows).
-
-        Through CasADi's :class:`~casadi.FunctionBuffer` on numpy arrays (no conversion to
-        and from DM: that was a third of an evaluation on 400 points); the values are the
-        call's. The other inputs are the same at every point.
-        """
-        K = s.size
-        if (id(function), K) not in self._mapped:
-            # Per output: its nonzeros per point, and where they go (None: dense).
-            sparsities = [function.sparsity_out(i) for i in range(function.n_out())]
-            layout = [(sp.nnz(), None if sp.is_dense() else (sp.numel(), sp.find()))
-                      for sp in sparsities]
-            self._mapped[id(function), K] = function.map(K), layout
-        mapped, layout = self._mapped[id(function), K]
-        buffer, evaluate = mapped.buffer()  # its own work vectors: a call per buffer
-        args = [np.ascontiguousarray(s, dtype=float)]
-        args += [np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float).ravel(),
-                                                      (K, np.size(v)))) for v in inputs]
-        for i, arg in enumerate(args):
-            buffer.set_arg(i, memoryview(arg))
-        nonzeros = [np.empty((K, nnz)) for nnz, _ in layout]
-        for i, values in enumerate(nonzeros):
-            if values.size:
-                buffer.set_res(i, memoryview(values))
-        evaluate()
-        if buffer.ret() != 0:
-            raise RuntimeError(f"{function.name()}: evaluation failed (return code {buffer.ret()})")
-        out = []
-        for values, (_, sparse) in zip(nonzeros, layout):
-            # Laid out as a DM converted to numpy and transposed was, (rows, K) in C order
-            # seen as (K, rows): numpy's reductions over the rows (einsum's) then add in the
-            # same order, and the results are the same to the last bit.
-            if sparse is None:
-                out.append(values.T.copy().T)
-            else:  # the structural zeros back in (column-major positions of the nonzeros)
-                numel, positions = sparse
-                dense = np.zeros((numel, K))
-                dense[positions] = values.T
-                out.append(dense.T)
-        return out
+        """``function`` on the points ``s`` (shape (K,)), the other inputs the same at every
+        point: per output, shape (K, rows), through :func:`~optsing.mechanism.derive.evaluate`
+        (numpy memory, no DM). Laid out as a DM's (rows, K) values in C order seen as
+        (K, rows) were, so that numpy's reductions over the rows (einsum's) add in the same
+        order as before and the results are the same to the last bit."""
+        values = evaluate(function, s.reshape(-1, 1), *(np.ravel(v) for v in inputs),
+                          kind="vector", all_outputs=True)
+        return [np.asfortranarray(v) for v in values]
 
     def evaluate(self, s) -> dict[str, np.ndarray]:
         """The coefficients on a grid ``s`` (shape (K,)): arrays with a leading axis K."""

@@ -29,6 +29,7 @@ from .mechanism import (
     Payload,
     PointMass,
     RigidBody,
+    SubAssembly,
     WorkingMode,
 )
 from .ocp import (
@@ -128,6 +129,7 @@ __all__ = [
     "Payload",
     "PointMass",
     "RigidBody",
+    "SubAssembly",
     "WorkingMode",
     "BowedPath",
     "GeometricPath",

@@ -28,7 +28,8 @@ passive-joint angles as expressions of ``(x, q)``, for reports and joint limits
 (:meth:`Mechanism.passive_joint_values`).
 
 The package: :mod:`~optsing.mechanism.bodies` (body kinds, working mode),
-:mod:`~optsing.mechanism.derive` (declaration → named CasADi Functions),
+:mod:`~optsing.mechanism.lagrangian` (the bodies' Lagrangian and its wrench, a
+sub-assembly's once), :mod:`~optsing.mechanism.derive` (declaration → named CasADi Functions),
 :mod:`~optsing.mechanism.kinematics` (closed-form / Newton inverse kinematics, reach,
 Type-1) and this façade, :class:`Mechanism`.
 """
@@ -45,7 +46,8 @@ import numpy as np
 
 from ..errors import MechanismDeclarationError, UnreachablePoseError
 from ..trajectory import Trajectory
-from .bodies import Body, Expression, Payload, PlanarRigidBody, PointMass, RigidBody, WorkingMode
+from .bodies import (Body, Expression, Payload, PlanarRigidBody, PointMass, RigidBody, SubAssembly,
+                     WorkingMode)
 from .mjcf import MjcfDescription, PlatformReading
 from .derive import MechanismFunctions, build_newton, derive, evaluate
 from .kinematics import Kinematics
@@ -56,6 +58,7 @@ __all__ = [
     "PlanarRigidBody",
     "RigidBody",
     "Payload",
+    "SubAssembly",
     "WorkingMode",
     "Mechanism",
     "MechanismFunctions",
@@ -130,7 +133,9 @@ class Mechanism(Kinematics):
     bodies : callable, optional
         ``bodies(x, q)`` returns a sequence of :class:`PointMass`,
         :class:`PlanarRigidBody` or :class:`RigidBody` whose poses are expressions of
-        ``x`` and ``q``. Give either ``bodies`` or ``lagrangian``.
+        ``x`` and ``q``, and of :class:`SubAssembly` copies (bodies the mechanism
+        repeats, such as identical legs: derived once, called per copy). Give either
+        ``bodies`` or ``lagrangian``.
     lagrangian : callable, optional
         ``lagrangian(x, xd, q, qd)`` returns ``L = T − V`` as a CasADi scalar.
     gravity : sequence of float, optional

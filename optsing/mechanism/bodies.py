@@ -4,7 +4,9 @@ A declaration lists bodies (:class:`PointMass`, :class:`PlanarRigidBody`,
 :class:`RigidBody`) whose poses are CasADi expressions of the platform coordinates
 ``x`` and the actuated joints ``q``; each body contributes its kinetic and potential
 energy to the Lagrangian that :mod:`optsing.mechanism.derive` differentiates. A
-:class:`WorkingMode` names the inverse-kinematics branch poses must lie in.
+:class:`SubAssembly` is a copy of bodies the mechanism repeats (a leg), declared once in
+coordinates of its own, so that the derivation differentiates it once and calls it for
+each copy. A :class:`WorkingMode` names the inverse-kinematics branch poses must lie in.
 """
 
 from __future__ import annotations
@@ -17,8 +19,8 @@ import numpy as np
 
 from ..errors import MechanismDeclarationError
 
-__all__ = ["PointMass", "PlanarRigidBody", "RigidBody", "Payload", "WorkingMode", "Body",
-           "Expression", "as_column"]
+__all__ = ["PointMass", "PlanarRigidBody", "RigidBody", "Payload", "SubAssembly", "WorkingMode",
+           "Body", "Expression", "as_column"]
 
 Expression = Union[ca.SX, float]
 
@@ -231,6 +233,105 @@ class Payload:
         offset = ca.mtimes(orientation, ca.DM(com)) if com.size else 0
         return RigidBody(self.mass, tensor, position + offset, orientation, self.NAME,
                          keep_zeros=True)
+
+
+@dataclass(frozen=True)
+class SubAssembly:
+    """One copy of a group of bodies that a mechanism repeats (a leg), in the list that
+    ``bodies(x, q)`` returns.
+
+    The copy's bodies are declared once, as a function of the platform coordinates, the
+    copy's own actuated joints and the numbers that set one copy apart from another
+    (where it sits on the base). Since the Lagrangian is a sum over bodies, so is the
+    wrench:
+
+    .. math::
+
+        W = W_{\\text{rest}}(z, \\dot z, \\ddot z) + \\sum_i
+            S_i^T\\, W_{\\text{copy}}(x, \\dot x, \\ddot x, q_i, \\dot q_i, \\ddot q_i;\\,
+            \\gamma_i, \\theta_i),
+
+    ``S_i`` picking ``(x, q_i)`` out of ``z``: the derivation builds ``W_copy`` once, as
+    one CasADi Function, and calls it for each copy that shares ``bodies`` (instead of
+    differentiating the same expressions once per copy). Everything else (the mass
+    matrix, the energy, the Lagrangian) sees the copies' bodies as if they had been
+    listed one by one (:meth:`expanded`).
+
+    Parameters
+    ----------
+    name : str
+        The copy's name: its bodies' inertial parameters are named
+        ``"<body>_<name>.<parameter>"`` (``m7_1.mass`` for body ``m7`` of copy ``1``).
+    bodies : callable
+        ``bodies(x, q, constants)`` returns the copy's bodies (:class:`PointMass`,
+        :class:`PlanarRigidBody`, :class:`RigidBody`, with names) as CasADi expressions
+        of ``x`` (the platform coordinates, shape (m,)), ``q`` (the copy's own joints,
+        shape (k,)) and ``constants`` (shape (c,)) only; the copies that share this
+        callable share one Function.
+    joints : sequence of int
+        The copy's joints: their indices in the mechanism's ``q``, length k.
+    constants : sequence of float
+        The copy's constants, length c (may be empty).
+
+    Examples
+    --------
+    Two point masses, each carried by its own drive ``q_i`` at height ``c_i`` above
+    the platform's ``x`` (a toy, to show the form):
+
+    >>> import casadi as ca
+    >>> def carriage(x, q, c):
+    ...     return [PointMass(1.0, ca.vertcat(x[0] + q[0], c[0]), "cart")]
+    >>> copies = [SubAssembly(str(i), carriage, [i], [0.5 * i]) for i in (0, 1)]
+    >>> [body.name for body in copies[1].expanded(ca.SX.sym("x", 2), ca.SX.sym("q", 2))]
+    ['cart_1']
+    """
+
+    name: str
+    bodies: Callable[[ca.SX, ca.SX, ca.SX], Sequence[Body]]
+    joints: tuple[int, ...]
+    constants: tuple[float, ...] = ()
+
+    def __post_init__(self) -> None:
+        where = f"sub-assembly {self.name!r}"
+        if not isinstance(self.name, str) or not self.name:
+            raise MechanismDeclarationError("a sub-assembly needs a non-empty name")
+        if not callable(self.bodies):
+            raise MechanismDeclarationError(f"{where}: bodies must be a callable (x, q, constants)")
+        try:
+            joints = tuple(int(j) for j in self.joints)
+            constants = tuple(float(c) for c in self.constants)
+        except (TypeError, ValueError):
+            raise MechanismDeclarationError(
+                f"{where}: joints must be integers and constants numbers") from None
+        if not joints or len(set(joints)) != len(joints) or min(joints) < 0:
+            raise MechanismDeclarationError(
+                f"{where}: joints must be distinct indices of q, at least one, got {joints}")
+        if not all(np.isfinite(constants)):
+            raise MechanismDeclarationError(f"{where}: constants must be finite")
+        object.__setattr__(self, "joints", joints)
+        object.__setattr__(self, "constants", constants)
+
+    def declared(self, x, q, constants) -> list[Body]:
+        """The copy's bodies on the given expressions, checked: ``bodies(x, q, constants)``."""
+        where = f"sub-assembly {self.name!r}"
+        listed = list(self.bodies(x, q, constants))
+        if not listed:
+            raise MechanismDeclarationError(f"{where}: no bodies declared")
+        if not all(isinstance(body, (PointMass, PlanarRigidBody, RigidBody)) for body in listed):
+            raise MechanismDeclarationError(
+                f"{where}: bodies must return point masses and rigid bodies (no sub-assemblies)")
+        return listed
+
+    def expanded(self, x, q) -> list[Body]:
+        """The copy's bodies on the mechanism's ``x`` and ``q`` (shape (n,)), named
+        ``"<body>_<name>"``: what the copy is, listed body by body."""
+        if max(self.joints) >= q.numel():
+            raise MechanismDeclarationError(
+                f"sub-assembly {self.name!r}: joints {self.joints} are not all indices of the "
+                f"{q.numel()} joints")
+        listed = self.declared(x, q[list(self.joints)], ca.SX(ca.DM(list(self.constants))))
+        return [replace(body, name=f"{body.name or f'body{k}'}_{self.name}")
+                for k, body in enumerate(listed)]
 
 
 def as_column(expr) -> ca.SX:

@@ -4,9 +4,10 @@
 ``q, q̇, q̈`` (actuated joints, shape (n,)), calls the declaration on them and
 differentiates once: the closure Jacobians ``A``, ``B`` and bias ``c``, the
 Lagrangian's wrenches ``W_p``, ``W_b`` and descriptor form ``M``, ``h``, and the
-composed inverse dynamics (linear solves in MX, so that they scale to 6 DOF). It
-returns a :class:`MechanismFunctions` of named :class:`casadi.Function`;
-:func:`build_newton` makes the Newton inverse-kinematics solver on the closure, and
+composed inverse dynamics (linear solves in MX, so that they scale to 6 DOF); the
+Lagrangian's sums and wrench are :mod:`~optsing.mechanism.lagrangian`'s. It returns a
+:class:`MechanismFunctions` of named :class:`casadi.Function`; :func:`build_newton`
+makes the Newton inverse-kinematics solver on the closure, and
 :func:`evaluate` calls any of these Functions on one pose or a batch of numpy rows.
 """
 
@@ -23,6 +24,7 @@ import numpy as np
 
 from ..errors import MechanismDeclarationError
 from .bodies import Body, Expression, WorkingMode, as_column
+from .lagrangian import assembled_wrench, lagrangian_sums
 
 __all__ = ["MechanismFunctions", "Derivation", "derive", "build_newton", "evaluate"]
 
@@ -63,6 +65,11 @@ class MechanismFunctions:
         (x, xd, xdd, q, qd, qdd, theta) -> W_p, W_b with the bodies' inertial
         parameters as the input ``theta`` (:attr:`Derivation.inertial_names`): the form
         the planners compile, so that other masses need no other compiled code
+    inertial_mass_matrix : ca.Function
+        (x, q, theta) -> M with ``theta`` as for ``inertial_wrench``: the simulation's
+        (from the Lagrangian, the sub-assemblies' bodies listed one by one: through the
+        calls of a sub-assembly's Function, ``∂W/∂z̈`` would take a derivative call per
+        column and copy)
     inverse_dynamics : ca.Function
         (x, xd, xdd, q) -> qd, qdd, W_p, W_b, lambda, tau
     torque_rate : ca.Function
@@ -104,6 +111,7 @@ class MechanismFunctions:
     joint_wrench: ca.Function
     wrench: ca.Function
     inertial_wrench: ca.Function
+    inertial_mass_matrix: ca.Function
     inverse_dynamics: ca.Function
     torque_rate: ca.Function
     mass_matrix: ca.Function
@@ -200,12 +208,13 @@ def derive(
     # d/dt (A ẋ − B q̇) = A ẍ − B q̈ + c,   c = ∂(A ẋ − B q̇)/∂z · ż
     c = ca.jtimes(ca.mtimes(A, xd) - ca.mtimes(B, qd), z, zd)
 
-    L_theta, theta, inertial_names, inertial_values = _lagrangian(
-        name, (x, xd, q, qd), bodies, lagrangian, gravity, potential)
-    L = ca.substitute(L_theta, theta, ca.DM(inertial_values)) if inertial_names else L_theta
+    sums = lagrangian_sums(name, (x, xd, q, qd), bodies, lagrangian, gravity, potential)
+    theta, inertial_names, inertial_values = sums.theta, sums.names, sums.values
+    L = ca.substitute(sums.L, theta, ca.DM(inertial_values)) if inertial_names else sums.L
     # The wrench is derived once, with theta, and reduced once (ca.cse: PAMINSA's 38 537 SX
-    # nodes to 23 026, 0.2 s); the declared values substituted give the numeric one.
-    W_theta = ca.cse(_wrench(L_theta, z, zd, zdd))
+    # nodes to 23 026, 0.2 s), each sub-assembly's bodies once for all its copies; the
+    # declared values substituted give the numeric one.
+    W_theta = assembled_wrench(sums, (x, xd, xdd, q, qd, qdd), gravity)
     W = ca.substitute(W_theta, theta, ca.DM(inertial_values)) if inertial_names else W_theta
     W_p, W_b = W[:m], W[m:]
     p = ca.gradient(L, zd)
@@ -226,6 +235,8 @@ def derive(
     F_W = fn("wrench", full, [W_p, W_b], full_names, ["W_p", "W_b"])
     F_W_theta = fn("inertial_wrench", full + [theta], [W_theta[:m], W_theta[m:]],
                    full_names + ["theta"], ["W_p", "W_b"])
+    M_theta = ca.cse(ca.jacobian(ca.gradient(sums.L, zd), zd))
+    F_M_theta = fn("inertial_mass_matrix", xq + [theta], [M_theta], xq_names + ["theta"], ["M"])
 
     # The composed quantities: linear solves in MX, so that they scale to 6 DOF.
     X, Xd, Xdd = (ca.MX.sym(s, m) for s in ("x", "xd", "xdd"))
@@ -284,6 +295,7 @@ def derive(
         joint_wrench=F_Wb,
         wrench=F_W,
         inertial_wrench=F_W_theta,
+        inertial_mass_matrix=F_M_theta,
         inverse_dynamics=fn(
             "inverse_dynamics",
             [X, Xd, Xdd, Q],
@@ -309,59 +321,6 @@ def derive(
     )
     return Derivation(functions=functions, passive_joint_names=passive_names,
                       inertial_names=inertial_names, inertial_values=inertial_values)
-
-
-def _lagrangian(name, symbols, bodies, lagrangian, gravity, potential):
-    """``L = T − V`` from the declared Lagrangian, or summed over the declared bodies with
-    their non-zero inertial parameters as the symbols ``theta``.
-
-    Returns ``(L, theta, names, values)``: ``L`` an expression of ``x, ẋ, q, q̇`` and
-    ``theta`` (shape (P, 1); P = 0 for a declared Lagrangian), the parameters' names
-    (``"<body>.<parameter>"``) and their declared values.
-    """
-    x, xd, q, qd = symbols
-    theta, names, values = ca.SX(0, 1), [], []
-    if lagrangian is not None:
-        L = ca.SX(lagrangian(x, xd, q, qd))
-    else:
-        z, zd = ca.vertcat(x, q), ca.vertcat(xd, qd)
-        g = None if gravity is None else ca.DM(np.asarray(gravity, float).ravel())
-
-        def velocity_of(expr: ca.SX) -> ca.SX:
-            return ca.jtimes(expr, z, zd)
-
-        body_list = list(bodies(x, q))
-        if not body_list:
-            raise MechanismDeclarationError(f"mechanism {name!r}: no bodies declared")
-        labels = [body.name or f"body{k}" for k, body in enumerate(body_list)]
-        labels = [label if labels.count(label) == 1 else f"{label}#{k}"
-                  for k, label in enumerate(labels)]
-        declared = [body.inertial() for body in body_list]
-        for label, pairs in zip(labels, declared):
-            names += [f"{label}.{parameter}" for parameter, _ in pairs]
-            values += [value for _, value in pairs]
-        theta = ca.SX.sym("theta", len(names))
-        T = ca.SX(0)
-        V = ca.SX(0) if potential is None else ca.SX(potential(x, q))
-        k = 0
-        for body, pairs in zip(body_list, declared):
-            own = {parameter: theta[k + i] for i, (parameter, _) in enumerate(pairs)}
-            k += len(pairs)
-            body = body.with_inertial(own)
-            T += body.kinetic_energy(velocity_of)
-            V += body.potential_energy(g)
-        L = T - V
-    if L.numel() != 1:
-        raise MechanismDeclarationError(f"mechanism {name!r}: the Lagrangian must be scalar")
-    return L, theta, tuple(names), tuple(values)
-
-
-def _wrench(L: ca.SX, z: ca.SX, zd: ca.SX, zdd: ca.SX) -> ca.SX:
-    """Lagrange's ``W = d/dt ∂L/∂ż − ∂L/∂z = M z̈ + h``, with ``M z̈`` as a forward
-    product (one directional derivative of ``∂L/∂ż``, not the m+n columns of ``M``):
-    PAMINSA's wrenches take 23 026 SX nodes this way, 38 859 through ``M``."""
-    p = ca.gradient(L, zd)
-    return ca.jtimes(p, zd, zdd) + ca.jtimes(p, z, zd) - ca.gradient(L, z)
 
 
 def _passive_joints(name, declaration, x, q) -> tuple[tuple[str, ...], ca.Function]:

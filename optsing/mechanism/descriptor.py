@@ -46,8 +46,9 @@ import casadi as ca
 import numpy as np
 
 from ..errors import MechanismDeclarationError
-from .bodies import Body, as_column
-from .derive import _lagrangian, _wrench, evaluate
+from .bodies import Body, SubAssembly, as_column
+from .derive import evaluate
+from .lagrangian import lagrangian_sums, wrench
 from .descriptor_kinematics import DescriptorKinematics
 
 __all__ = ["DescriptorMechanism", "DescriptorFunctions"]
@@ -263,10 +264,11 @@ class DescriptorMechanism(DescriptorKinematics):
         zd, zdd = ca.SX.sym("zd", N), ca.SX.sym("zdd", N)
         x, xd, xdd = (ca.SX.sym(s, self.m) for s in ("x", "xd", "xdd"))
         empty = ca.SX(0, 1)
-        L, theta, names, values = _lagrangian(
+        energy = lagrangian_sums(
             self.name, (z, zd, empty, empty), lambda *_: bodies, None, gravity,
             None if potential is None else (lambda *_: potential))
-        W_theta = ca.cse(_wrench(L, z, zd, zdd))
+        L, theta, names, values = energy.L, energy.theta, energy.names, energy.values
+        W_theta = ca.cse(wrench(L, z, zd, zdd))
         W = ca.substitute(W_theta, theta, ca.DM(values)) if names else W_theta
         L = ca.substitute(L, theta, ca.DM(values)) if names else L
         #: The bodies' non-zero inertial parameters, as :attr:`Mechanism.inertial_parameters`.
@@ -364,7 +366,9 @@ class DescriptorMechanism(DescriptorKinematics):
         n, m = mechanism.n, mechanism.m
         z = ca.SX.sym("z", n + m)
         q, x = z[:n], z[n:]
-        bodies = list(d["bodies"](x, q))
+        # (a sub-assembly's copies listed body by body: this form derives them inlined)
+        bodies = [part for item in d["bodies"](x, q) for part in (
+            item.expanded(x, q) if isinstance(item, SubAssembly) else [item])]
         if mechanism.payload is not None:
             bodies.append(mechanism.payload.body(*mechanism.platform_frame(x)))
         potential = None if d["potential"] is None else ca.SX(d["potential"](x, q))

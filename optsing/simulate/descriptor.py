@@ -80,10 +80,11 @@ class _Plant:
         t = S.sym("t")
         x, q, xd, qd = z[:m], z[m:], zd[:m], zd[m:]
         tau = _drive_law(u, p, t, q, qd, n)
-        # W = M z̈ + h, linear in z̈ and in θ: M and h from the wrench with θ as an input.
-        W = ca.vertcat(*F.inertial_wrench(x, xd, zdd[:m], q, qd, zdd[m:], theta))
-        M = ca.jacobian(W, zdd)
-        h = ca.substitute(W, zdd, S.zeros(m + n))
+        # W = M z̈ + h, linear in z̈ and in θ: M and h with θ as an input (M from the
+        # Lagrangian: through a sub-assembly's Function calls, ∂W/∂z̈ would be a derivative
+        # call per column and copy, PAMINSA's simulation 4.5x slower).
+        M = F.inertial_mass_matrix(x, q, theta)
+        h = ca.vertcat(*F.inertial_wrench(x, xd, S.zeros(m), q, qd, S.zeros(n), theta))
         G = F.constraint_jacobian(x, q)
         f = F.closure(x, q)
         c = F.closure_bias(x, xd, q, qd)

@@ -1,7 +1,8 @@
 """PAMINSA: what its pantographs cost the optimal control, and the gap to toppra.
 
 Run: ``.venv/bin/python benchmarks/bench_paminsa.py``. Prints the sizes of the derived
-CasADi Functions (against the 5R's), then the minimum-time problem on the paper's line
+CasADi Functions (against the 5R's; a Function's nodes with those of the Functions it
+calls, each once), then the minimum-time problem on the paper's line
 P0 -> Pf (rotary drives 30 N·m, vertical drive 320 N) from the config's paper's-method
 guess, exact Hessian, node torque compiled (``compile=True``; the first call compiles
 into a scratch cache of this run, the later ones load it): rest to rest at N = 100, and
@@ -15,10 +16,17 @@ from __future__ import annotations
 
 import os
 import tempfile
+import time
 
 from _timing import best, run_header
 
 LIMIT = (30.0, 30.0, 30.0, 320.0)
+
+
+def nodes(function) -> int:
+    """SX nodes of a Function and of the Functions it calls, each counted once (the
+    pantograph, a sub-assembly, is one Function called three times)."""
+    return function.n_nodes() + sum(f.n_nodes() for f in function.find_functions())
 
 
 def main():
@@ -35,11 +43,15 @@ def main():
     base, _ = best(lambda: PathOcp(five, line5, torque_limit=0.3435, nodes=100).solve(guess5), 3)
     print(f"5R baseline, N = 100, model+build+solve (interpreted): {base:.3f} s")
 
+    started = time.perf_counter()
     robot = paminsa()
+    print(f"paminsa built (derived) in {time.perf_counter() - started:.2f} s")
     F, G = robot.functions, five.functions
     for name in ("mass_matrix", "wrench", "inertial_wrench", "lagrangian"):
-        print(f"paminsa {name}: {getattr(F, name).n_nodes()} SX nodes "
-              f"(5R: {getattr(G, name).n_nodes()})")
+        called = getattr(F, name).find_functions()
+        print(f"paminsa {name}: {nodes(getattr(F, name))} SX nodes (5R: {nodes(getattr(G, name))})"
+              + (f", of which {', '.join(f'{f.name()} {f.n_nodes()}' for f in called)} "
+                 "called from it" if called else ""))
     line = LinePath((0.0, 0.0, -0.45, 0.0), (0.3, 0.0, -0.45, 0.0))
     guess = paper_method_law(robot, line, 2.4, 1.2, 0.2 / 0.3).law
     options = dict(torque_limit=LIMIT, objective=Objective(time=1.0), compile=True)

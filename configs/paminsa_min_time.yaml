@@ -20,8 +20,8 @@ ocp:
   torque_limit: [30.0, 30.0, 30.0, 320.0]   # N·m (q1..q3), N (qv)
   objective: {time: 1.0}
   nodes: 100
-  # The node torque in C (and its derivatives): IPOPT 8.2 s -> 0.93 s (26 iterations, the
-  # exact Hessian). The first run compiles it, about 1.5 minutes, into the cache folder;
+  # The node torque in C (and its derivatives): IPOPT 13 s -> 1.0 s (26 iterations, the
+  # exact Hessian). The first run compiles it, about 45 s, into the cache folder;
   # later runs, other limits and other masses load it (benchmarks/README.md).
   compile: true
 workspace:              # the (x, y) plane at z = -0.45 m, phi = 0

@@ -49,7 +49,7 @@ FLAGS = ("-O1", "-fPIC", "-shared")
 #: large function can (the Gough–Stewart platform's node torque: 5 minutes at -O1, 5 s at
 #: -O0, whose code runs at about half the speed).
 FALLBACK_FLAGS = ("-O0", "-fPIC", "-shared")
-#: Seconds -O1 may take (PAMINSA's node torque: 84 s).
+#: Seconds -O1 may take (PAMINSA's node torque: 43 s, 84–90 s with its legs inlined).
 BUDGET = 150.0
 #: Whether this process has said that it has no compiler.
 _TOLD = False

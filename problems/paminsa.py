@@ -39,6 +39,11 @@ What the text does not give, and what is assumed here:
 - appendix C's ``C_c4`` has ``m_7/(k²(k − 1))`` where the point positions give
   ``2 m_7/(k²(k − 1))`` (DESIGN.md §7); here the energy comes from the positions.
 
+The three pantographs are one :class:`optsing.SubAssembly` (``_pantograph``: a leg's 14
+bodies as expressions of ``x``, ``q_i`` and ``γ_i``), so that their wrench is derived once
+and called per leg (benchmarks/README.md: the compiled node torque's C 4.7 times smaller,
+its compile half as long).
+
 Twist coordinates: the paper's 6-component twist ``(v_x, v_y, v_z, ω_x, ω_y, ω_z)`` of
 point P restricted to the 4 DOF (``ω_x = ω_y = 0``) is ``(ẋ, ẏ, ż, φ̇)``; its A (6 × 6)
 keeps rows 1–4 and columns 1, 2, 3, 6 (rows 5 and 6 repeat row 4 when ``ω_x = ω_y = 0``).
@@ -52,7 +57,7 @@ from dataclasses import asdict, dataclass
 import casadi as ca
 import numpy as np
 
-from optsing import Mechanism, PointMass, RigidBody, WorkingMode
+from optsing import Mechanism, PointMass, RigidBody, SubAssembly, WorkingMode
 
 from ._parameters import checked_parameters
 
@@ -146,33 +151,72 @@ def _elbow(p: PaminsaParameters, rho, z5):
     return X8, A + B * F, F, discriminant
 
 
-def _platform_joint(p: PaminsaParameters, x, i: int):
-    g = GAMMA[i]
+def _platform_joint(p: PaminsaParameters, x, g):
+    """Point 5 of the leg at angle ``g`` (γ_i, a number or a CasADi symbol)."""
     return ca.vertcat(x[0] + p.R_pl * ca.cos(x[3] + g), x[1] + p.R_pl * ca.sin(x[3] + g),
                       x[2] + p.L_c)
 
 
-def _base_point(p: PaminsaParameters, i: int) -> ca.DM:
-    return ca.DM([p.R_b * np.cos(GAMMA[i]), p.R_b * np.sin(GAMMA[i]), 0.0])
+def _base_point(p: PaminsaParameters, g):
+    return ca.vertcat(p.R_b * ca.cos(g), p.R_b * ca.sin(g), 0.0)
+
+
+def _leg(p: PaminsaParameters, x, qi, g):
+    """Every point of the pantograph at angle ``g`` (γ_i) driven by ``q_i``, as CasADi
+    expressions of ``x``, ``q_i`` and ``g``."""
+    e_z = ca.DM([0.0, 0.0, 1.0])
+    base, p5 = _base_point(p, g), _platform_joint(p, x, g)
+    d = ca.vertcat(ca.cos(qi), ca.sin(qi), 0.0)
+    normal = ca.vertcat(-ca.sin(qi), ca.cos(qi), 0.0)
+    rho = ca.dot(p5 - base, d)  # X_5: the horizontal reach of point 5
+    X8, X9, F, _ = _elbow(p, rho, p5[2])
+    p3 = base + e_z * (p5[2] / p.k)
+    p8 = base + X8 * d
+    p9 = base + X9 * d + e_z * F
+    return {"base": base, "d": d, "normal": normal, "rho": rho, "3": p3,
+            "4": p9 + (p5 - p9) / p.k, "5": p5, "7": p8 + (p5 - p9) / p.k, "8": p8, "9": p9}
 
 
 def _legs(p: PaminsaParameters, x, q):
     """Every point of the three pantographs, as CasADi expressions of ``x`` and ``q``."""
-    legs = []
-    e_z = ca.DM([0.0, 0.0, 1.0])
-    for i in range(3):
-        base, p5 = _base_point(p, i), _platform_joint(p, x, i)
-        d = ca.vertcat(ca.cos(q[i]), ca.sin(q[i]), 0.0)
-        normal = ca.vertcat(-ca.sin(q[i]), ca.cos(q[i]), 0.0)
-        rho = ca.dot(p5 - base, d)  # X_5: the horizontal reach of point 5
-        X8, X9, F, _ = _elbow(p, rho, p5[2])
-        p3 = base + e_z * (p5[2] / p.k)
-        p8 = base + X8 * d
-        p9 = base + X9 * d + e_z * F
-        legs.append({"base": base, "d": d, "normal": normal, "rho": rho, "3": p3,
-                     "4": p9 + (p5 - p9) / p.k, "5": p5, "7": p8 + (p5 - p9) / p.k,
-                     "8": p8, "9": p9})
-    return legs
+    return [_leg(p, x, q[i], GAMMA[i]) for i in range(3)]
+
+
+def _pantograph(p: PaminsaParameters):
+    """``bodies(x, q, gamma)``: one pantograph's 14 bodies, driven by ``q = (q_i,)``, at
+    ``gamma = (γ_i,)`` (a :class:`optsing.SubAssembly`: the three legs are one Function)."""
+    # "Perfect tubes" (eq. 44): X along the link, I_YY = I_ZZ.
+    tube = {name: np.diag([ixx, iyy, iyy]) for name, ixx, iyy in (
+        ("B3", p.I_XX_B3, p.I_YY_B3), ("B4", p.I_XX_B4, p.I_YY_B4),
+        ("B7", p.I_XX_B7, p.I_YY_B7), ("B8", p.I_XX_B8, p.I_YY_B8))}
+
+    def pantograph(x, q, gamma):
+        leg = _leg(p, x, q[0], gamma[0])
+        n, d = leg["normal"], leg["d"]
+        turn = _link_frame(d, n)  # turns about the vertical with q_i
+        return [
+            PointMass(p.m_2, leg["3"], "m2"),
+            PointMass(p.m_3, leg["3"], "m3"),
+            PointMass(p.m_4, leg["4"], "m4"),
+            PointMass(p.m_5, leg["5"], "m5"),
+            PointMass(p.m_7, leg["7"], "m7"),
+            PointMass(p.m_8, leg["8"], "m8"),
+            PointMass(p.m_9, leg["9"], "m9"),
+            PointMass(p.m_B1, leg["3"], "B1"),
+            RigidBody(p.m_B2, np.diag([0.0, 0.0, p.I_B2]), leg["3"], turn, "B2"),
+            RigidBody(p.m_B10, np.diag([0.0, 0.0, p.I_B10]),
+                      leg["base"] - 0.5 * p.L_B10 * d, turn, "B10"),
+            RigidBody(p.m_B8, tube["B8"], 0.5 * (leg["8"] + leg["9"]),
+                      _link_frame(leg["9"] - leg["8"], n), "B8"),
+            RigidBody(p.m_B4, tube["B4"], 0.5 * (leg["9"] + leg["5"]),
+                      _link_frame(leg["5"] - leg["9"], n), "B4"),
+            RigidBody(p.m_B7, tube["B7"], 0.5 * (leg["8"] + leg["7"]),
+                      _link_frame(leg["7"] - leg["8"], n), "B7"),
+            RigidBody(p.m_B3, tube["B3"], 0.5 * (leg["7"] + leg["4"]),
+                      _link_frame(leg["4"] - leg["7"], n), "B3"),
+        ]
+
+    return pantograph
 
 
 def paminsa(**parameters: float) -> Mechanism:
@@ -200,51 +244,26 @@ def paminsa(**parameters: float) -> Mechanism:
     def closure(x, q):
         rows = []
         for i in range(3):
-            arm = _platform_joint(p, x, i) - _base_point(p, i)
+            arm = _platform_joint(p, x, GAMMA[i]) - _base_point(p, GAMMA[i])
             rows.append(arm[0] * ca.sin(q[i]) - arm[1] * ca.cos(q[i]))
         rows.append(p.k * q[3] - x[2] - p.L_c)
         return ca.vertcat(*rows)
 
+    pantograph = _pantograph(p)
+
     def bodies(x, q):
-        parts = [RigidBody(p.m_pl, np.diag([0.0, 0.0, p.I_pl]), x[:3],
-                           _link_frame(ca.vertcat(ca.cos(x[3]), ca.sin(x[3]), 0.0),
-                                       ca.vertcat(-ca.sin(x[3]), ca.cos(x[3]), 0.0)),
-                           "platform")]
-        # "Perfect tubes" (eq. 44): X along the link, I_YY = I_ZZ.
-        tube = {name: np.diag([ixx, iyy, iyy]) for name, ixx, iyy in (
-            ("B3", p.I_XX_B3, p.I_YY_B3), ("B4", p.I_XX_B4, p.I_YY_B4),
-            ("B7", p.I_XX_B7, p.I_YY_B7), ("B8", p.I_XX_B8, p.I_YY_B8))}
-        for i, leg in enumerate(_legs(p, x, q)):
-            n, d = leg["normal"], leg["d"]
-            turn = _link_frame(d, n)  # turns about the vertical with q_i
-            tag = f"{i + 1}"
-            parts += [
-                PointMass(p.m_2, leg["3"], "m2_" + tag),
-                PointMass(p.m_3, leg["3"], "m3_" + tag),
-                PointMass(p.m_4, leg["4"], "m4_" + tag),
-                PointMass(p.m_5, leg["5"], "m5_" + tag),
-                PointMass(p.m_7, leg["7"], "m7_" + tag),
-                PointMass(p.m_8, leg["8"], "m8_" + tag),
-                PointMass(p.m_9, leg["9"], "m9_" + tag),
-                PointMass(p.m_B1, leg["3"], "B1_" + tag),
-                RigidBody(p.m_B2, np.diag([0.0, 0.0, p.I_B2]), leg["3"], turn, "B2_" + tag),
-                RigidBody(p.m_B10, np.diag([0.0, 0.0, p.I_B10]),
-                          leg["base"] - 0.5 * p.L_B10 * d, turn, "B10_" + tag),
-                RigidBody(p.m_B8, tube["B8"], 0.5 * (leg["8"] + leg["9"]),
-                          _link_frame(leg["9"] - leg["8"], n), "B8_" + tag),
-                RigidBody(p.m_B4, tube["B4"], 0.5 * (leg["9"] + leg["5"]),
-                          _link_frame(leg["5"] - leg["9"], n), "B4_" + tag),
-                RigidBody(p.m_B7, tube["B7"], 0.5 * (leg["8"] + leg["7"]),
-                          _link_frame(leg["7"] - leg["8"], n), "B7_" + tag),
-                RigidBody(p.m_B3, tube["B3"], 0.5 * (leg["7"] + leg["4"]),
-                          _link_frame(leg["4"] - leg["7"], n), "B3_" + tag),
-            ]
-        return parts
+        platform = RigidBody(p.m_pl, np.diag([0.0, 0.0, p.I_pl]), x[:3],
+                             _link_frame(ca.vertcat(ca.cos(x[3]), ca.sin(x[3]), 0.0),
+                                         ca.vertcat(-ca.sin(x[3]), ca.cos(x[3]), 0.0)),
+                             "platform")
+        # The three identical pantographs, derived once (their bodies m2_1 … B3_3).
+        return [platform, *(SubAssembly(f"{i + 1}", pantograph, [i], [GAMMA[i]])
+                            for i in range(3))]
 
     def inverse_kinematics(x):
         q = []
         for i in range(3):
-            arm = _platform_joint(p, x, i) - _base_point(p, i)
+            arm = _platform_joint(p, x, GAMMA[i]) - _base_point(p, GAMMA[i])
             reach = _elbow(p, ca.norm_2(arm[:2]), arm[2])[3]
             # NaN (out of reach) where the pantograph's two circles do not meet.
             q.append(ca.if_else(reach >= 0, ca.atan2(arm[1], arm[0]), np.nan))

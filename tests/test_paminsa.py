@@ -57,6 +57,37 @@ def test_the_wrench_by_forward_products_is_the_descriptor_form(robot):
                                    atol=1e-10 * np.abs(W).max())
 
 
+def _called_nodes(function: ca.Function) -> int:
+    """SX nodes of a Function and of every Function it calls (each counted once)."""
+    return function.n_nodes() + sum(f.n_nodes() for f in function.find_functions())
+
+
+def test_the_three_pantographs_are_one_function_called_three_times(robot):
+    """The legs are a :class:`optsing.SubAssembly`: the wrench calls one pantograph Function
+    three times, and equals the wrench derived from the Lagrangian with the legs inlined
+    (the mechanism's ``lagrangian`` sees them body by body) at random states, to 1e-12;
+    with the pantograph counted once it is under half the inlined wrench's nodes."""
+    F = robot.functions
+    assert [f.name() for f in F.wrench.find_functions()] == ["sub_assembly0_pantograph"]
+    assert sum(F.wrench.instruction_id(k) == ca.OP_CALL
+               for k in range(F.wrench.n_instructions())) == 3
+    x, xd, xdd, q, qd, qdd = (ca.SX.sym(s, 4) for s in ("x", "xd", "xdd", "q", "qd", "qdd"))
+    z, zd, zdd = ca.vertcat(x, q), ca.vertcat(xd, qd), ca.vertcat(xdd, qdd)
+    L = F.lagrangian(x, xd, q, qd)
+    p = ca.gradient(L, zd)
+    W = ca.cse(ca.jtimes(p, zd, zdd) + ca.jtimes(p, z, zd) - ca.gradient(L, z))
+    inlined = ca.Function("inlined", [x, xd, xdd, q, qd, qdd], [W])
+    assert 2 * _called_nodes(F.wrench) < inlined.n_nodes()
+    rng = np.random.default_rng(8)
+    for _ in range(5):
+        pose = HOME + rng.normal(scale=[0.02, 0.02, 0.02, 0.05])
+        args = (pose, *rng.normal(size=(2, 4)), robot.inverse_kinematics(pose),
+                *rng.normal(size=(2, 4)))
+        expected = np.asarray(inlined(*args), dtype=float).ravel()
+        ours = np.concatenate([np.asarray(w, dtype=float).ravel() for w in F.wrench(*args)])
+        np.testing.assert_allclose(ours, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+
+
 def test_the_wrench_is_linear_in_the_inertial_parameters(robot):
     """The planners' compiled form takes the bodies' masses and inertias as an input:
     at the declared values it is the mechanism's wrench, and it is linear in them (no

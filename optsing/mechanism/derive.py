@@ -218,7 +218,9 @@ def derive(
     W = ca.substitute(W_theta, theta, ca.DM(inertial_values)) if inertial_names else W_theta
     W_p, W_b = W[:m], W[m:]
     p = ca.gradient(L, zd)
-    M = ca.jacobian(p, zd)
+    # M with theta, reduced once; the declared values substituted give the numeric one.
+    M_theta = ca.cse(ca.jacobian(ca.gradient(sums.L, zd), zd))
+    M = ca.substitute(M_theta, theta, ca.DM(inertial_values)) if inertial_names else M_theta
     h = ca.substitute(W, zdd, ca.DM.zeros(m + n))  # W at z̈ = 0
     energy = ca.dot(zd, p) - L
     G = ca.horzcat(A, -B)
@@ -235,7 +237,6 @@ def derive(
     F_W = fn("wrench", full, [W_p, W_b], full_names, ["W_p", "W_b"])
     F_W_theta = fn("inertial_wrench", full + [theta], [W_theta[:m], W_theta[m:]],
                    full_names + ["theta"], ["W_p", "W_b"])
-    M_theta = ca.cse(ca.jacobian(ca.gradient(sums.L, zd), zd))
     F_M_theta = fn("inertial_mass_matrix", xq + [theta], [M_theta], xq_names + ["theta"], ["M"])
 
     # The composed quantities: linear solves in MX, so that they scale to 6 DOF.
@@ -307,7 +308,7 @@ def derive(
             "torque_rate", [X, Xd, Xdd, Xddd, Q], [tau_rate],
             ["x", "xd", "xdd", "xddd", "q"], ["tau_rate"],
         ),
-        mass_matrix=fn("mass_matrix", xq, [ca.cse(M)], xq_names, ["M"]),
+        mass_matrix=fn("mass_matrix", xq, [M], xq_names, ["M"]),
         dynamic_bias=fn("dynamic_bias", state, [h], state_names, ["h"]),
         constraint_jacobian=fn("constraint_jacobian", xq, [G], xq_names, ["G"]),
         lagrangian=fn("lagrangian", state, [L], state_names, ["L"]),

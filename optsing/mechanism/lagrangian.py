@@ -128,7 +128,7 @@ def assembled_wrench(sums: LagrangianSums, symbols, gravity) -> ca.SX:
 #: derivatives to the second order (an exact Hessian's) reduced as they are made
 #: (PAMINSA's pantograph reverse over reverse: 70 934 SX nodes, 46 512 reduced).
 COPY_OPTIONS = {"never_inline": True, "cse": True,
-                 "der_options": {"cse": True, "der_options": {"cse": True}}}
+                "der_options": {"cse": True, "der_options": {"cse": True}}}
 
 
 def copy_wrench(copy: SubAssembly, m: int, gravity, index: int):
@@ -153,6 +153,7 @@ def copy_wrench(copy: SubAssembly, m: int, gravity, index: int):
 def wrench(L: ca.SX, z: ca.SX, zd: ca.SX, zdd: ca.SX) -> ca.SX:
     """Lagrange's ``W = d/dt ∂L/∂ż − ∂L/∂z = M z̈ + h``, with ``M z̈`` as a forward
     product (one directional derivative of ``∂L/∂ż``, not the m+n columns of ``M``):
-    PAMINSA's wrenches take 23 026 SX nodes this way, 38 859 through ``M``."""
+    PAMINSA's wrenches take 23 026 SX nodes this way, 38 859 through ``M`` (8 204 with its
+    pantographs one Function, :func:`assembled_wrench`)."""
     p = ca.gradient(L, zd)
     return ca.jtimes(p, zd, zdd) + ca.jtimes(p, z, zd) - ca.gradient(L, z)

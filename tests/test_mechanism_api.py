@@ -171,8 +171,9 @@ def test_the_inertial_parameters_are_read_only(five_bar_rigid):
 def test_evaluate_through_numpy_buffers_gives_casadis_own_call():
     """``evaluate`` moves values through numpy's memory (a mapped Function's buffer), not
     through DM: against CasADi's own call, on a sparse matrix output, a vector output, a
-    shared (1-D) input beside a batch, one point, a batch of one row and a batch of
-    several chunks."""
+    shared (1-D) input beside a batch, one point, a batch of one row, batches of several
+    chunks, no rows; and a call with an input missing is an error, not a read of whatever
+    the buffer pointed at before."""
     from optsing.mechanism.derive import evaluate
 
     x, p = ca.SX.sym("x", 3), ca.SX.sym("p", 2)
@@ -199,7 +200,15 @@ def test_evaluate_through_numpy_buffers_gives_casadis_own_call():
     assert evaluate(scalar, xs[1], kind="scalar") == float(scalar(xs[1]))
     np.testing.assert_array_equal(evaluate(scalar, xs, kind="scalar"),
                                   [float(scalar(x_)) for x_ in xs])
-    many = rng.normal(size=(9001, 3))  # 4096 rows at a time, the last chunk padded
+    over = rng.normal(size=(4097, 3))  # two chunks of 2049 rows, the last padded by one
+    np.testing.assert_array_equal(evaluate(scalar, over, kind="scalar"),
+                                  scalar.map(4097)(over.T).full().ravel())
+    many = rng.normal(size=(9001, 3))  # 3 chunks of 3001 rows
     np.testing.assert_array_equal(evaluate(f, many, ps[0], kind="matrix"),
                                   np.stack(np.split(f.map(9001, [False, True], [False, False])(
                                       many.T, ps[0])[0].full(), 9001, axis=1)))
+    assert evaluate(f, np.zeros((0, 3)), ps[0], kind="matrix").shape == (0, 3, 2)
+    with pytest.raises(ValueError, match="takes 2 inputs, got 1"):
+        evaluate(f, xs)
+    np.testing.assert_array_equal(evaluate(f, xs[0], 0.5, kind="vector", all_outputs=True)[1],
+                                  f(xs[0], [0.5, 0.5])[1].full()[:, 0])  # a number fills p

@@ -102,7 +102,62 @@ def _declaration(copy):
     (lambda: SubAssembly("a", lambda x, q, c: [SubAssembly("b", arm, [0])], [0]),
      "no sub-assemblies"),
     (lambda: SubAssembly("a", "arm", [0]), "bodies must be a callable"),
+    (lambda: SubAssembly("a", arm, [0.5]), "joints must be integers"),
+    (lambda: SubAssembly("a", arm, [True]), "joints must be integers"),
+    (lambda: SubAssembly("a", lambda x, q, c: [PointMass(1.0, x * ca.SX.sym("stray"))], [0]),
+     r"depend on symbols other than its own x, q and constants: \[stray\]"),
 ])
 def test_bad_sub_assemblies_are_declaration_errors(copy, match):
     with pytest.raises(MechanismDeclarationError, match=match):
         Mechanism(**_declaration(copy))
+
+
+def test_two_copies_with_one_name_are_a_declaration_error():
+    def bodies(x, q):
+        return [PointMass(1.0, x), SubAssembly("a", arm, [0], [0.1]), SubAssembly("a", arm, [1], [0.2])]
+
+    with pytest.raises(MechanismDeclarationError, match="two sub-assemblies are named 'a'"):
+        Mechanism("twice", ["x", "y"], ["q1", "q2"], closure=lambda x, q: x - q, bodies=bodies,
+                  inverse_kinematics=lambda x: x)
+
+
+def pair(x, q, c):
+    """A copy with two joints (q[0] a slide, q[1] a turn) and a constant."""
+    elbow = ca.vertcat(x[0] + q[0] * c[0], x[1] - 0.3 * ca.cos(q[1]))
+    return [PointMass(0.4, elbow, "elbow"),
+            PlanarRigidBody(0.25, 0.02, 0.5 * (elbow + x[:2]), q[1] + x[2], "bar")]
+
+
+def test_copies_on_permuted_joints_with_a_potential_are_the_listed_bodies():
+    """Two-joint copies on joints (3, 1) and (0, 2), beside a declared potential: the
+    wrench with θ, the mass matrix and the energy are those of the bodies listed one by
+    one (a joint mapped to the wrong row, or the potential lost, would show here)."""
+    def mechanism(copies):
+        def bodies(x, q):
+            parts = [PointMass(1.3, x[:2], "platform")]
+            for name, joints, c in (("a", [3, 1], 0.7), ("b", [0, 2], -0.4)):
+                if copies:
+                    parts.append(SubAssembly(name, pair, joints, [c]))
+                else:
+                    parts += [replace(body, name=f"{body.name}_{name}")
+                              for body in pair(x, q[joints], ca.DM([c]))]
+            return parts
+
+        return Mechanism("pairs", ["x", "y", "phi", "w"], ["q1", "q2", "q3", "q4"],
+                         closure=lambda x, q: x - q, bodies=bodies, gravity=(0.0, -9.81),
+                         potential=lambda x, q: 3.0 * q[1] ** 2 + x[3] * q[0],
+                         inverse_kinematics=lambda x: x)
+
+    copied, listed = mechanism(True), mechanism(False)
+    assert copied.inertial_parameters == listed.inertial_parameters
+    theta = np.array(list(listed.inertial_parameters.values())) * 1.3
+    rng = np.random.default_rng(11)
+    for _ in range(4):
+        x, xd, xdd, q, qd, qdd = (rng.normal(size=4) for _ in range(6))
+        for got, expected in zip(copied.functions.inertial_wrench(x, xd, xdd, q, qd, qdd, theta),
+                                 listed.functions.inertial_wrench(x, xd, xdd, q, qd, qdd, theta)):
+            np.testing.assert_allclose(np.asarray(got), np.asarray(expected), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(np.asarray(copied.functions.mass_matrix(x, q)),
+                                   np.asarray(listed.functions.mass_matrix(x, q)), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(float(copied.functions.energy(x, xd, q, qd)),
+                                   float(listed.functions.energy(x, xd, q, qd)), rtol=1e-12)

@@ -11,6 +11,7 @@ each copy. A :class:`WorkingMode` names the inverse-kinematics branch poses must
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, replace
 from typing import Callable, Sequence, Union
 
@@ -298,8 +299,10 @@ class SubAssembly:
         if not callable(self.bodies):
             raise MechanismDeclarationError(f"{where}: bodies must be a callable (x, q, constants)")
         try:
-            joints = tuple(int(j) for j in self.joints)
+            joints = tuple(operator.index(j) for j in self.joints)
             constants = tuple(float(c) for c in self.constants)
+            if any(isinstance(j, bool) for j in self.joints):
+                raise TypeError
         except (TypeError, ValueError):
             raise MechanismDeclarationError(
                 f"{where}: joints must be integers and constants numbers") from None

@@ -394,18 +394,32 @@ def evaluate(function: ca.Function, *args, kind: str = "vector", all_outputs: bo
 
     ``kind`` says what every output is: ``"scalar"`` (a float, or shape (N,)),
     ``"vector"`` (shape (k,) or (N, k)) or ``"matrix"`` (shape (r, c) or (N, r, c)).
-    A 1-D input beside 2-D ones is the same for every row. The values go to and from
+    A 1-D input beside 2-D ones is the same for every row (a single number fills a vector
+    input); a matrix input is given as its column-major values. The values go to and from
     CasADi through numpy's memory (:func:`_batch`), not through ``DM``.
     """
+    if len(args) != function.n_in():
+        raise ValueError(f"{function.name()} takes {function.n_in()} inputs, got {len(args)}")
     arrays = [np.ascontiguousarray(a, dtype=float) for a in args]
+    if any(a.ndim > 2 for a in arrays):
+        raise ValueError(f"{function.name()}: inputs are a point (1-D) or rows of points (2-D)")
+    arrays = [np.full(function.nnz_in(k), float(a.reshape(-1)[0])) if a.size == 1 != function.nnz_in(k)
+              else a for k, a in enumerate(arrays)]
     batch = [a.shape[0] for a in arrays if a.ndim == 2]
     N = max(batch) if batch else None
+    if N == 0:  # no rows: nothing to evaluate
+        return _shaped(function, [np.zeros(0)] * function.n_out(), 0, kind, all_outputs)
     shared = tuple(k for k, a in enumerate(arrays) if a.ndim < 2 or (a.shape[0] == 1 and N > 1))
     raw = _batch(function, _chunk(N or 1), shared if N is not None else ())(arrays, N or 1)
+    return _shaped(function, raw, N, kind, all_outputs)
+
+
+def _shaped(function: ca.Function, raw, N: int | None, kind: str, all_outputs: bool):
+    """:func:`evaluate`'s outputs from their flat values (``N`` rows, or one point)."""
     shaped = []
     for k, value in enumerate(raw):
         rows, cols = function.size_out(k)
-        value = value.reshape(N or 1, cols, rows).transpose(0, 2, 1)
+        value = value.reshape(1 if N is None else N, cols, rows).transpose(0, 2, 1)
         if kind == "scalar":
             value = value.reshape(-1)
         elif kind == "vector":
@@ -415,20 +429,23 @@ def evaluate(function: ca.Function, *args, kind: str = "vector", all_outputs: bo
 
 
 #: Per thread (a buffer is one call's memory): ``(function, chunk, shared) -> _Batch``,
-#: the most recently used last.
+#: the most recently used last; an entry keeps its Function (and a compiled one's library)
+#: alive until it is evicted.
 _BATCHES = threading.local()
 #: How many mapped Functions each thread keeps.
 _BATCHES_KEPT = 64
 #: The largest mapped width: a map's construction costs about 0.3 µs per column, so a
-#: batch of 62 500 poses goes through one 4096-wide map 16 times (the last chunk padded),
-#: not a map of its own.
+#: batch of 62 500 poses goes through one 3907-wide map 16 times (the last chunk padded
+#: by a few rows), not a map of its own.
 _CHUNK = 4096
 
 
 def _chunk(n: int) -> int:
-    """The mapped width for ``n`` rows: ``n`` itself up to :data:`_CHUNK` (padding to a
-    few widths instead would evaluate up to twice the points), then :data:`_CHUNK`."""
-    return min(n, _CHUNK)
+    """The mapped width for ``n`` rows: ``n`` itself up to :data:`_CHUNK`, then the width
+    that cuts them into the fewest chunks of at most :data:`_CHUNK` rows, the last padded
+    by fewer rows than there are chunks (4097 rows: two chunks of 2049, not 8192 rows)."""
+    chunks = -(-n // _CHUNK)
+    return -(-n // chunks)
 
 
 def _batch(function: ca.Function, width: int, shared: tuple[int, ...]) -> "_Batch":
@@ -439,7 +456,7 @@ def _batch(function: ca.Function, width: int, shared: tuple[int, ...]) -> "_Batc
         cache = _BATCHES.entries = OrderedDict()
     key = (id(function), width, shared)
     entry = cache.get(key)
-    if entry is None or entry.function is not function:  # an id reused by another Function
+    if entry is None:  # (the entry holds the Function: its id is not reused meanwhile)
         entry = cache[key] = _Batch(function, width, shared)
         while len(cache) > _BATCHES_KEPT:
             cache.popitem(last=False)

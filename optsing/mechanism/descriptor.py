@@ -264,6 +264,9 @@ class DescriptorMechanism(DescriptorKinematics):
         zd, zdd = ca.SX.sym("zd", N), ca.SX.sym("zdd", N)
         x, xd, xdd = (ca.SX.sym(s, self.m) for s in ("x", "xd", "xdd"))
         empty = ca.SX(0, 1)
+        if any(isinstance(body, SubAssembly) for body in bodies):
+            raise MechanismDeclarationError(f"{where}: takes bodies, not sub-assemblies (its "
+                                            "joints are one configuration z: list their bodies)")
         energy = lagrangian_sums(
             self.name, (z, zd, empty, empty), lambda *_: bodies, None, gravity,
             None if potential is None else (lambda *_: potential))

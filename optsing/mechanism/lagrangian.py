@@ -58,6 +58,9 @@ def lagrangian_sums(name, symbols, bodies, lagrangian, gravity, potential) -> La
     body_list, owner, first = [], [], {}  # owner: a body's copy or None; first: copies' bodies
     for item in bodies(x, q):
         if isinstance(item, SubAssembly):
+            if any(item.name == c.name for c in first.values()):
+                raise MechanismDeclarationError(
+                    f"mechanism {name!r}: two sub-assemblies are named {item.name!r}")
             expanded = item.expanded(x, q)
             first[len(body_list)] = item
             body_list += expanded
@@ -142,11 +145,20 @@ def copy_wrench(copy: SubAssembly, m: int, gravity, index: int):
     listed = copy.declared(x, q, constants)
     sums = lagrangian_sums(copy.name, (x, xd, q, qd), lambda *_: listed, None, gravity, None)
     W = wrench(sums.L, ca.vertcat(x, q), ca.vertcat(xd, qd), ca.vertcat(xdd, qdd))
-    label = re.sub(r"\W", "_", getattr(copy.bodies, "__name__", "") or "bodies")
-    F = ca.Function(f"sub_assembly{index}_{label}",
-                    [x, xd, xdd, q, qd, qdd, constants, sums.theta], [ca.cse(W)],
-                    ["x", "xd", "xdd", "q", "qd", "qdd", "constants", "theta"], ["W"],
-                    {**COPY_OPTIONS, "is_diff_in": [True] * 6 + [False, True]})
+    # (CasADi's names: a letter first, then letters, digits and single underscores)
+    label = re.sub(r"_+", "_", re.sub(r"\W", "_", getattr(copy.bodies, "__name__", ""))).strip("_")
+    try:
+        F = ca.Function(f"sub_assembly{index}_{label or 'bodies'}",
+                        [x, xd, xdd, q, qd, qdd, constants, sums.theta], [ca.cse(W)],
+                        ["x", "xd", "xdd", "q", "qd", "qdd", "constants", "theta"], ["W"],
+                        {**COPY_OPTIONS, "is_diff_in": [True] * 6 + [False, True]})
+    except RuntimeError as error:
+        free = re.search(r"variables (\[.*?\]) are free", str(error))
+        if free is None:
+            raise
+        raise MechanismDeclarationError(
+            f"sub-assembly {copy.name!r}: its bodies depend on symbols other than its own x, q "
+            f"and constants: {free.group(1)}") from None
     return F, tuple(name.rsplit(".", 1)[1] for name in sums.names)
 
 

@@ -63,29 +63,34 @@ def _called_nodes(function: ca.Function) -> int:
 
 
 def test_the_three_pantographs_are_one_function_called_three_times(robot):
-    """The legs are a :class:`optsing.SubAssembly`: the wrench calls one pantograph Function
-    three times, and equals the wrench derived from the Lagrangian with the legs inlined
-    (the mechanism's ``lagrangian`` sees them body by body) at random states, to 1e-12;
-    with the pantograph counted once it is under half the inlined wrench's nodes."""
+    """The legs are a :class:`optsing.SubAssembly`: the planners' wrench (with the inertial
+    parameters, the form they compile) calls one pantograph Function three times; the
+    numeric wrench (evaluated by CasADi's virtual machine) has the calls inlined. Both
+    equal the wrench derived from the Lagrangian with the legs listed body by body (the
+    mechanism's ``lagrangian`` sees them so) at random states, to 1e-12; with the
+    pantograph counted once the planners' form is under half the inlined wrench's nodes."""
     F = robot.functions
-    assert [f.name() for f in F.wrench.find_functions()] == ["sub_assembly0_pantograph"]
-    assert sum(F.wrench.instruction_id(k) == ca.OP_CALL
-               for k in range(F.wrench.n_instructions())) == 3
+    planners = F.inertial_wrench
+    assert [f.name() for f in planners.find_functions()] == ["sub_assembly0_pantograph"]
+    assert sum(planners.instruction_id(k) == ca.OP_CALL for k in range(planners.n_instructions())) == 3
+    assert not any(F.wrench.instruction_id(k) == ca.OP_CALL for k in range(F.wrench.n_instructions()))
     x, xd, xdd, q, qd, qdd = (ca.SX.sym(s, 4) for s in ("x", "xd", "xdd", "q", "qd", "qdd"))
     z, zd, zdd = ca.vertcat(x, q), ca.vertcat(xd, qd), ca.vertcat(xdd, qdd)
     L = F.lagrangian(x, xd, q, qd)
     p = ca.gradient(L, zd)
     W = ca.cse(ca.jtimes(p, zd, zdd) + ca.jtimes(p, z, zd) - ca.gradient(L, z))
     inlined = ca.Function("inlined", [x, xd, xdd, q, qd, qdd], [W])
-    assert 2 * _called_nodes(F.wrench) < inlined.n_nodes()
+    assert 2 * _called_nodes(planners) < inlined.n_nodes()
+    theta = np.array(list(robot.inertial_parameters.values()))
     rng = np.random.default_rng(8)
     for _ in range(5):
         pose = HOME + rng.normal(scale=[0.02, 0.02, 0.02, 0.05])
         args = (pose, *rng.normal(size=(2, 4)), robot.inverse_kinematics(pose),
                 *rng.normal(size=(2, 4)))
         expected = np.asarray(inlined(*args), dtype=float).ravel()
-        ours = np.concatenate([np.asarray(w, dtype=float).ravel() for w in F.wrench(*args)])
-        np.testing.assert_allclose(ours, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+        for ours in (F.wrench(*args), planners(*args, theta)):
+            ours = np.concatenate([np.asarray(w, dtype=float).ravel() for w in ours])
+            np.testing.assert_allclose(ours, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
 
 
 def test_the_wrench_is_linear_in_the_inertial_parameters(robot):

@@ -214,8 +214,10 @@ def derive(
     # The wrench is derived once, with theta, and reduced once (ca.cse: PAMINSA's 38 537 SX
     # nodes to 23 026, 0.2 s), each sub-assembly's bodies once for all its copies; the
     # declared values substituted give the numeric one.
-    W_theta = assembled_wrench(sums, (x, xd, xdd, q, qd, qdd), gravity)
-    W = ca.substitute(W_theta, theta, ca.DM(inertial_values)) if inertial_names else W_theta
+    # (the calls of sub-assemblies kept where the planners compile, inlined where CasADi's
+    # virtual machine evaluates: the certificate, the simulation's reference …)
+    W_theta, W_inlined = assembled_wrench(sums, (x, xd, xdd, q, qd, qdd), gravity)
+    W = ca.substitute(W_inlined, theta, ca.DM(inertial_values)) if inertial_names else W_inlined
     W_p, W_b = W[:m], W[m:]
     p = ca.gradient(L, zd)
     # M with theta, reduced once; the declared values substituted give the numeric one.

@@ -95,36 +95,52 @@ def lagrangian_sums(name, symbols, bodies, lagrangian, gravity, potential) -> La
     return LagrangianSums(T - V, T_rest - V_rest, theta, tuple(names), tuple(values), tuple(copies))
 
 
-def assembled_wrench(sums: LagrangianSums, symbols, gravity) -> ca.SX:
+def assembled_wrench(sums: LagrangianSums, symbols, gravity) -> tuple[ca.SX, ca.SX]:
     """``W`` (with ``theta``) as the rest's wrench plus one call per sub-assembly copy of
     its wrench Function, built once per distinct ``bodies`` callable
     (:class:`SubAssembly`): PAMINSA's three pantographs are one Function of 8 071 SX
-    nodes called three times, where inlined its wrench took 24 230."""
+    nodes called three times, where inlined its wrench took 24 230.
+
+    Returns ``(calls, inlined)``: the first for what is compiled (its C a fifth the size),
+    the second, the same expressions with the calls inlined, for what is evaluated by
+    CasADi's virtual machine (where the calls cost: PAMINSA's wrench on 4081 points 452 ms
+    through them, 341 ms inlined). Without sub-assemblies the two are one."""
     x, xd, xdd, q, qd, qdd = symbols
     m, n = x.numel(), q.numel()
     z, zd, zdd = ca.vertcat(x, q), ca.vertcat(xd, qd), ca.vertcat(xdd, qdd)
     W = wrench(sums.rest, z, zd, zdd)
     if not sums.copies:
-        return ca.cse(W)
-    platform, joints = [W[:m]], [[W[m + j]] for j in range(n)]
-    built: dict[tuple, tuple[ca.Function, tuple[str, ...]]] = {}
+        W = ca.cse(W)
+        return W, W
+    return tuple(ca.cse(ca.vertcat(sum(p[1:], p[0]), *[sum(t[1:], t[0]) for t in rows]))
+                 for p, rows in _copies_added(sums, symbols, gravity, W))
+
+
+def _copies_added(sums: LagrangianSums, symbols, gravity, W):
+    """The platform's and each joint's terms of ``W`` (the rest's) with every copy's added,
+    once through calls and once inlined: ``((platform, joints), (platform, joints))``."""
+    x, xd, xdd, q, qd, qdd = symbols
+    m, n = x.numel(), q.numel()
+    forms = [([W[:m]], [[W[m + j]] for j in range(n)]) for _ in range(2)]
+    built: dict[tuple, tuple[ca.Function, ca.Function, tuple[str, ...]]] = {}
     for copy, start in sums.copies:
         key = (copy.bodies, len(copy.joints), len(copy.constants))
         if key not in built:
             built[key] = copy_wrench(copy, m, gravity, len(built))
-        F, kinds = built[key]
+        *functions, kinds = built[key]
         rows = len(kinds)
         if tuple(label.rsplit(".", 1)[1] for label in sums.names[start:start + rows]) != kinds:
             raise MechanismDeclarationError(
                 f"sub-assembly {copy.name!r}: its bodies' inertial parameters differ from those "
                 "of the other copies of the same bodies")
         j = list(copy.joints)
-        w = F(x, xd, xdd, q[j], qd[j], qdd[j], ca.DM(list(copy.constants)),
-              sums.theta[start:start + rows])
-        platform.append(w[:m])
-        for r, joint in enumerate(j):
-            joints[joint].append(w[m + r])
-    return ca.cse(ca.vertcat(sum(platform[1:], platform[0]), *[sum(t[1:], t[0]) for t in joints]))
+        for F, (platform, joints) in zip(functions, forms):
+            w = F(x, xd, xdd, q[j], qd[j], qdd[j], ca.DM(list(copy.constants)),
+                  sums.theta[start:start + rows])
+            platform.append(w[:m])
+            for r, joint in enumerate(j):
+                joints[joint].append(w[m + r])
+    return forms
 
 
 #: SX options of a sub-assembly's wrench Function: never inlined into its callers, and its
@@ -136,8 +152,9 @@ COPY_OPTIONS = {"never_inline": True, "cse": True,
 
 def copy_wrench(copy: SubAssembly, m: int, gravity, index: int):
     """``(x, xd, xdd, q, qd, qdd, constants, theta) → W`` (shape (m + k,)) of the bodies of
-    one sub-assembly copy, in its own coordinates ``(x, q)``, and the kinds of its inertial
-    parameters ``theta`` in their order (``("mass", "I_zz", …)``)."""
+    one sub-assembly copy, in its own coordinates ``(x, q)``: never inlined, and the same
+    Function inlined where it is called; and the kinds of its inertial parameters
+    ``theta`` in their order (``("mass", "I_zz", …)``)."""
     k, c = len(copy.joints), len(copy.constants)
     x, xd, xdd = (ca.SX.sym(s, m) for s in ("x", "xd", "xdd"))
     q, qd, qdd = (ca.SX.sym(s, k) for s in ("q", "qd", "qdd"))
@@ -147,10 +164,10 @@ def copy_wrench(copy: SubAssembly, m: int, gravity, index: int):
     W = wrench(sums.L, ca.vertcat(x, q), ca.vertcat(xd, qd), ca.vertcat(xdd, qdd))
     # (CasADi's names: a letter first, then letters, digits and single underscores)
     label = re.sub(r"_+", "_", re.sub(r"\W", "_", getattr(copy.bodies, "__name__", ""))).strip("_")
+    inputs, W = [x, xd, xdd, q, qd, qdd, constants, sums.theta], ca.cse(W)
+    names = ["x", "xd", "xdd", "q", "qd", "qdd", "constants", "theta"]
     try:
-        F = ca.Function(f"sub_assembly{index}_{label or 'bodies'}",
-                        [x, xd, xdd, q, qd, qdd, constants, sums.theta], [ca.cse(W)],
-                        ["x", "xd", "xdd", "q", "qd", "qdd", "constants", "theta"], ["W"],
+        F = ca.Function(f"sub_assembly{index}_{label or 'bodies'}", inputs, [W], names, ["W"],
                         {**COPY_OPTIONS, "is_diff_in": [True] * 6 + [False, True]})
     except RuntimeError as error:
         free = re.search(r"variables (\[.*?\]) are free", str(error))
@@ -159,7 +176,8 @@ def copy_wrench(copy: SubAssembly, m: int, gravity, index: int):
         raise MechanismDeclarationError(
             f"sub-assembly {copy.name!r}: its bodies depend on symbols other than its own x, q "
             f"and constants: {free.group(1)}") from None
-    return F, tuple(name.rsplit(".", 1)[1] for name in sums.names)
+    inlined = ca.Function(f"{F.name()}_inlined", inputs, [W], names, ["W"])
+    return F, inlined, tuple(name.rsplit(".", 1)[1] for name in sums.names)
 
 
 def wrench(L: ca.SX, z: ca.SX, zd: ca.SX, zdd: ca.SX) -> ca.SX:

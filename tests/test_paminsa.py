@@ -63,17 +63,19 @@ def _called_nodes(function: ca.Function) -> int:
 
 
 def test_the_three_pantographs_are_one_function_called_three_times(robot):
-    """The legs are a :class:`optsing.SubAssembly`: the planners' wrench (with the inertial
-    parameters, the form they compile) calls one pantograph Function three times; the
-    numeric wrench (evaluated by CasADi's virtual machine) has the calls inlined. Both
-    equal the wrench derived from the Lagrangian with the legs listed body by body (the
+    """The legs are a :class:`optsing.SubAssembly`: the wrench to compile (with the
+    inertial parameters) calls one pantograph Function three times; the wrench CasADi's
+    virtual machine evaluates has the calls inlined (numeric, and with the parameters).
+    All equal the wrench derived from the Lagrangian with the legs listed body by body (the
     mechanism's ``lagrangian`` sees them so) at random states, to 1e-12; with the
     pantograph counted once the planners' form is under half the inlined wrench's nodes."""
     F = robot.functions
-    planners = F.inertial_wrench
+    planners = F.inertial_wrench_calls
     assert [f.name() for f in planners.find_functions()] == ["sub_assembly0_pantograph"]
     assert sum(planners.instruction_id(k) == ca.OP_CALL for k in range(planners.n_instructions())) == 3
-    assert not any(F.wrench.instruction_id(k) == ca.OP_CALL for k in range(F.wrench.n_instructions()))
+    for inlined_form in (F.wrench, F.inertial_wrench):
+        assert not any(inlined_form.instruction_id(k) == ca.OP_CALL
+                       for k in range(inlined_form.n_instructions()))
     x, xd, xdd, q, qd, qdd = (ca.SX.sym(s, 4) for s in ("x", "xd", "xdd", "q", "qd", "qdd"))
     z, zd, zdd = ca.vertcat(x, q), ca.vertcat(xd, qd), ca.vertcat(xdd, qdd)
     L = F.lagrangian(x, xd, q, qd)
@@ -88,7 +90,7 @@ def test_the_three_pantographs_are_one_function_called_three_times(robot):
         args = (pose, *rng.normal(size=(2, 4)), robot.inverse_kinematics(pose),
                 *rng.normal(size=(2, 4)))
         expected = np.asarray(inlined(*args), dtype=float).ravel()
-        for ours in (F.wrench(*args), planners(*args, theta)):
+        for ours in (F.wrench(*args), planners(*args, theta), F.inertial_wrench(*args, theta)):
             ours = np.concatenate([np.asarray(w, dtype=float).ravel() for w in ours])
             np.testing.assert_allclose(ours, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
 

@@ -57,12 +57,14 @@ def test_copies_name_their_parameters_as_listed_bodies(both):
 
 @pytest.mark.parametrize("state, factors", _states(11))
 def test_the_wrench_of_copies_is_that_of_the_listed_bodies(both, state, factors):
-    """At random states and random inertial parameters: the same W_p, W_b (1e-12), and the
-    same mass matrices and dynamic bias (M sees the copies body by body)."""
+    """At random states and random inertial parameters: the same W_p, W_b (1e-12) through
+    the calls and inlined, and the same mass matrices and dynamic bias (M sees the copies
+    body by body)."""
     copies, listed = both
     x, xd, xdd, q, qd, qdd = state
     theta = np.array(list(copies.inertial_parameters.values())) * factors
-    for name, extra in (("inertial_wrench", [theta]), ("wrench", [])):
+    for name, extra in (("inertial_wrench_calls", [theta]), ("inertial_wrench", [theta]),
+                        ("wrench", [])):
         ours = np.concatenate([np.ravel(np.asarray(w)) for w in
                                getattr(copies.functions, name)(x, xd, xdd, q, qd, qdd, *extra)])
         theirs = np.concatenate([np.ravel(np.asarray(w)) for w in
@@ -80,7 +82,7 @@ def test_the_wrench_of_copies_is_that_of_the_listed_bodies(both, state, factors)
 
 def test_the_copies_share_one_function_called_once_each(both):
     copies, _ = both
-    W = copies.functions.inertial_wrench
+    W = copies.functions.inertial_wrench_calls
     called = W.find_functions()
     assert [f.name() for f in called] == ["sub_assembly0_arm"]
     calls = sum(W.instruction_id(k) == ca.OP_CALL for k in range(W.n_instructions()))

@@ -63,8 +63,13 @@ class MechanismFunctions:
         compose, so that the parts the two share are built once)
     inertial_wrench : ca.Function
         (x, xd, xdd, q, qd, qdd, theta) -> W_p, W_b with the bodies' inertial
-        parameters as the input ``theta`` (:attr:`Derivation.inertial_names`): the form
-        the planners compile, so that other masses need no other compiled code
+        parameters as the input ``theta`` (:attr:`Derivation.inertial_names`), so that
+        other masses need no other code; a sub-assembly's calls inlined (CasADi's virtual
+        machine pays for calls)
+    inertial_wrench_calls : ca.Function
+        The same with each sub-assembly copy one call of its Function: the form to compile
+        (PAMINSA's C a fifth the size, half the compile); ``inertial_wrench`` itself
+        without sub-assemblies
     inertial_mass_matrix : ca.Function
         (x, q, theta) -> M with ``theta`` as for ``inertial_wrench``: the simulation's
         (from the Lagrangian, the sub-assemblies' bodies listed one by one: through the
@@ -111,6 +116,7 @@ class MechanismFunctions:
     joint_wrench: ca.Function
     wrench: ca.Function
     inertial_wrench: ca.Function
+    inertial_wrench_calls: ca.Function
     inertial_mass_matrix: ca.Function
     inverse_dynamics: ca.Function
     torque_rate: ca.Function
@@ -214,8 +220,8 @@ def derive(
     # The wrench is derived once, with theta, and reduced once (ca.cse: PAMINSA's 38 537 SX
     # nodes to 23 026, 0.2 s), each sub-assembly's bodies once for all its copies; the
     # declared values substituted give the numeric one.
-    # (the calls of sub-assemblies kept where the planners compile, inlined where CasADi's
-    # virtual machine evaluates: the certificate, the simulation's reference …)
+    # (the calls of sub-assemblies kept for what is compiled, inlined for what CasADi's
+    # virtual machine evaluates)
     W_theta, W_inlined = assembled_wrench(sums, (x, xd, xdd, q, qd, qdd), gravity)
     W = ca.substitute(W_inlined, theta, ca.DM(inertial_values)) if inertial_names else W_inlined
     W_p, W_b = W[:m], W[m:]
@@ -237,8 +243,11 @@ def derive(
     F_Wp = fn("platform_wrench", full, [W_p], full_names, ["W_p"])
     F_Wb = fn("joint_wrench", full, [W_b], full_names, ["W_b"])
     F_W = fn("wrench", full, [W_p, W_b], full_names, ["W_p", "W_b"])
-    F_W_theta = fn("inertial_wrench", full + [theta], [W_theta[:m], W_theta[m:]],
+    F_W_theta = fn("inertial_wrench", full + [theta], [W_inlined[:m], W_inlined[m:]],
                    full_names + ["theta"], ["W_p", "W_b"])
+    F_W_calls = F_W_theta if W_theta is W_inlined else fn(
+        "inertial_wrench_calls", full + [theta], [W_theta[:m], W_theta[m:]],
+        full_names + ["theta"], ["W_p", "W_b"])
     F_M_theta = fn("inertial_mass_matrix", xq + [theta], [M_theta], xq_names + ["theta"], ["M"])
 
     # The composed quantities: linear solves in MX, so that they scale to 6 DOF.
@@ -298,6 +307,7 @@ def derive(
         joint_wrench=F_Wb,
         wrench=F_W,
         inertial_wrench=F_W_theta,
+        inertial_wrench_calls=F_W_calls,
         inertial_mass_matrix=F_M_theta,
         inverse_dynamics=fn(
             "inverse_dynamics",

@@ -85,8 +85,9 @@ class DescriptorFunctions:
         (z, zd) -> d/dt (J) ż
     wrench : ca.Function
         (z, zd, zdd) -> W, shape (n+k,)
-    inertial_wrench : ca.Function
-        (x, xd, xdd, z, zd, zdd, theta) -> W_p = W[passive], W_b = W[actuated]
+    inertial_wrench, inertial_wrench_calls : ca.Function
+        (x, xd, xdd, z, zd, zdd, theta) -> W_p = W[passive], W_b = W[actuated] (one
+        Function: this form has no sub-assemblies)
     energy : ca.Function
         (z, zd) -> T + V
     rates, inverse_dynamics, torque_rate : ca.Function
@@ -109,6 +110,7 @@ class DescriptorFunctions:
     J_bias: ca.Function
     wrench: ca.Function
     inertial_wrench: ca.Function
+    inertial_wrench_calls: ca.Function
     energy: ca.Function
     rates: ca.Function
     inverse_dynamics: ca.Function
@@ -308,6 +310,9 @@ class DescriptorMechanism(DescriptorKinematics):
         tau = W_[act] + ca.mtimes(F_B(X, Z).T, mu)
         tau_rate = ca.jtimes(tau, ca.vertcat(X, Xd, Xdd, Z), ca.vertcat(Xd, Xdd, Xddd, Zd))
         motion, motion_names = [X, Xd, Xdd, Z], ["x", "xd", "xdd", "q"]
+        F_W_theta = fn("inertial_wrench", [x, xd, xdd, z, zd, zdd, theta],
+                       [W_theta[pas], W_theta[act]],
+                       ["x", "xd", "xdd", "q", "qd", "qdd", "theta"], ["W_p", "W_b"])
         self.functions = DescriptorFunctions(
             closure=fn("closure", xz, [psi], xz_names, ["f"]),
             platform=fn("platform", [z], [fk], ["q"], ["x"]),
@@ -316,9 +321,7 @@ class DescriptorMechanism(DescriptorKinematics):
                               xz_names, ["A"]),
             J=F_J, det_B=fn("det_B", [X, Z], [ca.det(J_)], xz_names, ["det_B"]),
             J_bias=F_bias, wrench=F_W,
-            inertial_wrench=fn("inertial_wrench", [x, xd, xdd, z, zd, zdd, theta],
-                               [W_theta[pas], W_theta[act]],
-                               ["x", "xd", "xdd", "q", "qd", "qdd", "theta"], ["W_p", "W_b"]),
+            inertial_wrench=F_W_theta, inertial_wrench_calls=F_W_theta,
             energy=fn("energy", [z, zd], [ca.cse(ca.dot(zd, ca.gradient(L, zd)) - L)]),
             rates=fn("rates", motion, [Zd, Zdd], motion_names, ["qd", "qdd"]),
             inverse_dynamics=fn("inverse_dynamics", motion, [Zd, Zdd, W_[pas], W_[act], mu, tau],

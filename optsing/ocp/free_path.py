@@ -172,7 +172,9 @@ class FreePathOcp:
         #: The inertial parameters' values, an input of every node Function (a compiled
         #: one then serves other masses too).
         self._theta = ca.DM(list(mech.inertial_parameters.values()))
-        W_p, W_b = F.inertial_wrench(x, xd, xdd, config, config_d, config_dd, theta)
+        # (a sub-assembly's copies as calls where the node functions are compiled)
+        wrench = F.inertial_wrench_calls if self.compile else F.inertial_wrench
+        W_p, W_b = wrench(x, xd, xdd, config, config_d, config_dd, theta)
         A, B = F.A(x, config), F.B(x, config)
         tau = W_b + ca.mtimes(B.T, ca.solve(A.T, W_p))
         W_p_dot = ca.jtimes(W_p, ca.vertcat(x, xd, xdd), ca.vertcat(xd, xdd, jerk))

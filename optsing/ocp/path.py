@@ -209,7 +209,7 @@ class PathOcp:
         ``ca.cse`` on the composed graphs: the derived Functions are already reduced,
         and on PAMINSA each pass took 0.16 s for 0.2 % fewer nodes."""
         mech = self.mechanism
-        path_model = PathModel(mech, self.path)
+        path_model = PathModel(mech, self.path, compiled_form=self.compile)
         s, sd, sdd, theta = path_model.s, path_model.sd, path_model.sdd, path_model.theta
         #: The inertial parameters' values, passed to every node Function.
         self._theta = ca.DM(path_model.theta_values)

@@ -84,7 +84,8 @@ class _Plant:
         # Lagrangian: through a sub-assembly's Function calls, ∂W/∂z̈ would be a derivative
         # call per column and copy, PAMINSA's simulation 4.5x slower).
         M = F.inertial_mass_matrix(x, q, theta)
-        h = ca.vertcat(*F.inertial_wrench(x, xd, S.zeros(m), q, qd, S.zeros(n), theta))
+        wrench = F.inertial_wrench_calls if compile else F.inertial_wrench  # (calls: compiled)
+        h = ca.vertcat(*wrench(x, xd, S.zeros(m), q, qd, S.zeros(n), theta))
         G = F.constraint_jacobian(x, q)
         f = F.closure(x, q)
         c = F.closure_bias(x, xd, q, qd)

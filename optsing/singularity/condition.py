@@ -318,10 +318,19 @@ class PathModel:
     compile : bool, optional
         Evaluate the coefficients (and ``A`` along the path) through C compiled into the
         cache folder of :mod:`optsing.compiled` (what was done: :attr:`compilation`).
+    compiled_form : bool, optional
+        Build the expressions for a caller that compiles them (a planner's node
+        functions): a sub-assembly's copies stay calls of its Function
+        (:attr:`~optsing.mechanism.derive.MechanismFunctions.inertial_wrench_calls`).
     """
 
-    def __init__(self, mechanism: Mechanism, path: GeometricPath, compile: bool = False) -> None:
+    def __init__(self, mechanism: Mechanism, path: GeometricPath, compile: bool = False,
+                 compiled_form: bool = False) -> None:
         F = mechanism.functions
+        # The wrench with a sub-assembly's copies as calls where its graph is compiled
+        # (here, or by a planner on these expressions: ``compiled_form``), inlined where
+        # CasADi's virtual machine evaluates it.
+        inertial_wrench = F.inertial_wrench_calls if compile or compiled_form else F.inertial_wrench
         if not hasattr(path, "symbolic"):
             raise InputError("the path needs a symbolic(s) method (a CasADi expression of s)")
         # Without a closed form the joints are Newton's method inside the model (an implicit
@@ -347,14 +356,14 @@ class PathModel:
         self.xd, self.xdd, self.qd, self.qdd = xd, xdd, qd, qdd
         self.theta = kind.sym("theta", len(mechanism.inertial_parameters))
         self.theta_values = np.array(list(mechanism.inertial_parameters.values()), dtype=float)
-        self.W_p, self.W_b = F.inertial_wrench(x, xd, xdd, config, config_d, config_dd, self.theta)
+        self.W_p, self.W_b = inertial_wrench(x, xd, xdd, config, config_d, config_dd, self.theta)
         self.A, self.B = F.A(x, config), F.B(x, config)
 
         # The wrenches at (ṡ, s̈) = (0, 0), (0, 1), (1, 0) built on the same kinematics
         # (substituting into W_p, W_b instead copied all of it: the 5R's coefficients took
         # 1065 instructions per point, now 887; the same values).
         (c_p, c_b), (p01, b01), (p10, b10) = (
-            F.inertial_wrench(x, xd0, xdd0, config, config_d0, config_dd0, self.theta)
+            inertial_wrench(x, xd0, xdd0, config, config_d0, config_dd0, self.theta)
             for xd0, xdd0, config_d0, config_dd0 in
             (motion(kind(a), kind(b)) for a, b in ((0, 0), (0, 1), (1, 0))))
         outputs = [p01 - c_p, p10 - c_p, c_p, b01 - c_b, b10 - c_b, c_b]

@@ -163,3 +163,16 @@ def test_copies_on_permuted_joints_with_a_potential_are_the_listed_bodies():
                                    np.asarray(listed.functions.mass_matrix(x, q)), rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(float(copied.functions.energy(x, xd, q, qd)),
                                    float(listed.functions.energy(x, xd, q, qd)), rtol=1e-12)
+
+
+def test_a_descriptor_mechanism_takes_bodies_not_sub_assemblies():
+    """Its joints are one configuration z: a :class:`~optsing.SubAssembly` (copies in a
+    mechanism's own q) is refused in one line, not with a message about indices of no
+    joints."""
+    from optsing.mechanism import DescriptorMechanism
+
+    z = ca.SX.sym("z", 2)
+    leg = SubAssembly("a", lambda x, q, c: [PointMass(1.0, ca.vertcat(q[0], x[0]))], [0])
+    with pytest.raises(MechanismDeclarationError, match="takes bodies, not sub-assemblies"):
+        DescriptorMechanism("slider", z, ["q", "p"], ["q"], z[1] - z[0], z[1], ["x"],
+                            [PointMass(1.0, ca.vertcat(z[1], 0.0)), leg], reference=[0.1, 0.1])

@@ -415,8 +415,8 @@ def evaluate(function: ca.Function, *args, kind: str = "vector", all_outputs: bo
     arrays = [np.ascontiguousarray(a, dtype=float) for a in args]
     if any(a.ndim > 2 for a in arrays):
         raise ValueError(f"{function.name()}: inputs are a point (1-D) or rows of points (2-D)")
-    arrays = [np.full(function.nnz_in(k), float(a.reshape(-1)[0])) if a.size == 1 != function.nnz_in(k)
-              else a for k, a in enumerate(arrays)]
+    arrays = [np.full(function.nnz_in(k), a.item()) if a.size == 1 != function.nnz_in(k) else a
+              for k, a in enumerate(arrays)]  # (a number filling a vector input)
     batch = [a.shape[0] for a in arrays if a.ndim == 2]
     N = max(batch) if batch else None
     if N == 0:  # no rows: nothing to evaluate
@@ -514,10 +514,13 @@ class _Batch:
             inputs.append(values)
         nnz = [size if rows is None else rows.size for size, rows in zip(self.sizes, self.nonzeros)]
         outputs = [np.empty(padded * count) for count in nnz]
+        for k in self.shared:  # the same for every chunk
+            self.buffer.set_arg(k, memoryview(inputs[k]))
         for c in range(chunks):
             for k, values in enumerate(inputs):
-                step = 0 if k in self.shared else self.inputs[k] * self.width
-                self.buffer.set_arg(k, memoryview(values[c * step:(c + 1) * step or None]))
+                if k not in self.shared:
+                    step = self.inputs[k] * self.width
+                    self.buffer.set_arg(k, memoryview(values[c * step:(c + 1) * step]))
             for k, out in enumerate(outputs):
                 step = nnz[k] * self.width
                 self.buffer.set_res(k, memoryview(out[c * step:(c + 1) * step]))

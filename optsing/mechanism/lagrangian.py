@@ -106,9 +106,7 @@ def assembled_wrench(sums: LagrangianSums, symbols, gravity) -> tuple[ca.SX, ca.
     CasADi's virtual machine (where the calls cost: PAMINSA's wrench on 4081 points 452 ms
     through them, 341 ms inlined). Without sub-assemblies the two are one."""
     x, xd, xdd, q, qd, qdd = symbols
-    m, n = x.numel(), q.numel()
-    z, zd, zdd = ca.vertcat(x, q), ca.vertcat(xd, qd), ca.vertcat(xdd, qdd)
-    W = wrench(sums.rest, z, zd, zdd)
+    W = wrench(sums.rest, ca.vertcat(x, q), ca.vertcat(xd, qd), ca.vertcat(xdd, qdd))
     if not sums.copies:
         W = ca.cse(W)
         return W, W

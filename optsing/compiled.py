@@ -181,7 +181,7 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
         library = folder / f"{name}-{key}.so"
         if library.is_file():
             try:
-                return ca.external(name, str(library), external), CompileRecord(
+                return _load(name, library, external), CompileRecord(
                     name, "hit", time.perf_counter() - started, key, flags=" ".join(option))
             except RuntimeError as exc:  # a damaged entry: build it again
                 logger.warning("cache entry %s unusable (%s): compiling again", library, exc)
@@ -206,8 +206,21 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
     if isinstance(built, CompileRecord):
         return function, built
     key, used, reason = built
-    return ca.external(name, str(folder / f"{name}-{key}.so"), external), CompileRecord(
+    return _load(name, folder / f"{name}-{key}.so", external), CompileRecord(
         name, "miss", time.perf_counter() - started, key, reason, " ".join(used))
+
+
+#: The libraries this process has loaded, by path and options: loaded once, the Function
+#: keeps the derivatives CasADi made of it for the next problem (an entry's name is the
+#: hash of its contents, so a path always holds the same library).
+_LOADED: dict[tuple[str, str, bool], ca.Function] = {}
+
+
+def _load(name: str, library: Path, options: dict[str, Any]) -> ca.Function:
+    key = (name, str(library), bool(options.get("enable_fd")))
+    if key not in _LOADED:
+        _LOADED[key] = ca.external(name, str(library), options)
+    return _LOADED[key]
 
 
 def _build(function: ca.Function, name: str, folder: Path, flags: Sequence[str],

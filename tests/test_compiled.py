@@ -34,6 +34,7 @@ def test_a_function_is_compiled_once_then_loaded(empty_cache):
     first, miss = compiled(_function())
     again, hit = compiled(_function())  # built anew: the same graph, the same key
     assert (miss.cache, hit.cache) == ("miss", "hit") and miss.key == hit.key
+    assert again is first  # loaded once in a process: it keeps the derivatives made of it
     assert len(list((cache_folder() / "functions").glob("*.so"))) == 1
     x = ca.MX.sym("x", 2)
 

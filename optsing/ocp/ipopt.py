@@ -21,6 +21,10 @@ def ipopt_options(extra: dict[str, Any]) -> dict[str, Any]:
         "ipopt.mu_strategy": "adaptive",
         "ipopt.tol": 1e-9,
         "ipopt.max_iter": 3000,
+        # No parameters: no multipliers of them, and not the gradient Function that
+        # gives them (the 5R's IPOPT set-up 1 ms less).
+        "calc_lam_p": False,
+        "no_nlp_grad": True,
     }
     options.update({f"ipopt.{k}": v for k, v in extra.items()})
     return options

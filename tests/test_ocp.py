@@ -250,3 +250,31 @@ def test_an_objective_of_ones_own_is_one_class(five_bar_rigid, guess):
     built_in = PathOcp(five_bar_rigid, LINE, torque_limit=TAU_MAX, nodes=30, final_time=2.0,
                        objective=Objective(effort=1.0)).solve(guess)
     assert own.success and own.objective == pytest.approx(built_in.objective, rel=1e-9)
+
+
+def test_a_later_plan_on_the_same_mechanism_and_path_reuses_its_node_functions(five_bar_rigid, guess):
+    """Another limit on the same mechanism and path: the node Functions made once in the
+    process, and the plan the same to the last bit as on Functions made anew; another
+    path has its own, and they go with it."""
+    import gc
+
+    from optsing.ocp import path_nodes
+
+    line = LinePath(*PAPER_LINE)
+    first = PathOcp(five_bar_rigid, line, torque_limit=0.3, nodes=30)
+    again = PathOcp(five_bar_rigid, line, torque_limit=0.32, nodes=30)
+    assert again._model["point"] is first._model["point"]
+    reused = again.solve(guess)
+    path_nodes._KEPT.clear()
+    anew = PathOcp(five_bar_rigid, line, torque_limit=0.32, nodes=30)
+    assert anew._model["point"] is not first._model["point"]
+    made = anew.solve(guess)
+    assert reused.success and reused.iterations == made.iterations
+    np.testing.assert_array_equal(reused.warm_start["x"], made.warm_start["x"])
+    other = LinePath(PAPER_LINE[0], (-0.1, 0.15))
+    assert PathOcp(five_bar_rigid, other, torque_limit=0.32, nodes=30)._model["point"] is not (
+        anew._model["point"])
+    kept = len(path_nodes._KEPT)
+    del other
+    gc.collect()
+    assert len(path_nodes._KEPT) == kept - 1

@@ -34,8 +34,9 @@ the intervals; a torque-rate limit holds on the exact ``τ̇`` at both ends of e
 interval (with that interval's jerk) except at a crossing. Joint ranges are a property
 of the path: a path that leaves one is refused before anything is built.
 
-Symbolic construction happens once per problem: one SX Function per node kind,
-mapped over the nodes inside an MX NLP (DESIGN.md §4b).
+Symbolic construction happens once per mechanism and path in a process: one SX Function
+per node kind (:mod:`~optsing.ocp.path_nodes`), mapped over the nodes inside an MX NLP
+(DESIGN.md §4b).
 """
 
 from __future__ import annotations
@@ -51,13 +52,14 @@ from ..errors import InputError
 from ..feasibility import check_path_ranges
 from ..limits import DriveLimits
 from ..mechanism import Mechanism
-from ..singularity import CrossingKind, PathModel, find_crossings
+from ..singularity import CrossingKind, find_crossings
 from ..trajectory import GeometricPath, PathTrajectory, PiecewisePolynomialLaw, Trajectory
 from .robustness import RobustCrossings, crossing_sensitivity_data
 from .guess import multipliers_at, phase_samples
 from .result import REST, BoundaryState, OcpResult
 from .terms import Objective, bounds_for, objective_and_time
-from .transcription import NodeGrid, Transcription, advance, interior_states, node_function
+from .path_nodes import CROSSING_DATA, crossing_data, path_nodes
+from .transcription import NodeGrid, Transcription, interior_states
 
 __all__ = ["ConditionForm", "PathOcp", "solve_path_ocp"]
 #: The limits a fixed-path OCP bounds (joint ranges are checks of the path).
@@ -203,48 +205,27 @@ class PathOcp:
     # ------------------------------------------------------------------ symbolic model
 
     def _symbolic_model(self) -> dict[str, ca.Function]:
-        """The node Functions. What varies between problems on one path — the inertial
+        """The node Functions (:mod:`~optsing.ocp.path_nodes`: made once per mechanism,
+        path and form in a process), this problem's compiled forms of them, and the data
+        of its crossings. What varies between problems on one path — the inertial
         parameters ``theta``, the crossings' data — is an input, not a constant, so a
-        compiled Function serves other masses too (:mod:`optsing.compiled`). No
-        ``ca.cse`` on the composed graphs: the derived Functions are already reduced,
-        and on PAMINSA each pass took 0.16 s for 0.2 % fewer nodes."""
+        compiled Function serves other masses too (:mod:`optsing.compiled`)."""
         mech = self.mechanism
-        path_model = PathModel(mech, self.path, compiled_form=self.compile)
-        s, sd, sdd, theta = path_model.s, path_model.sd, path_model.sdd, path_model.theta
+        nodes = path_nodes(mech, self.path, compiled_form=self.compile,
+                           torque_rate="torque_rate_limit" in self.bounds)
+        path_model = nodes.path_model
         #: The inertial parameters' values, passed to every node Function.
         self._theta = ca.DM(path_model.theta_values)
-        kind = type(s)  # SX, or MX where the joints are an implicit function of s
-        jerk, h = kind.sym("jerk"), kind.sym("h")
         #: Rows of A (the platform's m; a descriptor mechanism's k passive joints).
-        self._rows = path_model.A.size1()
-        lam = kind.sym("lam", self._rows)
-        qd, qdd = path_model.qd, path_model.qdd
-        W_p, W_b, A, B = path_model.W_p, path_model.W_b, path_model.A, path_model.B
-        tau_point = W_b + ca.mtimes(B.T, ca.solve(A.T, W_p))
-        node_kinematics = ca.Function("kinematics", [s, sd, sdd], [ca.vertcat(qd, qdd)])
-        model = {
-            "node_kinematics": node_kinematics,
-            "point": node_function("node_point", [s, sd, sdd, theta], [tau_point], 1),
-            # τ in the λ-form, at the nodes (ConditionForm.LAMBDA) and inside the marked
-            # intervals, which may touch the locus, where A⁻ᵀ would blow up.
-            "lambda": node_function("node_lambda", [s, sd, sdd, lam, theta], [
-                W_b + ca.mtimes(B.T, lam), ca.mtimes(A.T, lam) - W_p], 1),
-            "crossing": _crossing_function(self._rows, mech.n),
-        }
-        if "torque_rate_limit" in self.bounds:  # τ̇ at both ends of an interval, its jerk
-            rate = node_function("rate", [s, sd, sdd, jerk, theta], [ca.jtimes(
-                tau_point, ca.vertcat(s, sd, sdd), ca.vertcat(sd, sdd, jerk))], 1)
-            model["interval_rate"] = node_function(
-                "interval_rate", [s, sd, sdd, jerk, h, theta], [ca.cse(ca.horzcat(
-                    rate(s, sd, sdd, jerk, theta),
-                    rate(*advance(s, sd, sdd, jerk, h), jerk, theta)))], 1)
+        self._rows = nodes.rows
+        model = dict(nodes.functions)  # this problem's: its compiled forms go in here
         model["point_nodes"], model["lambda_nodes"] = model["point"], model["lambda"]
         if self.compile:  # the node torque of the form in use, at every node and iteration
             key = "lambda" if self.condition_form is ConditionForm.LAMBDA else "point"
             model[f"{key}_nodes"], record = compiled(model[key])
             self.compilation.append(record)
-        #: Per crossing, the crossing Function's data (see :func:`_crossing_function`).
-        self._crossing_data = _crossing_data(path_model, self.crossings)
+        #: Per crossing, the crossing Function's data (see :func:`~optsing.ocp.path_nodes.crossing_function`).
+        self._crossing_data = crossing_data(nodes, self.crossings)
         if self.robust is not None:
             box = self.robust.uncertainty
             named = [{name: np.asarray(value, float).squeeze(axis=1) if name in ("t_s", "u")
@@ -462,75 +443,6 @@ class PathOcp:
         poses = np.atleast_2d(self.path(np.asarray(self.crossings))).reshape(
             len(self.crossings), self.mechanism.m)
         return nlp.result(outcome, self, motion, poses)
-
-
-#: The crossing Function's data inputs, in order (m, n: platform coordinates and drives).
-CROSSING_DATA = ("a_p", "b_p", "c_p", "da_p", "db_p", "dc_p", "a_b", "b_b", "c_b", "A", "dA",
-                 "B", "t_s", "u", "pinv_AT")
-
-
-def _crossing_function(m: int, n: int) -> ca.Function:
-    """The condition and L'Hôpital's one-sided torque at a crossing node (module doc), as
-    a function of the node's ``ṡ, s̈`` and the interval's jerk, with the path's data at
-    ``s*`` as inputs.
-
-    The node's ``s`` is fixed to ``s*`` (on the locus), and along a path ``W = a(s) s̈ +
-    b(s) ṡ² + c(s)`` exactly, so ``Ẇ_p = (a_p' s̈ + b_p' ṡ² + c_p') ṡ + 2 b_p ṡ s̈ + a_p s⃛``
-    and ``Ȧ = A'(s*) ṡ``: a polynomial in three numbers, whatever the robot. (Composed
-    from the robot's graph instead, PAMINSA's was 64 591 SX nodes, whose Hessian took
-    1.1 s to build at every IPOPT set-up and was evaluated interpreted at every
-    iteration.)
-    """
-    sd, sdd, jerk = ca.SX.sym("sd"), ca.SX.sym("sdd"), ca.SX.sym("jerk")
-    shapes = {"a_b": (n, 1), "b_b": (n, 1), "c_b": (n, 1), "A": (m, m), "dA": (m, m),
-              "B": (m, n), "pinv_AT": (m, m)}
-    data = {k: ca.SX.sym(k, *shapes.get(k, (m, 1))) for k in CROSSING_DATA}
-    d = data
-    W_p = d["a_p"] * sdd + d["b_p"] * sd**2 + d["c_p"]
-    W_p_dot = ((d["da_p"] * sdd + d["db_p"] * sd**2 + d["dc_p"]) * sd
-               + 2 * d["b_p"] * sd * sdd + d["a_p"] * jerk)
-    W_b = d["a_b"] * sdd + d["b_b"] * sd**2 + d["c_b"]
-    A_dot = d["dA"] * sd
-    lam0 = ca.mtimes(d["pinv_AT"], W_p)
-    t_s, u = d["t_s"], d["u"]
-    mu = (ca.dot(t_s, W_p_dot) - ca.dot(t_s, ca.mtimes(A_dot.T, lam0))) / ca.dot(
-        t_s, ca.mtimes(A_dot.T, u))
-    return node_function("crossing", [sd, sdd, jerk, *data.values()],
-                         [ca.dot(t_s, W_p), W_b + ca.mtimes(d["B"].T, lam0 + mu * u)],
-                         len(data))
-
-
-def _crossing_data(model: PathModel, crossings: Sequence[float]) -> list[list[ca.DM]]:
-    """Per crossing ``s*``, the path's data for :func:`_crossing_function` (with the
-    model's inertial parameters) and its null vectors ``t_s`` (right), ``u`` (left). The
-    Functions that give them are built once, for all the crossings."""
-    if not crossings:
-        return []
-    s, theta = model.s, model.theta
-    a_p, b_p, c_p, a_b, b_b, c_b, A_vec, B_vec = model.coefficients(s, theta)[:8]
-    m, n = a_p.numel(), a_b.numel()
-    A, B = ca.reshape(A_vec, m, m), ca.reshape(B_vec, m, n)
-    at = ca.Function("at_crossing", [s, theta], [
-        a_p, b_p, c_p, ca.jacobian(a_p, s), ca.jacobian(b_p, s), ca.jacobian(c_p, s),
-        a_b, b_b, c_b, A, ca.reshape(ca.jacobian(ca.vec(A), s), m, m), B])
-    direct = ca.Function("W_at", [s, model.sd, model.sdd, theta], [model.W_p, model.W_b])
-    data = []
-    for s_star in crossings:
-        values = [np.asarray(v, dtype=float) for v in at(s_star, model.theta_values)]
-        # The form above holds for a kinetic energy quadratic in the velocities (every
-        # body declaration, and L = T − V of the shipped robots): checked, at ṡ = 2, s̈ = 3.
-        for got, (a, b, c) in zip(direct(s_star, 2.0, 3.0, model.theta_values),
-                                  (values[0:3], values[6:9])):
-            expected = 3.0 * a + 4.0 * b + c
-            if not np.allclose(np.asarray(got, float), expected, rtol=1e-9,
-                               atol=1e-9 * max(1.0, np.abs(expected).max())):
-                raise InputError("the crossing's torque formula needs a kinetic energy quadratic "
-                                 "in the velocities (W = a(s) s̈ + b(s) ṡ² + c(s) along the "
-                                 "path); the declared Lagrangian is not")
-        U, S, Vt = np.linalg.svd(values[9])
-        pinv_AT = U[:, :-1] @ np.diag(1.0 / S[:-1]) @ Vt[:-1, :]
-        data.append([ca.DM(v) for v in (*values, Vt[-1], U[:, -1], pinv_AT)])
-    return data
 
 
 def solve_path_ocp(

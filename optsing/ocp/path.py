@@ -177,9 +177,9 @@ class PathOcp:
 
         grid = np.linspace(0.0, 1.0, 401)
         xs = np.atleast_2d(path(grid))
-        qs = mechanism.joint_path(xs)
-        measure = mechanism.type1_measure(xs, qs)
-        if measure.min() < type1_margin:
+        qs = mechanism.joint_path(xs)  # (refuses a path through the Type-1 locus)
+        measure = mechanism.type1_measure(xs, qs) if type1_margin > 0 else None
+        if measure is not None and measure.min() < type1_margin:
             k = int(np.argmin(measure))
             raise InputError(
                 f"the path comes within Type-1 measure {measure[k]:.3g} of a Type-1 singularity "

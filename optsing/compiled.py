@@ -28,6 +28,7 @@ import signal
 import subprocess
 import tempfile
 import time
+import weakref
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Sequence
@@ -173,7 +174,9 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
     folder = cache_folder() / "functions"
     external = {"enable_fd": True} if finite_differences else {}
     started = time.perf_counter()
-    graph = function.serialize()  # once: PAMINSA's node torque takes 44 ms
+    graph = _GRAPHS.get(function)
+    if graph is None:  # once per Function: PAMINSA's node torque takes 44 ms
+        graph = _GRAPHS[function] = function.serialize()
     limit = BUDGET if budget is None else budget
     choices = [tuple(flags)] + ([FALLBACK_FLAGS] if tuple(flags) != FALLBACK_FLAGS else [])
     for option in choices:  # an entry built with the fallback flags is a hit too
@@ -210,6 +213,10 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
         name, "miss", time.perf_counter() - started, key, reason, " ".join(used))
 
 
+#: Each Function's serialized graph (its key's part), kept while the Function lives: a
+#: path's node Functions are made once per process and compiled() asked for them by
+#: every problem on it.
+_GRAPHS: "weakref.WeakKeyDictionary[ca.Function, str]" = weakref.WeakKeyDictionary()
 #: The libraries this process has loaded, by path and options: loaded once, the Function
 #: keeps the derivatives CasADi made of it for the next problem (an entry's name is the
 #: hash of its contents, so a path always holds the same library).

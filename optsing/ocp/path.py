@@ -58,7 +58,7 @@ from .robustness import RobustCrossings, crossing_sensitivity_data
 from .guess import multipliers_at, phase_samples
 from .result import REST, BoundaryState, OcpResult
 from .terms import Objective, bounds_for, objective_and_time
-from .path_nodes import CROSSING_DATA, crossing_data, path_nodes
+from .path_nodes import CROSSING_DATA, PathNodes, crossing_data, path_nodes
 from .transcription import NodeGrid, Transcription, interior_states
 
 __all__ = ["ConditionForm", "PathOcp", "solve_path_ocp"]
@@ -186,7 +186,11 @@ class PathOcp:
                 f"at s = {grid[k]:.4g}, below the margin {type1_margin:g}"
             )
         check_path_ranges(mechanism, path, self.limits)
-        crossings = find_crossings(mechanism, path, grid, joints=qs)
+        nodes = path_nodes(mechanism, path, compiled_form=self.compile,
+                           torque_rate="torque_rate_limit" in self.bounds)
+        # A_t along the path from the path model: Brent's steps need no inverse kinematics
+        # with its checks (the 5R's search 1.65 -> 0.57 ms).
+        crossings = find_crossings(mechanism, path, grid, twist_jacobian=nodes.path_model.twist_jacobian)
         for c in crossings:
             if c.kind is not CrossingKind.TRANSVERSAL or c.corank != 1:
                 raise InputError(
@@ -199,20 +203,18 @@ class PathOcp:
             raise InputError(f"nodes must be at least {4 * self.phases} for {self.phases} phase(s)")
         #: θ at the box's vertices, for robust torque headroom (none unless robust).
         self._vertex_thetas: list[ca.DM] = []
-        self._model = self._symbolic_model()
+        self._model = self._symbolic_model(nodes)
         self._built: dict[NodeGrid, Transcription] = {}
 
     # ------------------------------------------------------------------ symbolic model
 
-    def _symbolic_model(self) -> dict[str, ca.Function]:
+    def _symbolic_model(self, nodes: PathNodes) -> dict[str, ca.Function]:
         """The node Functions (:mod:`~optsing.ocp.path_nodes`: made once per mechanism,
         path and form in a process), this problem's compiled forms of them, and the data
         of its crossings. What varies between problems on one path — the inertial
         parameters ``theta``, the crossings' data — is an input, not a constant, so a
         compiled Function serves other masses too (:mod:`optsing.compiled`)."""
         mech = self.mechanism
-        nodes = path_nodes(mech, self.path, compiled_form=self.compile,
-                           torque_rate="torque_rate_limit" in self.bounds)
         path_model = nodes.path_model
         #: The inertial parameters' values, passed to every node Function.
         self._theta = ca.DM(path_model.theta_values)

@@ -29,6 +29,7 @@ import subprocess
 import tempfile
 import time
 import weakref
+from collections import OrderedDict
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Sequence
@@ -102,7 +103,9 @@ def compiler() -> str | None:
 
 
 def clear() -> int:
-    """Remove every compiled entry; returns how many files went."""
+    """Remove every compiled entry; returns how many files went (and forget the libraries
+    this process loaded: a later compile loads what it built)."""
+    _LOADED.clear()
     folder = cache_folder() / "functions"
     count = 0
     for path in folder.glob("*.so") if folder.is_dir() else ():
@@ -217,16 +220,22 @@ def compiled(function: ca.Function, flags: Sequence[str] = FLAGS,
 #: path's node Functions are made once per process and compiled() asked for them by
 #: every problem on it.
 _GRAPHS: "weakref.WeakKeyDictionary[ca.Function, str]" = weakref.WeakKeyDictionary()
-#: The libraries this process has loaded, by path and options: loaded once, the Function
-#: keeps the derivatives CasADi made of it for the next problem (an entry's name is the
-#: hash of its contents, so a path always holds the same library).
-_LOADED: dict[tuple[str, str, bool], ca.Function] = {}
+#: The libraries this process loaded last, by path and options (at most :data:`LOADED`):
+#: loaded once, the Function keeps the derivatives CasADi made of it for the next problem
+#: (an entry's name is the hash of its contents, so a path always holds the same library).
+_LOADED: "OrderedDict[tuple[str, str, bool], ca.Function]" = OrderedDict()
+#: Libraries kept loaded (each path compiled is its own: a sweep over paths passes through).
+LOADED = 16
 
 
 def _load(name: str, library: Path, options: dict[str, Any]) -> ca.Function:
     key = (name, str(library), bool(options.get("enable_fd")))
-    if key not in _LOADED:
+    if key in _LOADED:
+        _LOADED.move_to_end(key)
+    else:
         _LOADED[key] = ca.external(name, str(library), options)
+        while len(_LOADED) > LOADED:
+            _LOADED.popitem(last=False)
     return _LOADED[key]
 
 

@@ -55,7 +55,10 @@ class Trajectory(Protocol):
 
 @runtime_checkable
 class GeometricPath(Protocol):
-    """A path ``s -> x(s)`` on ``s ∈ [0, 1]``; ``path(s, order)`` as for trajectories."""
+    """A path ``s -> x(s)`` on ``s ∈ [0, 1]``; ``path(s, order)`` as for trajectories.
+
+    A path is a value: it must not change once used (a planner keeps what it derived from
+    it for later plans on it, :mod:`optsing.ocp.path_nodes`)."""
 
     @property
     def dof(self) -> int: ...

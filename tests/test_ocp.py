@@ -257,6 +257,7 @@ def test_a_later_plan_on_the_same_mechanism_and_path_reuses_its_node_functions(f
     process, and the plan the same to the last bit as on Functions made anew; another
     path has its own, and they go with it."""
     import gc
+    import weakref
 
     from optsing.ocp import path_nodes
 
@@ -265,7 +266,7 @@ def test_a_later_plan_on_the_same_mechanism_and_path_reuses_its_node_functions(f
     again = PathOcp(five_bar_rigid, line, torque_limit=0.32, nodes=30)
     assert again._model["point"] is first._model["point"]
     reused = again.solve(guess)
-    path_nodes._KEPT.clear()
+    path_nodes.clear()
     anew = PathOcp(five_bar_rigid, line, torque_limit=0.32, nodes=30)
     assert anew._model["point"] is not first._model["point"]
     made = anew.solve(guess)
@@ -274,7 +275,9 @@ def test_a_later_plan_on_the_same_mechanism_and_path_reuses_its_node_functions(f
     other = LinePath(PAPER_LINE[0], (-0.1, 0.15))
     assert PathOcp(five_bar_rigid, other, torque_limit=0.32, nodes=30)._model["point"] is not (
         anew._model["point"])
-    kept = len(path_nodes._KEPT)
+    kept, watching = len(path_nodes._KEPT), len(weakref.finalize._registry)
     del other
     gc.collect()
+    # Its entry is gone, and so is the mechanism's finalizer for it (none piles up).
     assert len(path_nodes._KEPT) == kept - 1
+    assert len(weakref.finalize._registry) == watching - 2

@@ -30,7 +30,7 @@ from ..singularity import PathModel
 from ..trajectory import GeometricPath
 from .transcription import advance, node_function
 
-__all__ = ["CROSSING_DATA", "PathNodes", "path_nodes", "crossing_function", "crossing_data"]
+__all__ = ["CROSSING_DATA", "PathNodes", "path_nodes", "clear", "crossing_function", "crossing_data"]
 
 #: The crossing Function's data inputs, in order (m, n: platform coordinates and drives).
 CROSSING_DATA = ("a_p", "b_p", "c_p", "da_p", "db_p", "dc_p", "a_b", "b_b", "c_b", "A", "dA",
@@ -72,15 +72,19 @@ class PathNodes:
         return at, ca.Function("W_at", [s, model.sd, model.sdd, theta], [model.W_p, model.W_b])
 
 
-#: (id(mechanism), id(path), compiled form, torque rate) → (the two, weakly; the nodes).
-_KEPT: dict[tuple[int, int, bool, bool], tuple[weakref.ref, weakref.ref, PathNodes]] = {}
+#: (id(mechanism), id(path), compiled form, torque rate) → (the two, weakly; the nodes;
+#: the finalizers that forget the entry when either goes).
+_KEPT: dict[tuple[int, int, bool, bool],
+            tuple[weakref.ref, weakref.ref, PathNodes, tuple[weakref.finalize, ...]]] = {}
 
 
 def path_nodes(mechanism: Mechanism, path: GeometricPath, compiled_form: bool = False,
                torque_rate: bool = False) -> PathNodes:
     """The node Functions of ``path`` for ``mechanism``, made the first time they are asked
     for in this process (``compiled_form``: built for a caller that compiles them, see
-    :class:`~optsing.singularity.PathModel`; ``torque_rate``: with ``interval_rate``)."""
+    :class:`~optsing.singularity.PathModel`; ``torque_rate``: with ``interval_rate``).
+    A path is a value: one changed in place after a plan on it would be planned on its
+    old node Functions."""
     key = (id(mechanism), id(path), bool(compiled_form), bool(torque_rate))
     kept = _KEPT.get(key)
     if kept is not None and kept[0]() is mechanism and kept[1]() is path:
@@ -90,10 +94,24 @@ def path_nodes(mechanism: Mechanism, path: GeometricPath, compiled_form: bool = 
         refs = (weakref.ref(mechanism), weakref.ref(path))
     except TypeError:  # an object that cannot be referred to weakly: not kept
         return nodes
-    _KEPT[key] = (*refs, nodes)
-    for owner in (mechanism, path):  # freed with either
-        weakref.finalize(owner, _KEPT.pop, key, None)
+    _forget(key)
+    _KEPT[key] = (*refs, nodes, tuple(weakref.finalize(owner, _forget, key)
+                                      for owner in (mechanism, path)))
     return nodes
+
+
+def _forget(key) -> None:
+    """Drop an entry, and the finalizer of the owner that still lives."""
+    kept = _KEPT.pop(key, None)
+    if kept is not None:
+        for finalizer in kept[3]:
+            finalizer.detach()
+
+
+def clear() -> None:
+    """Forget every entry (a benchmark's "first plan in a process")."""
+    for key in list(_KEPT):
+        _forget(key)
 
 
 def _build(mechanism: Mechanism, path: GeometricPath, compiled_form: bool,

@@ -416,7 +416,7 @@ class PathModel:
         A = A_vec.reshape(-1, self._m, self._m).transpose(0, 2, 1)
         if self._E is None:
             return A
-        E = np.stack([np.asarray(self._E(xk), dtype=float) for xk in x])
+        E = evaluate(self._E, x, kind="matrix").reshape(-1, self._m, self._m)
         return np.linalg.solve(E.transpose(0, 2, 1), A.transpose(0, 2, 1)).transpose(0, 2, 1)
 
     def condition(self, s: float, t_s=None) -> "PathCondition":

@@ -556,3 +556,18 @@ def test_a_passive_run_of_an_mjcf_robot_keeps_its_energy(robots):
         result = ENGINES[engine]().run(SimulationCase(plan, mechanism, passive=True,
                                                       start_time=0.5, duration=0.5))
         assert result.energy_error is not None and result.energy_error < 1e-6, engine
+
+
+def test_a_path_tangent_to_the_locus_is_refused_read_from_mjcf_too(robots):
+    """y = √0.06 touches the 5R's Type-2 locus at its top: the planner finds its crossings
+    on the path model's A_t (the joints Newton's method inside it), and refuses the
+    tangency in one line, as for the declared robot (it once took it for two crossings
+    1e-8 apart, from the inverse kinematics' continuation)."""
+    from optsing import InputError
+    from optsing.ocp import PathOcp
+
+    top = np.sqrt(0.06)
+    touching = LinePath((-0.1, top), (0.1, top))
+    for mechanism in (robots["five_bar"][0], robots["five_bar"][1]):
+        with pytest.raises(InputError, match=r"meets the Type-2 locus at s = 0\.5 as a tangent"):
+            PathOcp(mechanism, touching, torque_limit=0.3435, nodes=30)

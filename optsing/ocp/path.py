@@ -194,7 +194,7 @@ class PathOcp:
         for c in crossings:
             if c.kind is not CrossingKind.TRANSVERSAL or c.corank != 1:
                 raise InputError(
-                    f"the path meets the Type-2 locus at s = {c.u:.6g} as a {c.kind} with corank "
+                    f"the path meets the Type-2 locus at s = {c.u:.6g} as a {c.kind.value} with corank "
                     f"{c.corank}: one condition is not enough there"
                 )
         self.crossings = [c.u for c in crossings]

@@ -186,7 +186,7 @@ def _path_coefficients(mechanism, path, base, fd_step, crossings_on_grid, model)
                  if crossings_on_grid else [])
     for c in crossings:
         if c.kind is not CrossingKind.TRANSVERSAL or c.corank != 1:
-            raise InputError(f"the path meets the locus at s = {c.u:.6g} as a {c.kind} "
+            raise InputError(f"the path meets the locus at s = {c.u:.6g} as a {c.kind.value} "
                              f"(corank {c.corank}): one condition is not enough there")
     s = base
     for c in crossings:  # drop a grid point closer than half its segment to the crossing

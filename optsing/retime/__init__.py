@@ -122,9 +122,9 @@ def _adjugate(A: np.ndarray, det: np.ndarray | None = None) -> np.ndarray:
     return adj
 
 
-def _N_coefficients(model: PathModel, s: np.ndarray):
-    """``a_N, b_N, c_N, det A, q', q''`` on a grid (one mapped call, no inversion of A)."""
-    v = model.evaluate(s)
+def _N_coefficients(v: dict[str, np.ndarray]):
+    """``a_N, b_N, c_N, det A, q', q''`` on a grid, from the path model's values there
+    (:meth:`~optsing.singularity.PathModel.evaluate`; no inversion of A)."""
     A, B = v["A"], v["B"]
     D = np.linalg.det(A)
     # N = D W_b + Bᵀ adj(A)ᵀ W_p: the matrix Bᵀ adj(A)ᵀ, once per grid point.
@@ -193,7 +193,8 @@ def _path_coefficients(mechanism, path, base, fd_step, crossings_on_grid, model)
         k = int(np.clip(np.searchsorted(base, c.u), 1, base.size - 1))
         s = s[np.abs(s - c.u) > 0.5 * (base[k] - base[k - 1])]
     s = np.unique(np.concatenate([s, [0.0, 1.0], [c.u for c in crossings]]))
-    a_N, b_N, c_N, D, dq, ddq = _N_coefficients(model, s)
+    values = model.evaluate(s)  # one mapped call
+    a_N, b_N, c_N, D, dq, ddq = _N_coefficients(values)
     index = [int(np.argmin(np.abs(s - c.u))) for c in crossings]
     # Each crossing needs its own two neighbouring segments, away from the path's ends
     # (their ṡ² is fixed): the condition is restored on them after toppra.
@@ -202,9 +203,12 @@ def _path_coefficients(mechanism, path, base, fd_step, crossings_on_grid, model)
                          "points on each side, not shared with another crossing)")
     rows = []
     for k, c in zip(index, crossings):
-        cond = model.condition(c.u)
+        # (contiguous, as one point's evaluation gives them: BLAS sums a strided row in
+        # another order, and the result would differ in its last bits)
+        cond = model.condition(c.u, at={name: np.ascontiguousarray(value[k])
+                                        for name, value in values.items()})
         h = fd_step
-        a2, b2, c2, D2, *_ = _N_coefficients(model, np.array([c.u - h, c.u + h]))
+        a2, b2, c2, D2, *_ = _N_coefficients(model.evaluate(np.array([c.u - h, c.u + h])))
         da, db, dc = ((v[1] - v[0]) / (2 * h) for v in (a2, b2, c2))
         dD = (D2[1] - D2[0]) / (2 * h)
         # τ(s*) = N'/D' with N' = a_N' u + b_N' x + 2 b_N u + c_N' (u constant on the segment).

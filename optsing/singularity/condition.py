@@ -419,9 +419,10 @@ class PathModel:
         E = evaluate(self._E, x, kind="matrix").reshape(-1, self._m, self._m)
         return np.linalg.solve(E.transpose(0, 2, 1), A.transpose(0, 2, 1)).transpose(0, 2, 1)
 
-    def condition(self, s: float, t_s=None) -> "PathCondition":
-        """:func:`path_condition` from the model (one evaluation)."""
-        v = {k: a[0] for k, a in self.evaluate([s]).items()}
+    def condition(self, s: float, t_s=None, at: dict[str, np.ndarray] | None = None) -> "PathCondition":
+        """:func:`path_condition` from the model (one evaluation; none given ``at``, the
+        model's values at ``s``: one row of :meth:`evaluate`'s arrays)."""
+        v = {k: a[0] for k, a in self.evaluate([s]).items()} if at is None else at
         if t_s is None:
             _, _, vt = np.linalg.svd(v["A"])
             t_s = _orient(vt[-1], self._scale)

@@ -178,13 +178,13 @@ class PathOcp:
         grid = np.linspace(0.0, 1.0, 401)
         xs = np.atleast_2d(path(grid))
         qs = mechanism.joint_path(xs)  # (refuses a path through the Type-1 locus)
-        measure = mechanism.type1_measure(xs, qs) if type1_margin > 0 else None
-        if measure is not None and measure.min() < type1_margin:
+        if type1_margin > 0:  # (the measure is never negative: a margin of 0 always holds)
+            measure = mechanism.type1_measure(xs, qs)
             k = int(np.argmin(measure))
-            raise InputError(
-                f"the path comes within Type-1 measure {measure[k]:.3g} of a Type-1 singularity "
-                f"at s = {grid[k]:.4g}, below the margin {type1_margin:g}"
-            )
+            if measure[k] < type1_margin:
+                raise InputError(
+                    f"the path comes within Type-1 measure {measure[k]:.3g} of a Type-1 "
+                    f"singularity at s = {grid[k]:.4g}, below the margin {type1_margin:g}")
         check_path_ranges(mechanism, path, self.limits)
         nodes = path_nodes(mechanism, path, compiled_form=self.compile,
                            torque_rate="torque_rate_limit" in self.bounds)

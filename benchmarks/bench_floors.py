@@ -86,9 +86,6 @@ def plan_floor() -> None:
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from bench_compiled import problem
 
-    import casadi as ca
-    import numpy as np
-
     from optsing.ocp import BoundaryState, PathOcp
 
     free = BoundaryState(0.0, None)
@@ -100,20 +97,21 @@ def plan_floor() -> None:
 
     best(whole, 2)  # compiles into this run's cache the first time
     total, (ocp, result) = best(whole, 7)
-    nlp = next(iter(ocp._built.values()))
-    problem_ = {"x": nlp.w, "f": nlp._objective, "g": ca.vertcat(*nlp._g)}
-    options_ = nlp._options
-    setup, solver = best(lambda: ca.nlpsol("floor", "ipopt", problem_, options_), 7)
+    nlp = next(iter(ocp._built.values()))  # the plan's transcription, as it solves
+
+    def setup():  # its IPOPT made anew (the node Functions' derivatives already made)
+        nlp._solvers.clear()
+        return nlp._solver(False)
+
+    setup_time = best(setup, 7)[0]
     w0 = ocp._guess_vector(nlp, law, [0.0, *ocp._crossing_times(law), law.duration])
-    args = {"x0": w0, "lbx": nlp.lbw, "ubx": nlp.ubw, "lbg": np.concatenate(nlp._lbg),
-            "ubg": np.concatenate(nlp._ubg)}
-    ipopt, solution = best(lambda: solver(**args), 7)
-    iterations = solver.stats()["iter_count"]
+    outcomes = [nlp.solve(w0) for _ in range(7)]  # solve_time: the IPOPT call alone
+    ipopt, iterations = min(o.solve_time for o in outcomes), outcomes[0].iterations
     print(f"PathOcp(...).solve(...), 5R, N = 100, end accelerations free, compiled, warm, "
           f"best of 7 ({result.iterations} iterations, {result.duration:.9f} s):")
     rows = [("IPOPT alone on the NLP (baseline)", ipopt),
-            ("nlpsol set-up on the same NLP alone", setup),
-            ("floor: the two", ipopt + setup),
+            ("nlpsol set-up on the same NLP alone", setup_time),
+            ("floor: the two", ipopt + setup_time),
             ("the whole call", total)]
     for label, seconds in rows:
         print(f"  {label:<44} {seconds * 1e3:7.1f} ms  {seconds / ipopt:5.2f}x IPOPT")
